@@ -1,0 +1,127 @@
+#include "kdrrf/model/mjcf_builder.h"
+
+#include <cmath>
+#include <utility>
+
+#include <fmt/format.h>
+
+namespace kdrrf {
+namespace {
+
+// Quaternion (w x y z) of a rotation by yaw about z.
+std::string yawQuat(double yaw) { return fmt::format("{:.17g} 0 0 {:.17g}", std::cos(yaw / 2), std::sin(yaw / 2)); }
+
+// Mean distance of a point of an a x b rectangle from its centre, for uniform pressure: the lever
+// arm of the friction torque that resists an object's rotation. Exact for a square (0.3826 a);
+// for a rectangle we use the square of the mean edge, which is within 5% up to aspect ratio 2.
+double meanFrictionRadius(double a, double b) { return 0.3826 * 0.5 * (a + b); }
+
+}  // namespace
+
+std::string objectBodyName(int i) { return fmt::format("obj{}", i); }
+std::string obstacleGeomName(int i) { return fmt::format("obstacle{}", i); }
+
+// Modelling choice for the objects (measured against free joints resting on the table with
+// gravity, the alternative): each object has two slide joints (x, y) and a hinge (yaw) and floats
+// a hair above a table it never collides with. Table friction is each joint's frictionloss,
+// mu * m * g for the slides and mu * m * g * r for the hinge, plus a small viscous damping that
+// removes the creep soft friction constraints allow. This keeps objects exactly on the plane, needs
+// no table contacts (4 per box and the bulk of the contact work with 36 objects) and lets gravity
+// be off, so the arm needs no gravity compensation. The cost is a friction force that acts per
+// axis (a square friction limit instead of a circle), within 30% of Coulomb's in any direction.
+std::string buildSceneMjcf(const Scene& scene) {
+  const int n = static_cast<int>(scene.objects.size());
+  // Box-box contacts produce up to 8 points; in practice few objects touch at once.
+  const int nconmax = 100 + 24 * n;
+  const int njmax = 4 * nconmax + 3 * n + 64;
+
+  std::string xml;
+  xml += fmt::format("<mujoco model=\"{}\">\n", scene.name);
+  xml += "  <compiler angle=\"radian\"/>\n";
+  xml += fmt::format(
+      "  <option timestep=\"{:.17g}\" gravity=\"0 0 0\" integrator=\"Euler\" cone=\"pyramidal\" "
+      "solver=\"Newton\" iterations=\"50\" tolerance=\"1e-10\"/>\n",
+      scene.physics.timestep);
+  xml += fmt::format("  <size nconmax=\"{}\" njmax=\"{}\"/>\n", nconmax, njmax);
+  xml += "  <visual><global offwidth=\"1280\" offheight=\"960\"/></visual>\n";
+  xml += "  <asset>\n"
+         "    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\".25 .26 .28\" rgb2=\".3 .31 .33\" "
+         "width=\"256\" height=\"256\"/>\n"
+         "    <material name=\"grid\" texture=\"grid\" texrepeat=\"8 8\"/>\n"
+         "  </asset>\n";
+  xml += "  <worldbody>\n";
+  xml += "    <light pos=\"0.5 0 2\" dir=\"0 0 -1\" directional=\"true\"/>\n";
+  xml += "    <geom name=\"floor\" type=\"plane\" size=\"3 3 0.1\" pos=\"0 0 -0.75\" material=\"grid\" "
+         "contype=\"0\" conaffinity=\"0\"/>\n";
+
+  // The robot comes first so that qpos and qvel start with its 7 joints.
+  xml += fmt::format("    <body name=\"robot_base\" pos=\"{:.17g} {:.17g} 0\" quat=\"{}\">\n", scene.robot.base.x,
+                     scene.robot.base.y, yawQuat(scene.robot.base.yaw));
+  xml += panda::bodyMjcf();
+  xml += "\n    </body>\n";
+
+  // Table: a slab whose top face is z = 0.
+  const TableSpec& t = scene.table;
+  xml += fmt::format(
+      "    <geom name=\"table\" type=\"box\" pos=\"{:.17g} {:.17g} -0.025\" size=\"{:.17g} {:.17g} 0.025\" "
+      "rgba=\"0.76 0.62 0.45 1\" contype=\"{}\" conaffinity=\"0\"/>\n",
+      t.center_x, t.center_y, t.size_x / 2, t.size_y / 2, kBitTable);
+
+  // Goal regions: markers only, they collide with nothing.
+  for (size_t g = 0; g < scene.goal_regions.size(); ++g) {
+    const GoalRegion& r = scene.goal_regions[g];
+    xml += fmt::format(
+        "    <geom name=\"goal{}\" type=\"box\" pos=\"{:.17g} {:.17g} 0.0005\" size=\"{:.17g} {:.17g} 0.0005\" "
+        "rgba=\"0.3 0.8 0.3 0.35\" contype=\"0\" conaffinity=\"0\"/>\n",
+        g, r.center_x, r.center_y, r.size_x / 2, r.size_y / 2);
+  }
+
+  for (size_t k = 0; k < scene.obstacles.size(); ++k) {
+    const ObstacleSpec& o = scene.obstacles[k];
+    xml += fmt::format(
+        "    <geom name=\"{}\" type=\"box\" pos=\"{:.17g} {:.17g} {:.17g}\" quat=\"{}\" "
+        "size=\"{:.17g} {:.17g} {:.17g}\" rgba=\"0.35 0.6 0.35 1\" contype=\"{}\" conaffinity=\"{}\" "
+        "friction=\"{:.17g} 0.005 0.0001\"/>\n",
+        obstacleGeomName(static_cast<int>(k)), o.pose.x, o.pose.y, o.size_z / 2, yawQuat(o.pose.yaw),
+        o.size_x / 2, o.size_y / 2, o.size_z / 2, kBitObstacle, kBitObject, scene.physics.contact_friction);
+  }
+
+  for (int i = 0; i < n; ++i) {
+    const ObjectSpec& o = scene.objects[i];
+    const double slide_loss = o.friction * o.mass * kGravity;
+    const double hinge_loss = slide_loss * meanFrictionRadius(o.size_x, o.size_y);
+    const double damping = 0.5 * o.mass;
+    // The joints' zero is the world origin, so qpos holds the world pose (x, y, yaw) directly.
+    xml += fmt::format("    <body name=\"{}\" pos=\"0 0 {:.17g}\">\n", objectBodyName(i), o.size_z / 2 + 1e-4);
+    xml += fmt::format(
+        "      <joint name=\"obj{0}_x\" type=\"slide\" axis=\"1 0 0\" frictionloss=\"{1:.17g}\" damping=\"{3:.17g}\"/>\n"
+        "      <joint name=\"obj{0}_y\" type=\"slide\" axis=\"0 1 0\" frictionloss=\"{1:.17g}\" damping=\"{3:.17g}\"/>\n"
+        "      <joint name=\"obj{0}_yaw\" type=\"hinge\" axis=\"0 0 1\" frictionloss=\"{2:.17g}\" "
+        "damping=\"{4:.17g}\"/>\n",
+        i, slide_loss, hinge_loss, damping, damping * 0.01);
+    const char* rgba = o.target ? "0.95 0.8 0.1 1" : "0.25 0.45 0.85 1";
+    xml += fmt::format(
+        "      <geom name=\"obj{}_geom\" type=\"box\" size=\"{:.17g} {:.17g} {:.17g}\" mass=\"{:.17g}\" "
+        "rgba=\"{}\" contype=\"{}\" conaffinity=\"{}\" condim=\"3\" friction=\"{:.17g} 0.005 0.0001\"/>\n",
+        i, o.size_x / 2, o.size_y / 2, o.size_z / 2, o.mass, rgba, kBitObject, kBitObject,
+        scene.physics.contact_friction);
+    xml += "    </body>\n";
+  }
+
+  xml += "  </worldbody>\n";
+
+  // Link pairs whose capsules overlap at every configuration (they meet at a shared joint housing)
+  // are not self-collisions. MuJoCo skips parent-child pairs, except under a body welded to the
+  // world (link0 is), so link0-link1 is listed too.
+  xml += "  <contact>\n";
+  static constexpr std::pair<const char*, const char*> kExcluded[] = {
+      {"link0", "link1"}, {"link0", "link2"}, {"link2", "link4"}, {"link3", "link5"}, {"link4", "link6"}, {"link5", "link7"}, {"link6", "hand"}};
+  for (const auto& [a, b] : kExcluded) {
+    xml += fmt::format("    <exclude body1=\"{}\" body2=\"{}\"/>\n", a, b);
+  }
+  xml += "  </contact>\n";
+  xml += "</mujoco>\n";
+  return xml;
+}
+
+}  // namespace kdrrf

@@ -1,0 +1,51 @@
+// Published facts about the Franka Emika Panda that the MJCF (models/panda_body.xml), the tests and
+// the planners share: joint limits, velocity limits, and the Craig DH parameters with a reference
+// forward kinematics written from them alone (used to check the MJCF).
+#pragma once
+
+#include <array>
+
+#include <Eigen/Geometry>
+
+namespace kdrrf::panda {
+
+inline constexpr int kDof = 7;
+using Joints = std::array<double, kDof>;
+
+// Franka Control Interface documentation, "Robot and interface specifications".
+inline constexpr Joints kJointLower = {-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
+inline constexpr Joints kJointUpper = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
+inline constexpr Joints kJointVelocityLimit = {2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
+
+// Modified DH (Craig) parameters a_{i-1}, d_i, alpha_{i-1} for joints 1..7, then the flange.
+struct DhRow {
+  double a;
+  double d;
+  double alpha;
+};
+inline constexpr std::array<DhRow, 8> kDh = {{{0.0, 0.333, 0.0},
+                                              {0.0, 0.0, -1.5707963267948966},
+                                              {0.0, 0.316, 1.5707963267948966},
+                                              {0.0825, 0.0, 1.5707963267948966},
+                                              {-0.0825, 0.384, -1.5707963267948966},
+                                              {0.0, 0.0, 1.5707963267948966},
+                                              {0.088, 0.0, 1.5707963267948966},
+                                              {0.0, 0.107, 0.0}}};
+
+// Distance from the flange to the fingertip centre of the Franka Hand, along the flange z axis.
+inline constexpr double kFlangeToTcp = 0.1034;
+// The hand is mounted rotated by -45 deg about the flange z axis.
+inline constexpr double kHandMountYaw = -0.7853981633974483;
+// Half of the open gap between the fingers' inner faces, and the fingers' extent along the approach.
+inline constexpr double kFingerHalfGap = 0.04;
+inline constexpr double kFingerLength = 0.045;
+inline constexpr double kFingerHalfThickness = 0.009;
+
+// Flange pose in the robot base frame from the DH table alone (no MuJoCo): T = prod RotX(alpha)
+// TransX(a) RotZ(q) TransZ(d).
+Eigen::Isometry3d dhFlangePose(const Joints& q);
+
+// The robot body tree as an MJCF <body> element (generated from models/panda_body.xml).
+const char* bodyMjcf();
+
+}  // namespace kdrrf::panda

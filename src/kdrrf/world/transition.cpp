@@ -1,0 +1,138 @@
+#include "kdrrf/world/transition.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace kdrrf {
+
+const char* toString(TransitionStatus s) {
+  switch (s) {
+    case TransitionStatus::Ok: return "ok";
+    case TransitionStatus::Invalid: return "invalid state";
+    case TransitionStatus::ProjectionFailed: return "projection failed";
+  }
+  return "unknown";
+}
+
+TransitionFunction::TransitionFunction(const World& world, TransitionParams params)
+    : world_(world), params_(params) {
+  for (int j = 0; j < panda::kDof; ++j) joint_middle_[j] = 0.5 * (panda::kJointLower[j] + panda::kJointUpper[j]);
+  if (!(params_.max_linear_speed > 0) || !(params_.max_angular_speed > 0) || !(params_.min_manipulability >= 0))
+    throw std::invalid_argument("TransitionParams: speed bounds must be positive, min_manipulability >= 0");
+}
+
+int TransitionFunction::stepsFor(double duration) const {
+  const double dt = world_.model()->opt.timestep;
+  const double n = duration / dt;
+  const long steps = std::lround(n);
+  if (!(duration > 0) || steps < 1 || std::abs(n - static_cast<double>(steps)) > 1e-6)
+    throw std::invalid_argument(
+        fmt::format("control duration {} s is not a positive multiple of the timestep {} s", duration, dt));
+  return static_cast<int>(steps);
+}
+
+void TransitionFunction::checkTwist(const Twist2& v) const {
+  const double lin = params_.max_linear_speed, ang = params_.max_angular_speed;
+  if (!(std::abs(v.vx) <= lin) || !(std::abs(v.vy) <= lin) || !(std::abs(v.omega) <= ang))
+    throw std::invalid_argument(fmt::format(
+        "twist ({}, {}, {}) outside the bounds |vx|,|vy| <= {} m/s, |omega| <= {} rad/s", v.vx, v.vy, v.omega, lin, ang));
+}
+
+TransitionResult TransitionFunction::operator()(mjData* d, const State& q, const Twist2& v, double duration,
+                                                const StepObserver& observer) const {
+  world_.loadState(q, d);
+  return rollout(d, v, duration, observer);
+}
+
+TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double duration,
+                                             const StepObserver& observer) const {
+  checkTwist(v);
+  const int steps = stepsFor(duration);
+  const mjModel* m = world_.model();
+  const double height = world_.scene().robot.push_height;
+  const Eigen::Vector3d down(0, 0, -1);
+
+  TransitionResult result;
+  result.min_manipulability = std::numeric_limits<double>::infinity();
+  auto finish = [&](TransitionStatus status, std::string reason) {
+    result.status = status;
+    result.reason = std::move(reason);
+    result.state = world_.readState(d);
+    return result;
+  };
+
+  mju_zero(d->qacc_warmstart, m->nv);
+  for (int step = 0; step < steps; ++step) {
+    // Kinematics at the current configuration: J and the manifold error.
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    const TcpPose pose = tcpPose(world_, d);
+    if (step == 0) {
+      const double dz = std::abs(pose.position.z() - height);
+      if (dz > params_.manifold_height_tolerance || pose.tilt() > params_.manifold_tilt_tolerance)
+        return finish(TransitionStatus::ProjectionFailed,
+                      fmt::format("start is off the manifold: height error {:.4f} m, tilt {:.4f} rad", dz, pose.tilt()));
+    }
+    const Jacobian jac = tcpJacobian(world_, d);
+    const double w = manipulability(jac);
+    result.min_manipulability = std::min(result.min_manipulability, w);
+    if (w < params_.min_manipulability)
+      return finish(TransitionStatus::ProjectionFailed, fmt::format("manipulability {:.4g} below threshold", w));
+
+    // The 6-D twist: the sampled planar twist plus feedback onto M (zero vz, roll and pitch rates).
+    Eigen::Matrix<double, 6, 1> twist;
+    const Eigen::Vector3d tilt_rate = params_.tilt_gain * pose.rotation.col(2).cross(down);
+    twist << v.vx, v.vy, params_.height_gain * (height - pose.position.z()), tilt_rate.x(), tilt_rate.y(), v.omega;
+
+    // u = J^+ v with J^+ = J^T (J J^T)^-1, plus a null-space term towards mid-range joints.
+    const JointVector q = toVector(readArm(world_, d));
+    const Eigen::Matrix<double, 6, 6> jjt = jac * jac.transpose();
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> solver(jjt);
+    JointVector u = jac.transpose() * solver.solve(twist);
+    const JointVector z = params_.nullspace_gain * (joint_middle_ - q);
+    u += z - jac.transpose() * solver.solve(jac * z);
+
+    for (int j = 0; j < panda::kDof; ++j) {
+      if (std::abs(u[j]) > panda::kJointVelocityLimit[j])
+        return finish(TransitionStatus::ProjectionFailed,
+                      fmt::format("joint {} velocity {:.3f} rad/s exceeds its limit", j + 1, u[j]));
+      d->qvel[world_.robotDof(j)] = u[j];
+    }
+
+    mj_step(m, d);
+    checkSimulationWarnings(d);
+    ++result.steps;
+    if (observer) observer(step, d);
+
+    // mj_step collided the configuration it started from; positions are checked after the step.
+    const ContactSummary contacts = world_.summarizeContacts(d);
+    for (int i : contacts.touched_objects) result.touched_objects.push_back(i);
+    Validity validity = contacts.validity;
+    if (validity == Validity::Valid) validity = world_.checkPositions(d);
+    if (validity != Validity::Valid) {
+      result.validity = validity;
+      return finish(TransitionStatus::Invalid, toString(validity));
+    }
+  }
+
+  // The final configuration has not been collided yet.
+  mj_kinematics(m, d);
+  mj_collision(m, d);
+  checkSimulationWarnings(d);
+  const ContactSummary last = world_.summarizeContacts(d);
+  for (int i : last.touched_objects) result.touched_objects.push_back(i);
+  std::sort(result.touched_objects.begin(), result.touched_objects.end());
+  result.touched_objects.erase(std::unique(result.touched_objects.begin(), result.touched_objects.end()),
+                               result.touched_objects.end());
+  if (last.validity != Validity::Valid) {
+    result.validity = last.validity;
+    return finish(TransitionStatus::Invalid, toString(last.validity));
+  }
+  return finish(TransitionStatus::Ok, "");
+}
+
+}  // namespace kdrrf

@@ -1,0 +1,79 @@
+// The transition function Gamma of the paper (Sec. III-A, IV-C): a twist v = (vx, vy, omega) in
+// se(2) applied to the tool centre point for a duration. At every physics step the twist is
+// projected to joint velocities u = J^+(q_R) v and the world is stepped in MuJoCo; objects move
+// only through contact. The tool stays on the task manifold M (fixed height, tool pointing down).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "kdrrf/world/kinematics.h"
+#include "kdrrf/world/world.h"
+
+namespace kdrrf {
+
+struct TransitionParams {
+  double max_linear_speed = 0.2;      // |vx|, |vy| bound (m/s); the paper's real-robot set-up uses 0.1
+  double max_angular_speed = 1.0;     // |omega| bound (rad/s)
+  double min_manipulability = 0.01;   // projection fails below this sqrt(det(J J^T))
+  // The commanded 6-D twist adds feedback that pulls the tool back onto M, cancelling the drift of
+  // integrating J^+ v in discrete steps: vz = k_h (h - z) and a tilt rate k_t (a x down).
+  double height_gain = 20.0;          // 1/s
+  double tilt_gain = 20.0;            // 1/s
+  // Null-space motion towards the middle of the joint ranges, so that the redundant joint does
+  // not drift into a limit over long pushes.
+  double nullspace_gain = 0.5;        // 1/s
+  // A start state farther than this from M is refused (it was not produced on M).
+  double manifold_height_tolerance = 0.005;  // m
+  double manifold_tilt_tolerance = 0.035;    // rad (2 deg)
+};
+
+enum class TransitionStatus {
+  Ok,                // every step valid, projection succeeded throughout
+  Invalid,           // a step left Q_valid (see TransitionResult::validity)
+  ProjectionFailed,  // singular Jacobian, joint-velocity limit, or a start off the manifold
+};
+const char* toString(TransitionStatus s);
+
+struct TransitionResult {
+  State state;                          // the state after the last step taken
+  TransitionStatus status = TransitionStatus::Ok;
+  Validity validity = Validity::Valid;  // when status == Invalid
+  std::string reason;                   // human-readable cause when status != Ok
+  double min_manipulability = 0;
+  int steps = 0;                        // physics steps taken
+  std::vector<int> touched_objects;     // objects the robot touched, ascending
+  bool ok() const { return status == TransitionStatus::Ok; }
+};
+
+// Called after every physics step with the step index and the mjData (read-only use).
+using StepObserver = std::function<void(int step, const mjData* d)>;
+
+class TransitionFunction {
+ public:
+  TransitionFunction(const World& world, TransitionParams params = {});
+
+  const World& world() const { return world_; }
+  const TransitionParams& params() const { return params_; }
+  int stepsFor(double duration) const;
+
+  // Gamma(q, v, duration) on the caller's mjData: loads q (a cold solver, see World::loadState),
+  // rolls out, and stops at the first invalid step. Throws std::invalid_argument for a twist
+  // outside the bounds or a duration that is not a positive multiple of the timestep.
+  TransitionResult operator()(mjData* d, const State& q, const Twist2& v, double duration,
+                              const StepObserver& observer = {}) const;
+
+  // The same rollout continuing from whatever d holds (the executor's world between controls).
+  // The solver starts cold here too, so that it matches a rollout from a stored State exactly.
+  TransitionResult rollout(mjData* d, const Twist2& v, double duration, const StepObserver& observer = {}) const;
+
+ private:
+  void checkTwist(const Twist2& v) const;
+
+  const World& world_;
+  TransitionParams params_;
+  JointVector joint_middle_;
+};
+
+}  // namespace kdrrf

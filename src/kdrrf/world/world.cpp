@@ -1,0 +1,185 @@
+#include "kdrrf/world/world.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "kdrrf/model/mjcf_builder.h"
+
+namespace kdrrf {
+namespace {
+
+int requireId(const mjModel* m, mjtObj type, const std::string& name) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw MujocoError("model has no element named '" + name + "'");
+  return id;
+}
+
+}  // namespace
+
+const char* toString(Validity v) {
+  switch (v) {
+    case Validity::Valid: return "valid";
+    case Validity::JointLimit: return "joint limit";
+    case Validity::SelfCollision: return "robot self-collision";
+    case Validity::RobotTable: return "robot touches the table";
+    case Validity::RobotObstacle: return "robot touches a static obstacle";
+    case Validity::ObjectOffTable: return "object off the table";
+  }
+  return "unknown";
+}
+
+World::World(Scene scene) : scene_(std::move(scene)) {
+  installMujocoHandlers();
+  mjcf_ = buildSceneMjcf(scene_);
+  model_ = loadModelFromXml(mjcf_, "scene '" + scene_.name + "'");
+  const mjModel* m = model_.get();
+
+  tcp_site_ = requireId(m, mjOBJ_SITE, "tcp");
+  for (int j = 0; j < panda::kDof; ++j) {
+    const int id = requireId(m, mjOBJ_JOINT, fmt::format("joint{}", j + 1));
+    robot_qpos_.push_back(m->jnt_qposadr[id]);
+    robot_dof_.push_back(m->jnt_dofadr[id]);
+  }
+  for (int i = 0; i < numObjects(); ++i) {
+    const int jx = requireId(m, mjOBJ_JOINT, fmt::format("obj{}_x", i));
+    object_qpos_.push_back(m->jnt_qposadr[jx]);
+    object_dof_.push_back(m->jnt_dofadr[jx]);
+    object_body_.push_back(requireId(m, mjOBJ_BODY, objectBodyName(i)));
+  }
+
+  // Classify geoms once so that contact checks are table lookups.
+  geom_role_.assign(m->ngeom, GeomRole::Other);
+  geom_object_.assign(m->ngeom, -1);
+  const int robot_root = requireId(m, mjOBJ_BODY, "robot_base");
+  const int table = requireId(m, mjOBJ_GEOM, "table");
+  for (int g = 0; g < m->ngeom; ++g) {
+    int b = m->geom_bodyid[g];
+    if (g == table) {
+      geom_role_[g] = GeomRole::Table;
+      continue;
+    }
+    if (m->geom_contype[g] == kBitObstacle) geom_role_[g] = GeomRole::Obstacle;
+    for (int i = 0; i < numObjects(); ++i)
+      if (b == object_body_[i]) geom_role_[g] = GeomRole::Object, geom_object_[g] = i;
+    while (b > 0 && b != robot_root) b = m->body_parentid[b];
+    if (b == robot_root) geom_role_[g] = GeomRole::Robot;
+  }
+}
+
+MjDataPtr World::makeData() const {
+  MjDataPtr d(mj_makeData(model_.get()));
+  if (!d) throw MujocoError("mj_makeData failed");
+  return d;
+}
+
+void World::loadState(const State& q, mjData* d) const {
+  const mjModel* m = model_.get();
+  if (q.numObjects() != numObjects())
+    throw std::invalid_argument(fmt::format("state has {} objects, the world {}", q.numObjects(), numObjects()));
+  d->time = 0;
+  mju_zero(d->qvel, m->nv);
+  mju_zero(d->qacc_warmstart, m->nv);
+  mju_zero(d->qfrc_applied, m->nv);
+  mju_zero(d->xfrc_applied, 6 * m->nbody);
+  if (m->nu) mju_zero(d->ctrl, m->nu);
+  std::memset(d->warning, 0, sizeof(d->warning));
+  const panda::Joints r = q.robot();
+  for (int j = 0; j < panda::kDof; ++j) d->qpos[robot_qpos_[j]] = r[j];
+  for (int i = 0; i < numObjects(); ++i) {
+    const Pose2 p = q.object(i);
+    const Twist2 v = q.objectVelocity(i);
+    mjtNum* qp = d->qpos + object_qpos_[i];
+    mjtNum* qv = d->qvel + object_dof_[i];
+    qp[0] = p.x, qp[1] = p.y, qp[2] = p.yaw;
+    qv[0] = v.vx, qv[1] = v.vy, qv[2] = v.omega;
+  }
+  mj_kinematics(m, d);
+}
+
+State World::readState(const mjData* d) const {
+  State q(numObjects());
+  panda::Joints r;
+  for (int j = 0; j < panda::kDof; ++j) r[j] = d->qpos[robot_qpos_[j]];
+  q.setRobot(r);
+  for (int i = 0; i < numObjects(); ++i) {
+    const mjtNum* qp = d->qpos + object_qpos_[i];
+    const mjtNum* qv = d->qvel + object_dof_[i];
+    q.setObject(i, {qp[0], qp[1], qp[2]});
+    q.setObjectVelocity(i, {qv[0], qv[1], qv[2]});
+  }
+  return q;
+}
+
+State World::initialState() const {
+  if (!scene_.robot.initial_joints)
+    throw std::invalid_argument("scene '" + scene_.name + "': robot.initial_joints is not set");
+  State q(numObjects());
+  q.setRobot(*scene_.robot.initial_joints);
+  for (int i = 0; i < numObjects(); ++i) q.setObject(i, scene_.objects[i].pose);
+  return q;
+}
+
+bool World::onTable(double x, double y) const {
+  const TableSpec& t = scene_.table;
+  return std::abs(x - t.center_x) <= t.size_x / 2 && std::abs(y - t.center_y) <= t.size_y / 2;
+}
+
+ContactSummary World::summarizeContacts(const mjData* d) const {
+  ContactSummary s;
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    GeomRole a = geom_role_[con.geom1], b = geom_role_[con.geom2];
+    int obj = geom_object_[con.geom1] >= 0 ? geom_object_[con.geom1] : geom_object_[con.geom2];
+    if (b == GeomRole::Robot) std::swap(a, b);
+    if (a != GeomRole::Robot) continue;
+    Validity v = Validity::Valid;
+    switch (b) {
+      case GeomRole::Robot: v = Validity::SelfCollision; break;
+      case GeomRole::Table: v = Validity::RobotTable; break;
+      case GeomRole::Obstacle: v = Validity::RobotObstacle; break;
+      case GeomRole::Object:
+        s.robot_touches_object = true;
+        s.touched_objects.push_back(obj);
+        break;
+      case GeomRole::Other: break;
+    }
+    if (s.validity == Validity::Valid) s.validity = v;
+  }
+  std::sort(s.touched_objects.begin(), s.touched_objects.end());
+  s.touched_objects.erase(std::unique(s.touched_objects.begin(), s.touched_objects.end()), s.touched_objects.end());
+  return s;
+}
+
+Validity World::checkPositions(const mjData* d) const {
+  for (int j = 0; j < panda::kDof; ++j) {
+    const double qj = d->qpos[robot_qpos_[j]];
+    if (qj < panda::kJointLower[j] || qj > panda::kJointUpper[j]) return Validity::JointLimit;
+  }
+  for (int i = 0; i < numObjects(); ++i) {
+    const mjtNum* qp = d->qpos + object_qpos_[i];
+    if (!onTable(qp[0], qp[1])) return Validity::ObjectOffTable;
+  }
+  return Validity::Valid;
+}
+
+Validity World::validity(const State& q, mjData* scratch) const {
+  loadState(q, scratch);
+  const Validity positions = checkPositions(scratch);
+  if (positions != Validity::Valid) return positions;
+  mj_collision(model_.get(), scratch);
+  checkSimulationWarnings(scratch);
+  return summarizeContacts(scratch).validity;
+}
+
+bool World::robotInCollision(const State& q, mjData* scratch) const {
+  loadState(q, scratch);
+  mj_collision(model_.get(), scratch);
+  checkSimulationWarnings(scratch);
+  const ContactSummary s = summarizeContacts(scratch);
+  return s.validity != Validity::Valid || s.robot_touches_object;
+}
+
+}  // namespace kdrrf

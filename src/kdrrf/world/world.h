@@ -1,0 +1,82 @@
+// The world: a scene compiled into a MuJoCo model, shared read-only by every thread, with the
+// name-to-id lookups resolved once, conversions between State and mjData, and the validity test
+// Q_valid of the paper (Sec. III-A). Each thread brings its own mjData (makeData()).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "kdrrf/model/mujoco_support.h"
+#include "kdrrf/model/scene.h"
+#include "kdrrf/world/state.h"
+
+namespace kdrrf {
+
+// Why a state is not in Q_valid (or Valid).
+enum class Validity { Valid, JointLimit, SelfCollision, RobotTable, RobotObstacle, ObjectOffTable };
+const char* toString(Validity v);
+
+// What collides with what in the contacts of one mjData.
+struct ContactSummary {
+  Validity validity = Validity::Valid;
+  bool robot_touches_object = false;
+  std::vector<int> touched_objects;  // objects the robot touches, ascending, no repeats
+};
+
+class World {
+ public:
+  explicit World(Scene scene);
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const Scene& scene() const { return scene_; }
+  const mjModel* model() const { return model_.get(); }
+  int numObjects() const { return static_cast<int>(scene_.objects.size()); }
+  MjDataPtr makeData() const;
+
+  // The MJCF the model was compiled from (for export and debugging).
+  const std::string& mjcf() const { return mjcf_; }
+
+  // Writes q into d as the start of a rollout: qpos, object velocities, arm at rest, a cold
+  // solver (qacc_warmstart = 0), no applied forces, time 0, warnings cleared; then runs
+  // mj_kinematics so that positions and frames are current.
+  void loadState(const State& q, mjData* d) const;
+  // Reads q from d's qpos and qvel.
+  State readState(const mjData* d) const;
+  // The scene's objects at rest and the arm at its initial joints. Throws if the scene gives no
+  // initial joints (tasks/scene_generator computes them).
+  State initialState() const;
+
+  // Q_valid for the contacts and positions currently in d (after mj_collision or mj_step).
+  ContactSummary summarizeContacts(const mjData* d) const;
+  Validity checkPositions(const mjData* d) const;  // joint limits, objects on the table
+  // Q_valid of a state: loads it into scratch, runs mj_kinematics + mj_collision, checks.
+  Validity validity(const State& q, mjData* scratch) const;
+  // Whether the arm at q touches anything at all (table, obstacle, object or itself): Q^R_free.
+  bool robotInCollision(const State& q, mjData* scratch) const;
+
+  // Ids resolved at construction.
+  int tcpSite() const { return tcp_site_; }
+  int robotDof(int j) const { return robot_dof_[j]; }
+  int robotQpos(int j) const { return robot_qpos_[j]; }
+  int objectQpos(int i) const { return object_qpos_[i]; }  // x; y and yaw follow
+  int objectDof(int i) const { return object_dof_[i]; }
+  int objectBody(int i) const { return object_body_[i]; }
+
+  // True when the point lies on the table top.
+  bool onTable(double x, double y) const;
+
+ private:
+  enum class GeomRole : signed char { Other, Robot, Object, Obstacle, Table };
+
+  Scene scene_;
+  std::string mjcf_;
+  MjModelPtr model_;
+  int tcp_site_ = -1;
+  std::vector<int> robot_qpos_, robot_dof_;
+  std::vector<int> object_qpos_, object_dof_, object_body_;
+  std::vector<GeomRole> geom_role_;
+  std::vector<int> geom_object_;  // object index of an object geom, -1 otherwise
+};
+
+}  // namespace kdrrf
