@@ -1,61 +1,22 @@
-// kdrrf command-line tool.
+// kdrrf command-line tool: every subcommand lives in its own file and registers itself here.
 #include <cstdio>
 #include <exception>
 
 #include <CLI/CLI.hpp>
-#include <fmt/format.h>
 
+#include "kdrrf/cli/commands.h"
 #include "kdrrf/model/mujoco_support.h"
-#include "kdrrf/world/kinematics.h"
-#include "kdrrf/world/transition.h"
-
-namespace {
-
-using namespace kdrrf;
-
-// One object in front of the arm, pushed by a scripted twist: shows Gamma end to end.
-int runDemo() {
-  Scene scene;
-  scene.name = "demo";
-  ObjectSpec box;
-  box.id = "box";
-  box.pose = {0.55, 0.0, 0.0};
-  scene.objects.push_back(box);
-  World world(scene);
-  MjDataPtr d = world.makeData();
-  Rng rng(1);
-  const auto start = solvePlanarIk(world, d.get(), {0.42, 0.0, kPi / 2}, scene.robot.push_height,
-                                   {0, 0, 0, -2.2, 0, 2.2, 0.8}, rng);
-  if (!start) throw std::runtime_error("demo: no IK solution for the start pose");
-  State q(1);
-  q.setRobot(*start);
-  q.setObject(0, box.pose);
-  TransitionFunction gamma(world);
-  fmt::print("kdrrf demo: push one box with the twist (0.1, 0, 0) for 2 s (10 controls of 0.2 s)\n");
-  for (int k = 0; k <= 10; ++k) {
-    setArm(world, d.get(), q.robot());
-    const TcpPose tcp = tcpPose(world, d.get());
-    const Pose2 b = q.object(0);
-    fmt::print("t={:4.2f} s  tcp=({:.3f}, {:.3f}, {:.3f}) yaw={:+.3f}  box=({:.3f}, {:.3f}, {:+.3f})\n", 0.2 * k,
-               tcp.position.x(), tcp.position.y(), tcp.position.z(), tcp.yaw(), b.x, b.y, b.yaw);
-    if (k == 10) break;
-    const TransitionResult r = gamma(d.get(), q, {0.1, 0.0, 0.0}, 0.2);
-    if (!r.ok()) throw std::runtime_error(std::string("demo: push failed: ") + r.reason);
-    q = r.state;
-  }
-  return 0;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   kdrrf::installMujocoHandlers();
   CLI::App app{"kdrrf: kinodynamic rapidly-exploring random forests for rearrangement planning"};
   app.require_subcommand(1);
-  CLI::App* demo = app.add_subcommand("demo", "Push one object with a scripted twist and print the state");
-  CLI11_PARSE(app, argc, argv);
+  kdrrf::cli::registerDemoCommand(app);
+  kdrrf::cli::registerSceneCommands(app);
   try {
-    if (*demo) return runDemo();
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "kdrrf: error: %s\n", e.what());
     return 1;

@@ -1,0 +1,12 @@
+// Each CLI subcommand family registers itself on the app; main.cpp only calls these.
+// A command's callback throws on error; main prints "kdrrf: error: ..." and exits with 1.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace kdrrf::cli {
+
+void registerDemoCommand(CLI::App& app);
+void registerSceneCommands(CLI::App& app);
+
+}  // namespace kdrrf::cli
