@@ -1,0 +1,39 @@
+// Small hand-built scenes shared by the tests.
+#pragma once
+
+#include <optional>
+
+#include <gtest/gtest.h>
+
+#include "kdrrf/world/kinematics.h"
+#include "kdrrf/world/transition.h"
+
+namespace kdrrf::testing {
+
+inline ObjectSpec cube(const std::string& id, double x, double y, double yaw = 0.0) {
+  ObjectSpec o;
+  o.id = id;
+  o.pose = {x, y, yaw};
+  return o;
+}
+
+// A joint configuration the IK solver starts from: elbow up, hand over the table.
+inline constexpr panda::Joints kReadyJoints = {0.0, 0.3, 0.0, -2.2, 0.0, 2.5, 0.8};
+
+// Arm joints with the tool at `pose` on the manifold, or a test failure.
+inline panda::Joints armAt(const World& world, mjData* d, const Pose2& pose, std::uint64_t seed = 1) {
+  Rng rng(seed);
+  const auto q = solvePlanarIk(world, d, pose, world.scene().robot.push_height, kReadyJoints, rng);
+  EXPECT_TRUE(q.has_value()) << "no IK solution at " << pose.x << ", " << pose.y << ", " << pose.yaw;
+  return q.value_or(kReadyJoints);
+}
+
+// The scene's objects at rest with the arm's tool at `pose`.
+inline State stateWithArmAt(const World& world, mjData* d, const Pose2& pose) {
+  State q(world.numObjects());
+  for (int i = 0; i < world.numObjects(); ++i) q.setObject(i, world.scene().objects[i].pose);
+  q.setRobot(armAt(world, d, pose));
+  return q;
+}
+
+}  // namespace kdrrf::testing

@@ -1,0 +1,174 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+
+namespace kdrrf {
+namespace {
+
+using testing::cube;
+using testing::stateWithArmAt;
+
+// Random twists for 2 s keep the tool at the pushing height and pointing down.
+TEST(Transition, StaysOnTheManifoldUnderRandomTwists) {
+  World world(Scene{});
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  const double h = world.scene().robot.push_height;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    Rng rng(seed);
+    State q = stateWithArmAt(world, d.get(), {0.5, 0.0, uniform(rng, -kPi, kPi)});
+    double max_dz = 0, max_tilt = 0, simulated = 0;
+    const auto watch = [&](int, const mjData* data) {
+      const TcpPose p = tcpPose(world, data);  // kinematics of the step's start configuration
+      max_dz = std::max(max_dz, std::abs(p.position.z() - h));
+      max_tilt = std::max(max_tilt, p.tilt());
+    };
+    for (int attempts = 0; simulated < 2.0 - 1e-9 && attempts < 40; ++attempts) {
+      const Twist2 v{uniform(rng, -0.2, 0.2), uniform(rng, -0.2, 0.2), uniform(rng, -1, 1)};
+      const TransitionResult r = gamma(d.get(), q, v, 0.2, watch);
+      if (!r.ok()) continue;  // out of reach or near a singularity: draw another twist
+      q = r.state;
+      simulated += 0.2;
+    }
+    EXPECT_NEAR(simulated, 2.0, 1e-9) << "seed " << seed;
+    setArm(world, d.get(), q.robot());
+    const TcpPose end = tcpPose(world, d.get());
+    max_dz = std::max(max_dz, std::abs(end.position.z() - h));
+    max_tilt = std::max(max_tilt, end.tilt());
+    EXPECT_LT(max_dz, 0.002) << "seed " << seed;
+    EXPECT_LT(max_tilt, kPi / 180) << "seed " << seed;
+  }
+}
+
+TEST(Transition, TwistMovesTheToolAsCommanded) {
+  World world(Scene{});
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  const State q = stateWithArmAt(world, d.get(), {0.45, 0.1, 0.3});
+  const TransitionResult r = gamma(d.get(), q, {0.1, -0.05, 0.5}, 0.4);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  setArm(world, d.get(), r.state.robot());
+  const TcpPose p = tcpPose(world, d.get());
+  EXPECT_NEAR(p.position.x(), 0.45 + 0.04, 2e-3);
+  EXPECT_NEAR(p.position.y(), 0.1 - 0.02, 2e-3);
+  EXPECT_NEAR(wrapAngle(p.yaw() - 0.3), 0.2, 5e-3);
+}
+
+TEST(Transition, PushMovesTheObjectInTheTwistDirection) {
+  Scene s;
+  s.objects = {cube("a", 0.55, 0.0)};
+  World world(s);
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  // Fingers side by side along x (yaw pi/2): the leading finger pushes the cube's face.
+  const State q = stateWithArmAt(world, d.get(), {0.48, 0.0, kPi / 2});
+  const TransitionResult r = gamma(d.get(), q, {0.15, 0.0, 0.0}, 0.8);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  const Pose2 after = r.state.object(0);
+  EXPECT_GT(after.x - 0.55, 0.03);
+  EXPECT_LT(std::abs(after.y), 0.01);
+  EXPECT_EQ(r.touched_objects, std::vector<int>{0});
+}
+
+TEST(Transition, ObjectStopsSoonAfterContactEnds) {
+  Scene s;
+  s.objects = {cube("a", 0.55, 0.0)};
+  World world(s);
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  const State q = stateWithArmAt(world, d.get(), {0.48, 0.0, kPi / 2});
+  TransitionResult r = gamma(d.get(), q, {0.2, 0.0, 0.0}, 0.6);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  // Pull back: the cube slides on, then table friction stops it.
+  r = gamma(d.get(), r.state, {-0.2, 0.0, 0.0}, 0.2);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  const Twist2 v = r.state.objectVelocity(0);
+  EXPECT_LT(std::hypot(v.vx, v.vy), 1e-3);
+}
+
+TEST(Transition, TwistThatTouchesNothingMovesNoObject) {
+  Scene s;
+  s.objects = {cube("a", 0.7, 0.3), cube("b", 0.7, -0.3)};
+  World world(s);
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  const State q = stateWithArmAt(world, d.get(), {0.4, 0.0, 0.0});
+  const TransitionResult r = gamma(d.get(), q, {0.1, 0.0, 0.5}, 0.6);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_TRUE(r.touched_objects.empty());
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(r.state.object(i), q.object(i));
+    EXPECT_EQ(r.state.objectVelocity(i), Twist2{});
+  }
+}
+
+TEST(Transition, SameInputsGiveBitIdenticalOutputs) {
+  Scene s;
+  s.objects = {cube("a", 0.55, 0.0), cube("b", 0.6, 0.06, 0.4)};
+  World world(s);
+  MjDataPtr d1 = world.makeData(), d2 = world.makeData();
+  TransitionFunction gamma(world);
+  const State q = stateWithArmAt(world, d1.get(), {0.48, 0.0, kPi / 2});
+  const TransitionResult a = gamma(d1.get(), q, {0.2, 0.05, 0.3}, 0.8);
+  // A different mjData that has seen another rollout first must give the same result.
+  (void)gamma(d2.get(), q, {-0.1, 0.1, -1.0}, 0.4);
+  const TransitionResult b = gamma(d2.get(), q, {0.2, 0.05, 0.3}, 0.8);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a.state, b.state);
+  EXPECT_FALSE(a.touched_objects.empty());
+  // Chaining two controls equals the rollout continued in the same mjData.
+  const TransitionResult first = gamma(d1.get(), q, {0.2, 0.0, 0.0}, 0.4);
+  const TransitionResult chained = gamma(d1.get(), first.state, {0.1, 0.1, 0.0}, 0.4);
+  (void)gamma(d2.get(), q, {0.2, 0.0, 0.0}, 0.4);
+  const TransitionResult continued = gamma.rollout(d2.get(), {0.1, 0.1, 0.0}, 0.4);
+  EXPECT_EQ(chained.state, continued.state);
+}
+
+TEST(Transition, TwistIntoAStaticObstacleIsInvalid) {
+  Scene s;
+  ObstacleSpec wall;
+  wall.id = "wall";
+  wall.size_x = 0.04, wall.size_y = 0.4, wall.size_z = 0.15;
+  wall.pose = {0.6, 0.0, 0.0};
+  s.obstacles.push_back(wall);
+  World world(s);
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  const State q = stateWithArmAt(world, d.get(), {0.45, 0.0, 0.0});
+  const TransitionResult r = gamma(d.get(), q, {0.2, 0.0, 0.0}, 1.0);
+  EXPECT_EQ(r.status, TransitionStatus::Invalid);
+  EXPECT_EQ(r.validity, Validity::RobotObstacle);
+  EXPECT_LT(r.steps, gamma.stepsFor(1.0));
+}
+
+TEST(Transition, RejectsTwistsOutsideTheBoundsAndBadDurations) {
+  World world(Scene{});
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  const State q = stateWithArmAt(world, d.get(), {0.45, 0.0, 0.0});
+  EXPECT_THROW(gamma(d.get(), q, {0.25, 0.0, 0.0}, 0.2), std::invalid_argument);
+  EXPECT_THROW(gamma(d.get(), q, {0.0, 0.0, -1.5}, 0.2), std::invalid_argument);
+  EXPECT_THROW(gamma(d.get(), q, {0.0, std::nan(""), 0.0}, 0.2), std::invalid_argument);
+  EXPECT_THROW(gamma(d.get(), q, {0.1, 0.0, 0.0}, 0.201), std::invalid_argument);
+  EXPECT_THROW(gamma(d.get(), q, {0.1, 0.0, 0.0}, 0.0), std::invalid_argument);
+  TransitionParams slow;
+  slow.max_linear_speed = 0.1;
+  TransitionFunction real_robot(world, slow);
+  EXPECT_THROW(real_robot(d.get(), q, {0.15, 0.0, 0.0}, 0.2), std::invalid_argument);
+}
+
+TEST(Transition, StartOffTheManifoldIsAProjectionFailure) {
+  World world(Scene{});
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  State q(0);
+  q.setRobot(testing::kReadyJoints);  // hand well above the table
+  const TransitionResult r = gamma(d.get(), q, {0.1, 0.0, 0.0}, 0.2);
+  EXPECT_EQ(r.status, TransitionStatus::ProjectionFailed);
+  EXPECT_EQ(r.steps, 0);
+}
+
+}  // namespace
+}  // namespace kdrrf

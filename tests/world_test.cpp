@@ -1,0 +1,154 @@
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+#include "kdrrf/model/mjcf_builder.h"
+
+namespace kdrrf {
+namespace {
+
+using testing::cube;
+using testing::stateWithArmAt;
+
+Scene twoCubes() {
+  Scene s;
+  s.objects = {cube("a", 0.55, 0.0), cube("b", 0.6, 0.2)};
+  ObstacleSpec wall;
+  wall.id = "wall";
+  wall.size_x = 0.05, wall.size_y = 0.3, wall.size_z = 0.12;
+  wall.pose = {0.75, -0.2, 0.0};
+  s.obstacles.push_back(wall);
+  return s;
+}
+
+TEST(World, StateRoundTripsThroughMjData) {
+  World world(twoCubes());
+  MjDataPtr d = world.makeData();
+  State q = stateWithArmAt(world, d.get(), {0.4, 0.0, 0.0});
+  q.setObjectVelocity(1, {0.1, -0.05, 0.3});
+  world.loadState(q, d.get());
+  EXPECT_EQ(world.readState(d.get()), q);
+  EXPECT_EQ(world.model()->nq, panda::kDof + 3 * world.numObjects());
+}
+
+TEST(World, NodeStateIsCompact) {
+  State q(36);
+  // 7 joints + 36 poses + 36 velocities as doubles, plus the vector header.
+  EXPECT_LE(q.memoryBytes(), 2048u);
+}
+
+TEST(World, RestingStateIsValidAndTouchesNothing) {
+  World world(twoCubes());
+  MjDataPtr d = world.makeData();
+  const State q = stateWithArmAt(world, d.get(), {0.4, 0.0, 0.0});
+  EXPECT_EQ(world.validity(q, d.get()), Validity::Valid);
+  EXPECT_FALSE(world.robotInCollision(q, d.get()));
+}
+
+// The partial pipeline (kinematics + collision) must find the same contacts as mj_forward.
+TEST(World, PartialPipelineMatchesForward) {
+  World world(twoCubes());
+  MjDataPtr a = world.makeData(), b = world.makeData();
+  Rng rng(4);
+  for (int k = 0; k < 40; ++k) {
+    State q(world.numObjects());
+    panda::Joints j;
+    for (int i = 0; i < panda::kDof; ++i) j[i] = uniform(rng, panda::kJointLower[i], panda::kJointUpper[i]);
+    q.setRobot(j);
+    for (int i = 0; i < world.numObjects(); ++i) q.setObject(i, world.scene().objects[i].pose);
+    const Validity partial = world.validity(q, a.get());
+    world.loadState(q, b.get());
+    mj_forward(world.model(), b.get());
+    ASSERT_EQ(a->ncon, b->ncon);
+    Validity full = world.checkPositions(b.get());
+    if (full == Validity::Valid) full = world.summarizeContacts(b.get()).validity;
+    EXPECT_EQ(partial, full);
+  }
+}
+
+TEST(World, TouchingAnObjectIsValidButNotFree) {
+  World world(twoCubes());
+  MjDataPtr d = world.makeData();
+  // Tool centred on cube a: fingers straddle or hit it.
+  const State q = stateWithArmAt(world, d.get(), {0.55 - 0.03, 0.0, kPi / 2});
+  EXPECT_EQ(world.validity(q, d.get()), Validity::Valid);
+  EXPECT_TRUE(world.robotInCollision(q, d.get()));
+}
+
+TEST(World, RobotOnTheTableIsInvalid) {
+  World world(twoCubes());
+  MjDataPtr d = world.makeData();
+  State q = stateWithArmAt(world, d.get(), {0.45, -0.2, 0.0});
+  // Lower the wrist: joint 2 forward pushes the hand into the table.
+  panda::Joints j = q.robot();
+  j[1] += 0.15;
+  q.setRobot(j);
+  EXPECT_EQ(world.validity(q, d.get()), Validity::RobotTable);
+}
+
+TEST(World, ObjectOffTheTableIsInvalid) {
+  World world(twoCubes());
+  MjDataPtr d = world.makeData();
+  State q = stateWithArmAt(world, d.get(), {0.4, 0.0, 0.0});
+  q.setObject(1, {0.6, 0.6, 0.0});  // the table spans y in [-0.5, 0.5]
+  EXPECT_EQ(world.validity(q, d.get()), Validity::ObjectOffTable);
+}
+
+TEST(World, JointOutsideLimitsIsInvalid) {
+  World world(twoCubes());
+  MjDataPtr d = world.makeData();
+  State q = stateWithArmAt(world, d.get(), {0.4, 0.0, 0.0});
+  panda::Joints j = q.robot();
+  j[3] = -0.01;  // joint 4 must stay below -0.0698
+  q.setRobot(j);
+  EXPECT_EQ(world.validity(q, d.get()), Validity::JointLimit);
+}
+
+TEST(World, FoldedArmCollidesWithItself) {
+  World world(Scene{});
+  MjDataPtr d = world.makeData();
+  State q(0);
+  // Elbow fully folded with the wrist bent back: the hand meets the upper arm.
+  q.setRobot({0.0, 0.0, 0.0, -3.0, 0.0, 0.2, 0.0});
+  const Validity v = world.validity(q, d.get());
+  EXPECT_EQ(v, Validity::SelfCollision) << toString(v);
+}
+
+TEST(World, SnapshotRestoresBitIdenticalReplay) {
+  World world(twoCubes());
+  MjDataPtr d = world.makeData();
+  const State q = stateWithArmAt(world, d.get(), {0.45, 0.0, kPi / 2});
+  TransitionFunction gamma(world);
+  ASSERT_TRUE(gamma(d.get(), q, {0.15, 0.0, 0.0}, 0.2).ok());  // into contact with cube a
+  const SimSnapshot snap = SimSnapshot::capture(world.model(), d.get());
+  ASSERT_TRUE(gamma.rollout(d.get(), {0.1, 0.05, 0.2}, 0.2).ok());
+  const State first = world.readState(d.get());
+  snap.restore(world.model(), d.get());
+  ASSERT_TRUE(gamma.rollout(d.get(), {0.1, 0.05, 0.2}, 0.2).ok());
+  EXPECT_EQ(world.readState(d.get()), first);
+}
+
+TEST(World, MujocoErrorsThrowInsteadOfExiting) {
+  EXPECT_THROW(mju_error("deliberate"), MujocoError);
+  EXPECT_THROW(loadModelFromXml("<mujoco><worldbody><geom type='nonsense'/></worldbody></mujoco>", "bad"),
+               MujocoError);
+}
+
+// A full contact buffer is an error, not a silently dropped contact.
+TEST(World, FullContactBufferIsAnError) {
+  Scene s;
+  for (int i = 0; i < 4; ++i) s.objects.push_back(cube(fmt::format("c{}", i), 0.5 + 0.01 * i, 0.0));
+  std::string xml = buildSceneMjcf(s);
+  const std::string size = "<size nconmax=\"";
+  const size_t at = xml.find(size);
+  ASSERT_NE(at, std::string::npos);
+  xml.replace(at, xml.find('"', at + size.size()) - at, "<size nconmax=\"2");
+  MjModelPtr m = loadModelFromXml(xml, "tiny buffer");
+  MjDataPtr d(mj_makeData(m.get()));
+  for (int i = 0; i < 4; ++i) d->qpos[panda::kDof + 3 * i] = 0.5 + 0.01 * i;  // overlapping cubes
+  mj_forward(m.get(), d.get());
+  EXPECT_THROW(checkSimulationWarnings(d.get()), MujocoError);
+}
+
+}  // namespace
+}  // namespace kdrrf
