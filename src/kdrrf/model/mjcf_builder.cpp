@@ -40,7 +40,7 @@ std::string buildSceneMjcf(const Scene& scene) {
   xml += "  <compiler angle=\"radian\"/>\n";
   xml += fmt::format(
       "  <option timestep=\"{:.17g}\" gravity=\"0 0 0\" integrator=\"Euler\" cone=\"pyramidal\" "
-      "solver=\"Newton\" iterations=\"50\" tolerance=\"1e-10\"/>\n",
+      "solver=\"Newton\" jacobian=\"sparse\" iterations=\"50\" tolerance=\"1e-10\"/>\n",
       scene.physics.timestep);
   xml += fmt::format("  <size nconmax=\"{}\" njmax=\"{}\"/>\n", nconmax, njmax);
   xml += "  <visual><global offwidth=\"1280\" offheight=\"960\"/></visual>\n";

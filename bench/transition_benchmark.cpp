@@ -1,0 +1,76 @@
+// Cost of the transition function Gamma per simulated second, for N = 9, 20 and 36 objects in a
+// grid on the table, with the tool pushing into the clutter (contacts) or moving beside it.
+// Run: ./build/transition_benchmark  (reports real time per simulated second as "time").
+#include <benchmark/benchmark.h>
+#include <fmt/format.h>
+
+#include "kdrrf/world/kinematics.h"
+#include "kdrrf/world/transition.h"
+
+namespace {
+
+using namespace kdrrf;
+
+Scene gridScene(int n) {
+  Scene s;
+  s.name = fmt::format("grid{}", n);
+  const int cols = 6;
+  for (int i = 0; i < n; ++i) {
+    ObjectSpec o;
+    o.id = fmt::format("o{}", i);
+    o.pose = {0.5 + 0.07 * (i / cols), -0.175 + 0.07 * (i % cols), 0.0};
+    s.objects.push_back(o);
+  }
+  return s;
+}
+
+void runGamma(benchmark::State& st, bool into_clutter) {
+  const int n = static_cast<int>(st.range(0));
+  World world(gridScene(n));
+  MjDataPtr d = world.makeData();
+  Rng rng(1);
+  const Pose2 start = into_clutter ? Pose2{0.43, 0.035, kPi / 2} : Pose2{0.35, 0.0, 0.0};
+  const auto joints = solvePlanarIk(world, d.get(), start, world.scene().robot.push_height,
+                                    {0, 0.3, 0, -2.2, 0, 2.5, 0.8}, rng);
+  if (!joints) {
+    st.SkipWithError("no IK solution for the start pose");
+    return;
+  }
+  State q(n);
+  q.setRobot(*joints);
+  for (int i = 0; i < n; ++i) q.setObject(i, world.scene().objects[i].pose);
+  TransitionFunction gamma(world);
+  const Twist2 v = into_clutter ? Twist2{0.15, 0.0, 0.0} : Twist2{0.0, 0.15, 0.0};
+  const double duration = 0.4;
+  long contacts = 0;
+  for (auto _ : st) {
+    const TransitionResult r = gamma(d.get(), q, v, duration);
+    if (!r.ok()) {
+      st.SkipWithError(r.reason.c_str());
+      return;
+    }
+    contacts += static_cast<long>(r.touched_objects.size());
+    benchmark::DoNotOptimize(r.state);
+  }
+  // Real time per simulated second: scale the per-iteration time by 1 / duration.
+  st.counters["sim_s_per_wall_s"] =
+      benchmark::Counter(duration * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters["touched"] = static_cast<double>(contacts) / static_cast<double>(st.iterations());
+  st.counters["steps"] = gamma.stepsFor(duration);
+}
+
+void BM_GammaIntoClutter(benchmark::State& st) { runGamma(st, true); }
+void BM_GammaFreeMotion(benchmark::State& st) { runGamma(st, false); }
+
+BENCHMARK(BM_GammaIntoClutter)->Arg(9)->Arg(20)->Arg(36)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GammaFreeMotion)->Arg(9)->Arg(20)->Arg(36)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  installMujocoHandlers();
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
