@@ -62,6 +62,9 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     result.status = status;
     result.reason = std::move(reason);
     result.state = world_.readState(d);
+    mj_kinematics(world_.model(), d);
+    const TcpPose p = tcpPose(world_, d);
+    result.tcp = {p.position.x(), p.position.y(), p.yaw()};
     return result;
   };
 

@@ -38,6 +38,7 @@ const char* toString(TransitionStatus s);
 
 struct TransitionResult {
   State state;                          // the state after the last step taken
+  Pose2 tcp;                            // planar pose of the tool centre point in that state
   TransitionStatus status = TransitionStatus::Ok;
   Validity validity = Validity::Valid;  // when status == Invalid
   std::string reason;                   // human-readable cause when status != Ok

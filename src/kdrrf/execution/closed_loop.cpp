@@ -1,0 +1,113 @@
+#include "kdrrf/execution/closed_loop.h"
+
+#include <cmath>
+
+namespace kdrrf {
+
+const char* toString(RunOutcome o) {
+  switch (o) {
+    case RunOutcome::Goal: return "goal";
+    case RunOutcome::Budget: return "budget";
+    case RunOutcome::OpenLoopMiss: return "open-loop-miss";
+    case RunOutcome::ExecutionFailed: return "execution-failed";
+    case RunOutcome::Cancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Tool centre point path lengths per phase, from the recorded frames.
+void measurePaths(RunResult& r) {
+  for (size_t k = 1; k < r.trajectory.size(); ++k) {
+    const TrajectoryFrame& a = r.trajectory[k - 1];
+    const TrajectoryFrame& b = r.trajectory[k];
+    const double d = std::sqrt((b.tcp[0] - a.tcp[0]) * (b.tcp[0] - a.tcp[0]) +
+                               (b.tcp[1] - a.tcp[1]) * (b.tcp[1] - a.tcp[1]) +
+                               (b.tcp[2] - a.tcp[2]) * (b.tcp[2] - a.tcp[2]));
+    (b.phase == TrajectoryFrame::Phase::Transit ? r.transit_path_length_m : r.rearrange_path_length_m) += d;
+  }
+}
+
+}  // namespace
+
+RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& executor, const RunOptions& options) {
+  RunResult result;
+  result.params = planner.params().toJson();
+  result.budget_s = options.budget_s;
+  PlanningClock clock;
+  const TerminationCondition ptc = planningBudget(clock, options.budget_s, options.cancel);
+
+  State q = executor.observe();
+  result.heuristic_start = task.heuristic(q, planner.toolPose(q));
+  bool goal = task.goal(q, planner.toolPose(q));
+  for (int cycle = 0; !goal; ++cycle) {
+    if (options.cancel && options.cancel->load()) {
+      result.outcome = RunOutcome::Cancelled;
+      break;
+    }
+    if (clock.elapsed() >= options.budget_s) {
+      result.outcome = RunOutcome::Budget;
+      break;
+    }
+    CycleRecord rec;
+    rec.cycle = cycle;
+    const double before = clock.elapsed();
+    clock.start();
+    std::optional<MotionSegment> segment = planner.plan(q, ptc);
+    clock.stop();
+    rec.planning_time_s = clock.elapsed() - before;
+    rec.stats = planner.stats();
+    if (!segment) {
+      result.cycles.push_back(std::move(rec));
+      if (options.on_cycle) options.on_cycle(result.cycles.back(), clock.elapsed());
+      result.outcome = options.cancel && options.cancel->load() ? RunOutcome::Cancelled : RunOutcome::Budget;
+      break;
+    }
+    rec.planned = true;
+    rec.reason = toString(segment->reason);
+    rec.tree = segment->tree;
+    rec.num_controls = static_cast<int>(segment->controls.size());
+    rec.transit = segment->transit.size() >= 2;
+    rec.heuristic_predicted = segment->predicted_heuristic;
+    rec.controls = segment->controls;
+    rec.transit_path = segment->transit;
+
+    // Alg. 1, lines 7-8: transit to the tree's root, execute the controls, observe.
+    executor.setLabels(cycle, result.num_actions);
+    ExecutionReport report;
+    if (rec.transit) {
+      report = executor.follow(segment->transit);
+      ++result.num_transit_motions;
+      result.transit_joint_length_rad += jointPathLength(segment->transit);
+    }
+    if (report.ok) report = executor.execute(segment->controls, segment->control_duration);
+    result.num_actions += rec.num_controls;
+    q = executor.observe();
+    const Pose2 tcp = planner.toolPose(q);
+    rec.heuristic_observed = task.heuristic(q, tcp);
+    goal = task.goal(q, tcp);
+    result.cycles.push_back(std::move(rec));
+    if (options.on_cycle) options.on_cycle(result.cycles.back(), clock.elapsed());
+    if (!report.ok) {
+      result.outcome = RunOutcome::ExecutionFailed;
+      result.message = report.reason;
+      break;
+    }
+    if (!goal && !planner.replans()) {
+      result.outcome = RunOutcome::OpenLoopMiss;
+      break;
+    }
+  }
+  if (goal && result.outcome != RunOutcome::ExecutionFailed) result.outcome = RunOutcome::Goal;
+  result.success = goal && result.outcome == RunOutcome::Goal;
+  result.planning_time_s = clock.elapsed();
+  result.final_state = q;
+  result.heuristic_final = task.heuristic(q, planner.toolPose(q));
+  result.trajectory = executor.trajectory();
+  if (!result.trajectory.empty()) result.execution_time_s = result.trajectory.back().time;
+  measurePaths(result);
+  return result;
+}
+
+}  // namespace kdrrf

@@ -1,0 +1,67 @@
+// The outer loop of Alg. 1: plan a motion segment from the observed state, follow its transit path,
+// execute its controls, observe, and replan until the goal holds or the planning-time budget is
+// spent. Planning time is what the planner spends; execution is not counted against the budget.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "kdrrf/execution/executor.h"
+#include "kdrrf/planners/forest_planner.h"
+
+namespace kdrrf {
+
+enum class RunOutcome { Goal, Budget, OpenLoopMiss, ExecutionFailed, Cancelled };
+const char* toString(RunOutcome o);
+
+// One planning cycle as it happened.
+struct CycleRecord {
+  int cycle = 0;
+  double planning_time_s = 0;
+  CycleStats stats;
+  bool planned = false;           // a segment was chosen
+  std::string reason;             // why the forest stopped (goal, progress, forest-limit)
+  int tree = -1;
+  int num_controls = 0;
+  bool transit = false;
+  double heuristic_predicted = 0;
+  double heuristic_observed = 0;  // after execution, on the observed state
+  std::vector<Twist2> controls;
+  JointPath transit_path;
+};
+
+struct RunResult {
+  std::string planner, task, scene;
+  std::uint64_t seed = 0;
+  nlohmann::json params;
+  bool success = false;
+  RunOutcome outcome = RunOutcome::Budget;
+  std::string message;
+  double budget_s = 0;
+  double planning_time_s = 0;
+  double execution_time_s = 0;         // simulated seconds of executed motion
+  int num_actions = 0;                 // executed controls
+  int num_transit_motions = 0;
+  double transit_path_length_m = 0;    // tool centre point path length in transit
+  double rearrange_path_length_m = 0;  // tool centre point path length while rearranging
+  double transit_joint_length_rad = 0;
+  double heuristic_start = 0, heuristic_final = 0;
+  State final_state;
+  std::vector<CycleRecord> cycles;
+  std::vector<TrajectoryFrame> trajectory;
+};
+
+// Called after every cycle (for a progress line).
+using CycleCallback = std::function<void(const CycleRecord&, double elapsed_planning_s)>;
+
+struct RunOptions {
+  double budget_s = 180;
+  const std::atomic<bool>* cancel = nullptr;
+  CycleCallback on_cycle;
+};
+
+RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& executor, const RunOptions& options);
+
+}  // namespace kdrrf

@@ -1,0 +1,46 @@
+// Where plans are carried out (Alg. 1, lines 7-8): follow a transit path, execute controls, observe
+// the state. The simulated executor stands in for the real robot; a hardware driver would
+// implement the same interface.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "kdrrf/planners/transit_planner.h"
+#include "kdrrf/world/state.h"
+
+namespace kdrrf {
+
+// One recorded instant of the executed trajectory.
+struct TrajectoryFrame {
+  double time = 0;            // s of executed (simulated) time
+  enum class Phase { Start, Transit, Rearrange } phase = Phase::Start;
+  int cycle = 0;              // planning cycle that produced the motion
+  int action = 0;             // rearranging actions executed so far
+  panda::Joints robot{};
+  double tcp[4] = {0, 0, 0, 0};  // x, y, z, yaw of the tool centre point
+  std::vector<Pose2> objects;
+};
+const char* toString(TrajectoryFrame::Phase p);
+
+struct ExecutionReport {
+  bool ok = true;             // false: the motion hit something it must not (the run stops)
+  std::string reason;
+  int robot_object_contacts = 0;  // transit only: steps in which the arm touched an object
+};
+
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  // The state as perceived: arm joints from proprioception, objects from (noisy) perception.
+  virtual State observe() = 0;
+  // Moves the arm along a joint path in free space (Q^R_free), objects as physics has them.
+  virtual ExecutionReport follow(const JointPath& path) = 0;
+  // Applies each twist for `duration` seconds through the Jacobian projection.
+  virtual ExecutionReport execute(const std::vector<Twist2>& controls, double duration) = 0;
+  // The frames recorded so far, and the labels for the next ones.
+  virtual const std::vector<TrajectoryFrame>& trajectory() const = 0;
+  virtual void setLabels(int cycle, int action) = 0;
+};
+
+}  // namespace kdrrf

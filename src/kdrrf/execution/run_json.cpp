@@ -1,0 +1,96 @@
+#include "kdrrf/execution/run_json.h"
+
+namespace kdrrf {
+
+using nlohmann::json;
+
+json toJson(const State& q) {
+  json objects = json::array();
+  for (int i = 0; i < q.numObjects(); ++i) {
+    const Pose2 p = q.object(i);
+    objects.push_back({p.x, p.y, p.yaw});
+  }
+  return {{"robot", q.robot()}, {"objects", objects}};
+}
+
+namespace {
+
+json toJson(const CycleRecord& c) {
+  json controls = json::array();
+  for (const Twist2& v : c.controls) controls.push_back({v.vx, v.vy, v.omega});
+  json stats = {{"forest_size", c.stats.forest_size},
+                {"tree_sizes", c.stats.tree_sizes},
+                {"expansions", c.stats.expansions},
+                {"failed_expansions", c.stats.failed_expansions},
+                {"rollouts", c.stats.rollouts},
+                {"root_attempts", c.stats.root_attempts},
+                {"roots_rejected_ik", c.stats.roots_rejected_ik},
+                {"roots_rejected_collision", c.stats.roots_rejected_collision},
+                {"roots_rejected_path", c.stats.roots_rejected_path},
+                {"heuristic_best", c.stats.heuristic_best},
+                {"forest_bytes", c.stats.forest_bytes},
+                {"timed_out", c.stats.timed_out}};
+  json out = {{"cycle", c.cycle},
+              {"planning_time_s", c.planning_time_s},
+              {"planned", c.planned},
+              {"reason", c.reason},
+              {"tree", c.tree},
+              {"num_controls", c.num_controls},
+              {"transit", c.transit},
+              {"heuristic_start", c.stats.heuristic_start},
+              {"heuristic_predicted", c.heuristic_predicted},
+              {"heuristic_observed", c.heuristic_observed},
+              {"controls", controls},
+              {"transit_path", c.transit_path},
+              {"forest", stats}};
+  if (!c.stats.node_xy.empty()) {
+    out["forest_snapshot"] = {{"node_xy", c.stats.node_xy},
+                              {"parent", c.stats.node_parent},
+                              {"tree", c.stats.node_tree},
+                              {"chosen_branch", c.stats.chosen_branch}};
+  }
+  return out;
+}
+
+}  // namespace
+
+json toJson(const RunResult& r) {
+  json cycles = json::array();
+  for (const CycleRecord& c : r.cycles) cycles.push_back(toJson(c));
+  json frames = json::array();
+  for (const TrajectoryFrame& f : r.trajectory) {
+    json objects = json::array();
+    for (const Pose2& p : f.objects) objects.push_back({p.x, p.y, p.yaw});
+    frames.push_back({{"t", f.time},
+                      {"phase", toString(f.phase)},
+                      {"cycle", f.cycle},
+                      {"action", f.action},
+                      {"robot", f.robot},
+                      {"tcp", {f.tcp[0], f.tcp[1], f.tcp[2], f.tcp[3]}},
+                      {"objects", objects}});
+  }
+  return {{"format", "kdrrf-run/1"},
+          {"success", r.success},
+          {"outcome", toString(r.outcome)},
+          {"message", r.message},
+          {"planner", r.planner},
+          {"task", r.task},
+          {"scene", r.scene},
+          {"seed", r.seed},
+          {"params", r.params},
+          {"budget_s", r.budget_s},
+          {"planning_time_s", r.planning_time_s},
+          {"execution_time_s", r.execution_time_s},
+          {"num_actions", r.num_actions},
+          {"num_transit_motions", r.num_transit_motions},
+          {"num_cycles", r.cycles.size()},
+          {"ee_path_length_m", {{"transit", r.transit_path_length_m}, {"rearrange", r.rearrange_path_length_m}}},
+          {"transit_joint_length_rad", r.transit_joint_length_rad},
+          {"heuristic_start", r.heuristic_start},
+          {"heuristic_final", r.heuristic_final},
+          {"final_state", toJson(r.final_state)},
+          {"cycles", cycles},
+          {"trajectory", frames}};
+}
+
+}  // namespace kdrrf

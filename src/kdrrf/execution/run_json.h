@@ -1,0 +1,15 @@
+// The run results as JSON (documented in docs/run-format.md).
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "kdrrf/execution/closed_loop.h"
+
+namespace kdrrf {
+
+nlohmann::json toJson(const RunResult& r);
+nlohmann::json toJson(const State& q);
+
+}  // namespace kdrrf

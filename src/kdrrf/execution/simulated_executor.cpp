@@ -1,0 +1,158 @@
+#include "kdrrf/execution/simulated_executor.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "kdrrf/world/kinematics.h"
+
+namespace kdrrf {
+
+const char* toString(TrajectoryFrame::Phase p) {
+  switch (p) {
+    case TrajectoryFrame::Phase::Start: return "start";
+    case TrajectoryFrame::Phase::Transit: return "transit";
+    case TrajectoryFrame::Phase::Rearrange: return "rearrange";
+  }
+  return "unknown";
+}
+
+Scene perturbScene(const Scene& scene, const ExecutorPerturbation& p, Rng& rng) {
+  Scene s = scene;
+  const auto factor = [&rng](double spread) { return spread > 0 ? uniform(rng, 1 - spread, 1 + spread) : 1.0; };
+  for (ObjectSpec& o : s.objects) {
+    o.friction *= factor(p.friction_spread);
+    o.mass *= factor(p.mass_spread);
+    const double size = factor(p.size_spread);
+    o.size_x *= size, o.size_y *= size, o.size_z *= size;
+  }
+  return s;
+}
+
+SimulatedExecutor::SimulatedExecutor(const Scene& scene, const State& initial, TransitionParams gamma_params,
+                                     ExecutorPerturbation perturbation, std::uint64_t seed, double record_period)
+    : rng_(seed), perturbation_(perturbation), record_period_(record_period) {
+  world_ = std::make_unique<World>(perturbScene(scene, perturbation_, rng_));
+  data_ = world_->makeData();
+  gamma_ = std::make_unique<TransitionFunction>(*world_, gamma_params);
+  world_->loadState(initial, data_.get());
+  next_disturbance_ = perturbation_.disturbance_period;
+  record(TrajectoryFrame::Phase::Start);
+}
+
+State SimulatedExecutor::trueState() const { return world_->readState(data_.get()); }
+
+// Box-Muller on our own uniform draws (std::normal_distribution's output is library-defined).
+double SimulatedExecutor::gaussian() {
+  const double u1 = uniform(rng_, 0.0, 1.0), u2 = uniform(rng_, 0.0, 1.0);
+  return std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2 * kPi * u2);
+}
+
+State SimulatedExecutor::observe() {
+  State q = trueState();
+  if (perturbation_.position_noise > 0 || perturbation_.yaw_noise > 0) {
+    for (int i = 0; i < q.numObjects(); ++i) {
+      Pose2 p = q.object(i);
+      p.x += perturbation_.position_noise * gaussian();
+      p.y += perturbation_.position_noise * gaussian();
+      p.yaw = wrapAngle(p.yaw + perturbation_.yaw_noise * gaussian());
+      q.setObject(i, p);
+    }
+  }
+  return q;
+}
+
+void SimulatedExecutor::record(TrajectoryFrame::Phase phase) {
+  TrajectoryFrame f;
+  f.time = time_;
+  f.phase = phase;
+  f.cycle = cycle_;
+  f.action = action_;
+  const State q = trueState();
+  f.robot = q.robot();
+  for (int i = 0; i < q.numObjects(); ++i) f.objects.push_back(q.object(i));
+  mj_kinematics(world_->model(), data_.get());
+  const TcpPose p = tcpPose(*world_, data_.get());
+  f.tcp[0] = p.position.x(), f.tcp[1] = p.position.y(), f.tcp[2] = p.position.z(), f.tcp[3] = p.yaw();
+  frames_.push_back(std::move(f));
+  last_record_ = time_;
+}
+
+void SimulatedExecutor::maybeDisturb() {
+  if (perturbation_.disturbance_period <= 0 || world_->numObjects() == 0) return;
+  while (time_ >= next_disturbance_) {
+    const int i = uniformIndex(rng_, world_->numObjects());
+    const double a = uniform(rng_, -kPi, kPi);
+    mjtNum* qv = data_->qvel + world_->objectDof(i);
+    qv[0] = perturbation_.disturbance_speed * std::cos(a);
+    qv[1] = perturbation_.disturbance_speed * std::sin(a);
+    next_disturbance_ += perturbation_.disturbance_period;
+  }
+}
+
+// The arm follows the path at half its joint-velocity limits, driven kinematically (qpos and qvel
+// set every step); objects keep their own physics meanwhile.
+ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
+  ExecutionReport report;
+  if (path.size() < 2) return report;
+  const mjModel* m = world_->model();
+  const double dt = m->opt.timestep;
+  for (size_t k = 1; k < path.size(); ++k) {
+    const panda::Joints& a = path[k - 1];
+    const panda::Joints& b = path[k];
+    double seconds = 0;
+    for (int j = 0; j < panda::kDof; ++j)
+      seconds = std::max(seconds, std::abs(b[j] - a[j]) / (0.5 * panda::kJointVelocityLimit[j]));
+    const int steps = std::max(1, static_cast<int>(std::ceil(seconds / dt)));
+    for (int s = 1; s <= steps; ++s) {
+      const double t = static_cast<double>(s) / steps;
+      for (int j = 0; j < panda::kDof; ++j) {
+        data_->qpos[world_->robotQpos(j)] = a[j] + (t - 1.0 / steps) * (b[j] - a[j]);
+        data_->qvel[world_->robotDof(j)] = (b[j] - a[j]) / (steps * dt);
+      }
+      mj_step(m, data_.get());
+      checkSimulationWarnings(data_.get());
+      time_ += dt;
+      const ContactSummary c = world_->summarizeContacts(data_.get());
+      if (c.robot_touches_object) ++report.robot_object_contacts;
+      if (c.validity != Validity::Valid && report.ok) {
+        report.ok = false;
+        report.reason = fmt::format("transit: {}", toString(c.validity));
+      }
+      if (time_ - last_record_ >= record_period_ - 1e-9) record(TrajectoryFrame::Phase::Transit);
+    }
+  }
+  // End exactly at the path's last configuration, at rest.
+  for (int j = 0; j < panda::kDof; ++j) {
+    data_->qpos[world_->robotQpos(j)] = path.back()[j];
+    data_->qvel[world_->robotDof(j)] = 0;
+  }
+  mj_kinematics(m, data_.get());
+  record(TrajectoryFrame::Phase::Transit);
+  return report;
+}
+
+ExecutionReport SimulatedExecutor::execute(const std::vector<Twist2>& controls, double duration) {
+  ExecutionReport report;
+  const double dt = world_->model()->opt.timestep;
+  const int steps_per_record = std::max(1, static_cast<int>(std::lround(record_period_ / dt)));
+  for (const Twist2& v : controls) {
+    maybeDisturb();
+    const double start = time_;
+    const TransitionResult r = gamma_->rollout(data_.get(), v, duration, [&](int step, const mjData*) {
+      time_ = start + (step + 1) * dt;
+      if ((step + 1) % steps_per_record == 0) record(TrajectoryFrame::Phase::Rearrange);
+    });
+    time_ = start + r.steps * dt;
+    ++action_;
+    if (!r.ok()) {
+      report.ok = false;
+      report.reason = fmt::format("rearranging action {}: {}", action_, r.reason);
+      break;
+    }
+  }
+  record(TrajectoryFrame::Phase::Rearrange);
+  return report;
+}
+
+}  // namespace kdrrf

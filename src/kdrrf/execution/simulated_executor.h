@@ -1,0 +1,71 @@
+// An executor that is a second MuJoCo world, standing in for the real robot. Its physics and
+// perception may differ from the planner's model (all seeded per trial):
+//  - physics mismatch: each object's friction, mass and size scaled by a factor drawn uniformly
+//    in [1 - spread, 1 + spread];
+//  - observation noise: Gaussian noise on each object's observed position and yaw;
+//  - disturbances: every `disturbance_period` seconds of execution, one random object is given a
+//    planar velocity of `disturbance_speed` in a random direction (the dhRRT paper's
+//    non-deterministic physics test), applied at the next control boundary.
+// With every perturbation at zero it reproduces the planner's prediction exactly.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "kdrrf/execution/executor.h"
+#include "kdrrf/model/random.h"
+#include "kdrrf/world/transition.h"
+
+namespace kdrrf {
+
+struct ExecutorPerturbation {
+  double friction_spread = 0;    // relative
+  double mass_spread = 0;        // relative
+  double size_spread = 0;        // relative
+  double position_noise = 0;     // m, standard deviation
+  double yaw_noise = 0;          // rad, standard deviation
+  double disturbance_period = 0;  // s; 0 = off
+  double disturbance_speed = 0.4;  // m/s
+  bool any() const {
+    return friction_spread > 0 || mass_spread > 0 || size_spread > 0 || position_noise > 0 || yaw_noise > 0 ||
+           disturbance_period > 0;
+  }
+};
+
+// The scene with each object's friction, mass and size drawn as the perturbation says.
+Scene perturbScene(const Scene& scene, const ExecutorPerturbation& p, Rng& rng);
+
+class SimulatedExecutor : public Executor {
+ public:
+  // `initial` is the true start state (the planner's first observation is observe()).
+  SimulatedExecutor(const Scene& scene, const State& initial, TransitionParams gamma_params,
+                    ExecutorPerturbation perturbation, std::uint64_t seed, double record_period = 0.04);
+
+  State observe() override;
+  ExecutionReport follow(const JointPath& path) override;
+  ExecutionReport execute(const std::vector<Twist2>& controls, double duration) override;
+  const std::vector<TrajectoryFrame>& trajectory() const override { return frames_; }
+  void setLabels(int cycle, int action) override { cycle_ = cycle, action_ = action; }
+
+  // The true state of the executor's world (no noise).
+  State trueState() const;
+  const World& world() const { return *world_; }
+  double time() const { return time_; }
+
+ private:
+  void record(TrajectoryFrame::Phase phase);
+  void maybeDisturb();
+  double gaussian();
+
+  Rng rng_;
+  ExecutorPerturbation perturbation_;
+  std::unique_ptr<World> world_;
+  MjDataPtr data_;
+  std::unique_ptr<TransitionFunction> gamma_;
+  std::vector<TrajectoryFrame> frames_;
+  double record_period_;
+  double time_ = 0, last_record_ = -1, next_disturbance_ = 0;
+  int cycle_ = 0, action_ = 0;
+};
+
+}  // namespace kdrrf

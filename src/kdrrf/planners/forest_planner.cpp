@@ -1,0 +1,280 @@
+#include "kdrrf/planners/forest_planner.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "kdrrf/world/kinematics.h"
+
+namespace kdrrf {
+
+const char* toString(SegmentReason r) {
+  switch (r) {
+    case SegmentReason::Goal: return "goal";
+    case SegmentReason::Progress: return "progress";
+    case SegmentReason::ForestLimit: return "forest-limit";
+  }
+  return "unknown";
+}
+
+ParamSet forestPlannerParams() {
+  ParamSet p;
+  p.declareInt("trees", 5, 1, 1000, "N_tree: trees in the forest, the current state's included");
+  p.declareBool("transit", true, "spawn roots away from the current state, reached by transit motions");
+  p.declareChoice("horizon", "dynamic", {"dynamic", "goal"},
+                  "dynamic: stop at progress p or S_max nodes (dhRRT/kdRRF); goal: grow until the goal (kdRRT)");
+  p.declareReal("progress", 0.05, 0.0, 1e6, "p: heuristic decrease that ends a cycle");
+  p.declareInt("max_forest_size", 200, 2, 10000000, "S_max: forest size that ends a cycle (dynamic horizon)");
+  p.declareBool("replan", true, "observe and replan after executing (false: open loop)");
+  p.declareInt("controls", 5, 1, 1000, "C: controls sampled per expansion");
+  p.declareReal("control_duration", 0.2, 1e-3, 10.0, "s, duration of one control (a multiple of the timestep)");
+  p.declareReal("max_linear_speed", 0.2, 1e-3, 1.0, "m/s, bound on |vx| and |vy|");
+  p.declareReal("max_angular_speed", 1.0, 1e-3, 10.0, "rad/s, bound on |omega|");
+  p.declareReal("min_manipulability", 0.01, 0.0, 1.0, "Jacobian projection fails below sqrt(det(J J^T))");
+  p.declareChoice("root_sampling", "task", {"uniform", "task"}, "object selection for roots: uniform or task-oriented");
+  p.declareChoice("stretch", "exp", {"exp", "power"}, "f of task-oriented sampling: e^x or x^k");
+  p.declareReal("stretch_power", 2.0, 0.0, 100.0, "k of the power stretch");
+  p.declareReal("root_min_distance", 0.05, 0.0, 1.0, "m, nearest a sampled root's tool is to its object");
+  p.declareReal("root_max_distance", 0.12, 0.0, 1.0, "m, farthest a sampled root's tool is from its object");
+  p.declareInt("root_attempts", 20, 1, 100000, "samples tried per root before giving up on it");
+  p.declareInt("ik_restarts", 3, 0, 1000, "random restarts of the IK solver per root sample");
+  p.declareInt("transit_iterations", 2000, 1, 10000000, "RRT-Connect iterations per ExistsPath query");
+  p.declareReal("transit_time_limit", 2.0, 1e-3, 600.0, "s, safety net per ExistsPath query");
+  p.declareReal("object_sample_prob", 0.5, 0.0, 1.0, "probability that q_rand also moves one object");
+  p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves that object");
+  p.declareReal("yaw_weight", 0.05, 0.0, 10.0, "m/rad, weight of the tool yaw in the state distance");
+  p.declareReal("object_weight", 1.0, 0.0, 100.0, "weight of object positions in the state distance");
+  p.declareBool("record_forest", false, "keep a per-cycle forest snapshot (node positions, edges) for pictures");
+  return p;
+}
+
+namespace {
+
+TransitionParams transitionParams(const ParamSet& p) {
+  TransitionParams t;
+  t.max_linear_speed = p.real("max_linear_speed");
+  t.max_angular_speed = p.real("max_angular_speed");
+  t.min_manipulability = p.real("min_manipulability");
+  return t;
+}
+
+TransitParams transitParams(const ParamSet& p) {
+  TransitParams t;
+  t.max_iterations = p.integer("transit_iterations");
+  t.time_limit = p.real("transit_time_limit");
+  return t;
+}
+
+StateMetric metricParams(const ParamSet& p) {
+  StateMetric m;
+  m.yaw_weight = p.real("yaw_weight");
+  m.object_weight = p.real("object_weight");
+  return m;
+}
+
+}  // namespace
+
+ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet params, std::uint64_t seed)
+    : world_(world),
+      task_(task),
+      params_(std::move(params)),
+      rng_(seed),
+      data_(world.makeData()),
+      gamma_(world, transitionParams(params_)),
+      transit_(world, transitParams(params_), deriveSeed(seed, 1)),
+      forest_(metricParams(params_)) {
+  root_params_.selection = params_.choice("root_sampling");
+  root_params_.stretch = params_.choice("stretch");
+  root_params_.power = params_.real("stretch_power");
+  root_params_.min_distance = params_.real("root_min_distance");
+  root_params_.max_distance = params_.real("root_max_distance");
+  if (root_params_.min_distance > root_params_.max_distance)
+    throw ParamError("parameter 'root_min_distance' must not exceed 'root_max_distance'");
+  if (params_.choice("horizon") == "dynamic" && params_.integer("max_forest_size") <= params_.integer("trees"))
+    throw ParamError("parameter 'max_forest_size' must exceed 'trees'");
+  gamma_.stepsFor(controlDuration());  // throws if the duration is not a multiple of the timestep
+}
+
+Pose2 ForestPlanner::toolPose(const State& q) {
+  setArm(world_, data_.get(), q.robot());
+  const TcpPose p = tcpPose(world_, data_.get());
+  return {p.position.x(), p.position.y(), p.yaw()};
+}
+
+std::optional<MotionSegment> ForestPlanner::plan(const State& current, const TerminationCondition& ptc) {
+  stats_ = CycleStats{};
+  current_ = current;
+  const Pose2 tcp = toolPose(current);
+  current_h_ = task_.heuristic(current, tcp);
+  stats_.heuristic_start = current_h_;
+  stats_.heuristic_best = current_h_;
+  rand_state_ = current;
+
+  spawnForest(current, tcp, ptc);
+  while (!ptc()) {
+    if (!expandForest()) continue;
+    if (auto segment = evaluateProgress(forest_.latest())) {
+      stats_.forest_size = forest_.size();
+      stats_.forest_bytes = forest_.memoryBytes();
+      for (int t = 0; t < forest_.numTrees(); ++t) stats_.tree_sizes.push_back(forest_.treeSize(t));
+      stats_.chosen_tree = segment->tree;
+      return segment;
+    }
+  }
+  stats_.timed_out = true;
+  stats_.forest_size = forest_.size();
+  stats_.forest_bytes = forest_.memoryBytes();
+  for (int t = 0; t < forest_.numTrees(); ++t) stats_.tree_sizes.push_back(forest_.treeSize(t));
+  recordSnapshot(-1);
+  return std::nullopt;
+}
+
+// Alg. 2: the current state's root, then N_tree - 1 roots near objects that IK reaches, that are
+// collision-free and that a transit path connects to the current configuration. The paper's
+// "while True" is bounded by root_attempts per root so that a crowded scene cannot hang a cycle.
+void ForestPlanner::spawnForest(const State& current, const Pose2& tcp, const TerminationCondition& ptc) {
+  forest_.clear();
+  forest_.addRoot(current, tcp, current_h_, {});
+  if (!params_.boolean("transit")) return;
+
+  object_probabilities_ = objectSelectionProbabilities(task_, current, tcp, root_params_);
+  transit_.setObstacles(current);
+  PlanarIkOptions ik;
+  ik.random_restarts = static_cast<int>(params_.integer("ik_restarts"));
+  const double height = world_.scene().robot.push_height;
+  const int trees = static_cast<int>(params_.integer("trees"));
+  const long attempts = params_.integer("root_attempts");
+  for (int t = 1; t < trees; ++t) {
+    for (long a = 0; a < attempts && !ptc(); ++a) {
+      ++stats_.root_attempts;
+      const int object = sampleIndex(object_probabilities_, rng_);
+      const Pose2 pose = sampleToolPoseNear(current.object(object), root_params_, rng_);
+      if (!world_.onTable(pose.x, pose.y)) {
+        ++stats_.roots_rejected_ik;
+        continue;
+      }
+      const auto joints = solvePlanarIk(world_, data_.get(), pose, height, current.robot(), rng_, ik);
+      if (!joints) {
+        ++stats_.roots_rejected_ik;
+        continue;
+      }
+      if (!transit_.isFree(*joints)) {
+        ++stats_.roots_rejected_collision;
+        continue;
+      }
+      auto path = transit_.plan(current.robot(), *joints);
+      if (!path) {
+        ++stats_.roots_rejected_path;
+        continue;
+      }
+      // The objects are where they were observed; after the transit they have settled.
+      State root = current;
+      root.setRobot(*joints);
+      root.clearVelocities();
+      const Pose2 root_tcp = toolPose(root);
+      forest_.addRoot(std::move(root), root_tcp, task_.heuristic(current, root_tcp), std::move(*path));
+      break;
+    }
+  }
+}
+
+// q_rand: a tool pose anywhere over the table; the objects where they are now, except that with
+// probability object_sample_prob one object (chosen as roots choose theirs) is moved up to
+// object_sample_radius. Sampling every object's pose would make q_rand meaningless in clutter.
+void ForestPlanner::sampleRandomState() {
+  const TableSpec& t = world_.scene().table;
+  rand_tcp_ = {uniform(rng_, t.center_x - t.size_x / 2, t.center_x + t.size_x / 2),
+               uniform(rng_, t.center_y - t.size_y / 2, t.center_y + t.size_y / 2), uniform(rng_, -kPi, kPi)};
+  for (int i = 0; i < current_.numObjects(); ++i) rand_state_.setObject(i, current_.object(i));
+  if (current_.numObjects() > 0 && uniform(rng_, 0, 1) < params_.real("object_sample_prob")) {
+    const int i = object_probabilities_.empty() ? uniformIndex(rng_, current_.numObjects())
+                                                : sampleIndex(object_probabilities_, rng_);
+    const double r = params_.real("object_sample_radius") * std::sqrt(uniform(rng_, 0, 1));
+    const double a = uniform(rng_, -kPi, kPi);
+    Pose2 p = current_.object(i);
+    p.x += r * std::cos(a), p.y += r * std::sin(a);
+    rand_state_.setObject(i, p);
+  }
+}
+
+// Alg. 3: nearest node to q_rand, C sampled twists propagated by Gamma, keep the outcome nearest
+// q_rand among those whose rollout stayed valid and projectable (the paper picks the nearest, then
+// checks the projection; checking first never keeps a control the paper would discard).
+bool ForestPlanner::expandForest() {
+  ++stats_.expansions;
+  sampleRandomState();
+  const int near = forest_.nearest(rand_state_, rand_tcp_);
+  const StateMetric metric = metricParams(params_);
+  const double vmax = params_.real("max_linear_speed"), wmax = params_.real("max_angular_speed");
+  const double duration = controlDuration();
+
+  std::optional<TransitionResult> best;
+  Twist2 best_control;
+  double best_distance = std::numeric_limits<double>::infinity();
+  const long controls = params_.integer("controls");
+  for (long c = 0; c < controls; ++c) {
+    const Twist2 v{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
+    ++stats_.rollouts;
+    TransitionResult r = gamma_(data_.get(), forest_.node(near).state, v, duration);
+    if (!r.ok()) continue;
+    const double dist = metric.distance(r.tcp, r.state, rand_tcp_, rand_state_);
+    if (dist < best_distance) best_distance = dist, best_control = v, best = std::move(r);
+  }
+  if (!best) {
+    ++stats_.failed_expansions;
+    return false;
+  }
+  const double h = task_.heuristic(best->state, best->tcp);
+  stats_.heuristic_best = std::min(stats_.heuristic_best, h);
+  forest_.addNode(near, std::move(best->state), best->tcp, best_control, h);
+  return true;
+}
+
+// Alg. 4.
+std::optional<MotionSegment> ForestPlanner::evaluateProgress(int node) {
+  const ForestNode& n = forest_.node(node);
+  int chosen = -1;
+  SegmentReason reason = SegmentReason::Progress;
+  if (task_.goal(n.state, n.tcp)) {
+    chosen = node, reason = SegmentReason::Goal;
+  } else if (params_.choice("horizon") == "dynamic") {
+    if (current_h_ - n.heuristic > params_.real("progress"))
+      chosen = node, reason = SegmentReason::Progress;
+    else if (forest_.size() >= params_.integer("max_forest_size"))
+      chosen = forest_.bestLeaf(), reason = SegmentReason::ForestLimit;
+  }
+  if (chosen < 0) return std::nullopt;
+  recordSnapshot(chosen);
+  return extract(chosen, reason);
+}
+
+MotionSegment ForestPlanner::extract(int node, SegmentReason reason) const {
+  MotionSegment s;
+  const std::vector<int> branch = forest_.branch(node);
+  const ForestNode& root = forest_.node(branch.front());
+  s.tree = root.tree;
+  s.reason = reason;
+  s.root = root.state;
+  s.transit = forest_.transit(root.tree);
+  s.control_duration = controlDuration();
+  for (size_t k = 1; k < branch.size(); ++k) {
+    const ForestNode& n = forest_.node(branch[k]);
+    s.controls.push_back(n.control);
+    s.predicted.push_back(n.state);
+  }
+  s.predicted_heuristic = forest_.node(node).heuristic;
+  return s;
+}
+
+void ForestPlanner::recordSnapshot(int chosen) {
+  if (!params_.boolean("record_forest")) return;
+  for (int i = 0; i < forest_.size(); ++i) {
+    const ForestNode& n = forest_.node(i);
+    stats_.node_xy.push_back({static_cast<float>(n.tcp.x), static_cast<float>(n.tcp.y)});
+    stats_.node_parent.push_back(n.parent);
+    stats_.node_tree.push_back(n.tree);
+  }
+  if (chosen >= 0) stats_.chosen_branch = forest_.branch(chosen);
+}
+
+}  // namespace kdrrf

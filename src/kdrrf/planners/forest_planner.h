@@ -1,0 +1,93 @@
+// One tree/forest engine for kdRRF and its baselines (configurations, not forks):
+//   kdRRF    N_tree roots, transit motions, dynamic horizon (p, S_max), replanning   (Alg. 1-4)
+//   dhRRT    one tree at the current state, no transit, dynamic horizon, replanning
+//   kdRRT    one tree grown until a node reaches the goal, executed open loop
+//   r-kdRRT  kdRRT that replans when the goal does not hold after execution
+// The planner computes one motion segment per call to plan(); the closed loop of Alg. 1 lives in
+// execution/closed_loop.h. Planners poll a termination condition and never read a clock.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kdrrf/planners/forest.h"
+#include "kdrrf/planners/motion_segment.h"
+#include "kdrrf/planners/params.h"
+#include "kdrrf/planners/root_sampler.h"
+#include "kdrrf/planners/termination.h"
+#include "kdrrf/planners/transit_planner.h"
+#include "kdrrf/tasks/task.h"
+#include "kdrrf/world/transition.h"
+
+namespace kdrrf {
+
+// Every parameter of the engine, with its default and range. See docs/planners.md.
+ParamSet forestPlannerParams();
+
+// What one planning cycle did (reported per cycle in the run results).
+struct CycleStats {
+  int forest_size = 0;
+  std::vector<int> tree_sizes;
+  int expansions = 0;         // ExpandForest calls
+  int failed_expansions = 0;  // no sampled control gave a valid, projectable outcome
+  int rollouts = 0;           // calls of Gamma
+  int root_attempts = 0;
+  int roots_rejected_ik = 0, roots_rejected_collision = 0, roots_rejected_path = 0;
+  double heuristic_start = 0;
+  double heuristic_best = 0;  // lowest h in the forest
+  bool timed_out = false;
+  int chosen_tree = -1;
+  size_t forest_bytes = 0;
+  // Forest snapshot for pictures (only when record_forest is on): tool x, y per node, parents.
+  std::vector<std::array<float, 2>> node_xy;
+  std::vector<int> node_parent, node_tree, chosen_branch;
+};
+
+class ForestPlanner {
+ public:
+  ForestPlanner(const World& world, const Task& task, ParamSet params, std::uint64_t seed);
+
+  // One cycle: SpawnForest from `current`, then ExpandForest / EvaluateProgress until a segment is
+  // chosen (returned) or `ptc` fires (nullopt).
+  std::optional<MotionSegment> plan(const State& current, const TerminationCondition& ptc);
+
+  const CycleStats& stats() const { return stats_; }
+  const ParamSet& params() const { return params_; }
+  const Forest& forest() const { return forest_; }
+  const TransitionFunction& transition() const { return gamma_; }
+  // Whether the closed loop replans after executing a segment (false for kdRRT).
+  bool replans() const { return params_.boolean("replan"); }
+  double controlDuration() const { return params_.real("control_duration"); }
+
+  // The tool's planar pose at the arm joints of q (forward kinematics in the planner's model).
+  Pose2 toolPose(const State& q);
+
+ private:
+  void spawnForest(const State& current, const Pose2& tcp, const TerminationCondition& ptc);
+  bool expandForest();
+  std::optional<MotionSegment> evaluateProgress(int node);
+  MotionSegment extract(int node, SegmentReason reason) const;
+  void sampleRandomState();
+  void recordSnapshot(int chosen);
+
+  const World& world_;
+  const Task& task_;
+  ParamSet params_;
+  Rng rng_;
+  MjDataPtr data_;
+  TransitionFunction gamma_;
+  TransitPlanner transit_;
+  Forest forest_;
+  RootSamplingParams root_params_;
+  CycleStats stats_;
+
+  State current_;
+  double current_h_ = 0;
+  std::vector<double> object_probabilities_;
+  State rand_state_;
+  Pose2 rand_tcp_;
+};
+
+}  // namespace kdrrf

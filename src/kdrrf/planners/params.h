@@ -1,0 +1,62 @@
+// Declared, named planner parameters with ranges (as OMPL's ParamSet): every tunable of a planner
+// is one of these, set from "name=value" text with a clear error, and logged with every result so
+// that a run can be reproduced from its log alone.
+#pragma once
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace kdrrf {
+
+class ParamError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+class ParamSet {
+ public:
+  // A real number in [lo, hi].
+  void declareReal(const std::string& name, double value, double lo, double hi, const std::string& help);
+  // An integer in [lo, hi].
+  void declareInt(const std::string& name, long value, long lo, long hi, const std::string& help);
+  void declareBool(const std::string& name, bool value, const std::string& help);
+  // One of a fixed set of words.
+  void declareChoice(const std::string& name, const std::string& value, std::vector<std::string> choices,
+                     const std::string& help);
+
+  // Parses and range-checks; throws ParamError naming the parameter and the reason.
+  void set(const std::string& name, const std::string& value);
+  // "name=value".
+  void setAssignment(const std::string& assignment);
+
+  double real(const std::string& name) const;
+  long integer(const std::string& name) const;
+  bool boolean(const std::string& name) const;
+  const std::string& choice(const std::string& name) const;
+  bool has(const std::string& name) const { return params_.count(name) > 0; }
+
+  // All parameters with their current values (numbers as numbers, words as strings).
+  nlohmann::json toJson() const;
+  // One line per parameter: name, value, range, help.
+  std::string describe() const;
+
+ private:
+  enum class Kind { Real, Int, Bool, Choice };
+  struct Param {
+    Kind kind;
+    double value = 0, lo = 0, hi = 0;
+    std::string word;
+    std::vector<std::string> choices;
+    std::string help;
+  };
+  const Param& get(const std::string& name, Kind kind) const;
+  void declare(const std::string& name, Param p);
+
+  std::map<std::string, Param> params_;
+};
+
+}  // namespace kdrrf

@@ -1,0 +1,46 @@
+#include "kdrrf/planners/root_sampler.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace kdrrf {
+
+std::vector<double> objectSelectionProbabilities(const Task& task, const State& q, const Pose2& tcp,
+                                                 const RootSamplingParams& params) {
+  const int n = q.numObjects();
+  std::vector<double> p(n, n > 0 ? 1.0 / n : 0.0);
+  if (params.selection == "uniform" || n == 0) return p;
+  if (params.selection != "task") throw std::invalid_argument("root selection must be uniform or task");
+
+  const std::vector<Eigen::Vector3d> grad = task.objectGradients(q, tcp);
+  double z = 0;
+  for (int i = 0; i < n; ++i) {
+    const double g = grad[i].norm();
+    p[i] = params.stretch == "exp" ? std::exp(g) : std::pow(g, params.power);
+    z += p[i];
+  }
+  if (!(z > 0) || !std::isfinite(z)) return std::vector<double>(n, 1.0 / n);
+  for (double& v : p) v /= z;
+  return p;
+}
+
+int sampleIndex(const std::vector<double>& probabilities, Rng& rng) {
+  const double u = uniform(rng, 0.0, 1.0);
+  double cdf = 0;
+  for (size_t i = 0; i < probabilities.size(); ++i) {
+    cdf += probabilities[i];
+    if (u < cdf) return static_cast<int>(i);
+  }
+  // Rounding can leave the CDF a hair below 1: the last index with mass takes the rest.
+  for (size_t i = probabilities.size(); i-- > 0;)
+    if (probabilities[i] > 0) return static_cast<int>(i);
+  return 0;
+}
+
+Pose2 sampleToolPoseNear(const Pose2& object, const RootSamplingParams& params, Rng& rng) {
+  const double r = uniform(rng, params.min_distance, params.max_distance);
+  const double bearing = uniform(rng, -kPi, kPi);
+  return {object.x + r * std::cos(bearing), object.y + r * std::sin(bearing), uniform(rng, -kPi, kPi)};
+}
+
+}  // namespace kdrrf

@@ -1,0 +1,33 @@
+// Root sampling of SpawnForest (Alg. 2, Sec. IV-A): which object a new tree's root is placed near,
+// uniformly (P(i) = 1/N) or task-oriented (P(i) = f(|grad_{q_i} h|) / Z with f(x) = e^x or x^k),
+// and the end-effector pose near it.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "kdrrf/model/random.h"
+#include "kdrrf/tasks/task.h"
+
+namespace kdrrf {
+
+struct RootSamplingParams {
+  std::string selection = "task";  // "uniform" or "task"
+  std::string stretch = "exp";     // f for task-oriented selection: "exp" (e^x) or "power" (x^k)
+  double power = 2.0;              // k of the power stretch
+  double min_distance = 0.05;      // m, tool centre to object centre
+  double max_distance = 0.12;      // m
+};
+
+// P(i) for every object. With the power stretch and every gradient zero, Z = 0: the distribution
+// falls back to uniform rather than being undefined.
+std::vector<double> objectSelectionProbabilities(const Task& task, const State& q, const Pose2& tcp,
+                                                 const RootSamplingParams& params);
+
+// Draws an index from a discrete distribution (probabilities summing to 1) by inverting its CDF.
+int sampleIndex(const std::vector<double>& probabilities, Rng& rng);
+
+// A tool pose at a random distance in [min, max] and a random bearing from `object`, random yaw.
+Pose2 sampleToolPoseNear(const Pose2& object, const RootSamplingParams& params, Rng& rng);
+
+}  // namespace kdrrf

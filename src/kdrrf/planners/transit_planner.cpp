@@ -1,0 +1,154 @@
+#include "kdrrf/planners/transit_planner.h"
+
+#include <chrono>
+#include <cmath>
+
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/samplers/UniformValidStateSampler.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/util/Console.h>
+
+#include "kdrrf/world/kinematics.h"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace kdrrf {
+namespace {
+
+// OMPL's samplers draw their seeds from a process-wide sequence, which depends on the order in
+// which threads create them. This one takes its seed from us, so a query is reproducible.
+class SeededJointSampler : public ob::RealVectorStateSampler {
+ public:
+  SeededJointSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+double jointDistance(const panda::Joints& a, const panda::Joints& b) {
+  double s = 0;
+  for (int j = 0; j < panda::kDof; ++j) s += (a[j] - b[j]) * (a[j] - b[j]);
+  return std::sqrt(s);
+}
+
+}  // namespace
+
+double jointPathLength(const JointPath& path) {
+  double len = 0;
+  for (size_t k = 1; k < path.size(); ++k) len += jointDistance(path[k - 1], path[k]);
+  return len;
+}
+
+struct TransitPlanner::Ompl {
+  std::shared_ptr<ob::RealVectorStateSpace> space;
+  ob::SpaceInformationPtr si;
+  std::uint_fast32_t next_seed = 1;
+};
+
+TransitPlanner::TransitPlanner(const World& world, TransitParams params, std::uint64_t seed)
+    : world_(world), params_(params), rng_(seed), data_(world.makeData()), ompl_(std::make_unique<Ompl>()) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  ompl_->space = std::make_shared<ob::RealVectorStateSpace>(panda::kDof);
+  ob::RealVectorBounds bounds(panda::kDof);
+  for (int j = 0; j < panda::kDof; ++j) {
+    bounds.setLow(j, panda::kJointLower[j]);
+    bounds.setHigh(j, panda::kJointUpper[j]);
+  }
+  ompl_->space->setBounds(bounds);
+  Ompl* o = ompl_.get();
+  ompl_->space->setStateSamplerAllocator(
+      [o](const ob::StateSpace* s) { return std::make_shared<SeededJointSampler>(s, o->next_seed); });
+  ompl_->si = std::make_shared<ob::SpaceInformation>(ompl_->space);
+  ompl_->si->setStateValidityChecker([this](const ob::State* s) {
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    panda::Joints q;
+    for (int j = 0; j < panda::kDof; ++j) q[j] = v->values[j];
+    return ompl_->space->satisfiesBounds(s) && isFree(q);
+  });
+  // OMPL's resolution is a fraction of the space's extent (its diameter).
+  ompl_->si->setStateValidityCheckingResolution(params_.check_resolution / ompl_->space->getMaximumExtent());
+  ompl_->si->setup();
+}
+
+TransitPlanner::~TransitPlanner() = default;
+
+void TransitPlanner::setObstacles(const State& q) { world_.loadState(q, data_.get()); }
+
+bool TransitPlanner::isFree(const panda::Joints& q) {
+  ++checks_;
+  for (int j = 0; j < panda::kDof; ++j)
+    if (q[j] < panda::kJointLower[j] || q[j] > panda::kJointUpper[j]) return false;
+  setArm(world_, data_.get(), q);
+  mj_collision(world_.model(), data_.get());
+  checkSimulationWarnings(data_.get());
+  const ContactSummary s = world_.summarizeContacts(data_.get());
+  return s.validity == Validity::Valid && !s.robot_touches_object;
+}
+
+bool TransitPlanner::segmentFree(const panda::Joints& a, const panda::Joints& b, double resolution) {
+  const int n = std::max(1, static_cast<int>(std::ceil(jointDistance(a, b) / resolution)));
+  for (int k = 0; k <= n; ++k) {
+    const double t = static_cast<double>(k) / n;
+    panda::Joints q;
+    for (int j = 0; j < panda::kDof; ++j) q[j] = a[j] + t * (b[j] - a[j]);
+    if (!isFree(q)) return false;
+  }
+  return true;
+}
+
+std::optional<JointPath> TransitPlanner::plan(const panda::Joints& from, const panda::Joints& to) {
+  ++queries_;
+  if (!isFree(from) || !isFree(to)) return std::nullopt;
+  // The straight line is the common case between nearby roots: no tree needed.
+  if (segmentFree(from, to, params_.final_check_resolution)) return JointPath{from, to};
+
+  ompl_->next_seed = static_cast<std::uint_fast32_t>(rng_() & 0xffffffffu);
+  auto pdef = std::make_shared<ob::ProblemDefinition>(ompl_->si);
+  ob::ScopedState<ob::RealVectorStateSpace> start(ompl_->space), goal(ompl_->space);
+  for (int j = 0; j < panda::kDof; ++j) start[j] = from[j], goal[j] = to[j];
+  pdef->setStartAndGoalStates(start, goal);
+  auto rrt = std::make_shared<og::RRTConnect>(ompl_->si);
+  rrt->setProblemDefinition(pdef);
+  rrt->setup();
+  // The iteration bound is what ends a query in practice, so that a result does not depend on the
+  // machine's speed; the time limit is a safety net.
+  long iterations = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(params_.time_limit);
+  const ob::PlannerTerminationCondition ptc([&] {
+    return ++iterations > params_.max_iterations || std::chrono::steady_clock::now() > deadline;
+  });
+  const ob::PlannerStatus status = rrt->solve(ptc);
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) return std::nullopt;
+
+  auto* found = pdef->getSolutionPath()->as<og::PathGeometric>();
+  JointPath path;
+  for (const ob::State* s : found->getStates()) {
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    panda::Joints q;
+    for (int j = 0; j < panda::kDof; ++j) q[j] = v->values[j];
+    path.push_back(q);
+  }
+  path.front() = from;
+  path.back() = to;
+  shortcut(path);
+  // Dense re-check at the final resolution: RRT-Connect checked only at the planning resolution.
+  for (size_t k = 1; k < path.size(); ++k)
+    if (!segmentFree(path[k - 1], path[k], params_.final_check_resolution)) return std::nullopt;
+  return path;
+}
+
+// Random shortcutting with our own generator (OMPL's PathSimplifier seeds itself globally).
+void TransitPlanner::shortcut(JointPath& path) {
+  for (int attempt = 0; attempt < params_.shortcut_attempts && path.size() > 2; ++attempt) {
+    const int n = static_cast<int>(path.size());
+    int a = uniformIndex(rng_, n), b = uniformIndex(rng_, n);
+    if (a > b) std::swap(a, b);
+    if (b - a < 2) continue;
+    if (segmentFree(path[a], path[b], params_.check_resolution)) path.erase(path.begin() + a + 1, path.begin() + b);
+  }
+}
+
+}  // namespace kdrrf

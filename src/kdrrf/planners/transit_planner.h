@@ -1,0 +1,64 @@
+// Transit motions in Q^R_free (paper Sec. III): collision-free joint-space paths for the arm with
+// every object where the current state has it, found with OMPL's RRT-Connect. In transit the arm
+// touches nothing: not the table, obstacles, objects, nor itself.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "kdrrf/model/random.h"
+#include "kdrrf/world/world.h"
+
+namespace kdrrf {
+
+using JointPath = std::vector<panda::Joints>;  // waypoints, linear interpolation between them
+
+struct TransitParams {
+  long max_iterations = 2000;          // RRT-Connect iterations per ExistsPath query
+  double time_limit = 2.0;             // s, per query: a safety net behind max_iterations
+  double check_resolution = 0.02;      // rad (joint-space L2) between checked states while planning
+  double final_check_resolution = 0.005;  // rad, dense re-check of the returned path
+  int shortcut_attempts = 40;          // random shortcuts tried on a found path
+};
+
+// Joint-space path length (sum of L2 distances between waypoints), rad.
+double jointPathLength(const JointPath& path);
+
+class TransitPlanner {
+ public:
+  // The planner owns its scratch mjData: use one per thread.
+  TransitPlanner(const World& world, TransitParams params, std::uint64_t seed);
+  ~TransitPlanner();
+  TransitPlanner(const TransitPlanner&) = delete;
+  TransitPlanner& operator=(const TransitPlanner&) = delete;
+
+  // Fixes the objects' poses that transit must avoid (the arm's joints in q are ignored).
+  void setObstacles(const State& q);
+  // Whether the arm at joints q touches nothing, with the objects set by setObstacles.
+  bool isFree(const panda::Joints& q);
+  // Whether the straight joint-space segment a -> b is free, checked every `resolution` rad.
+  bool segmentFree(const panda::Joints& a, const panda::Joints& b, double resolution);
+  // ExistsPath(q_a, q_b) of Alg. 2: a simplified, densely re-checked path, or nullopt when none was
+  // found within the time limit (or either end is in collision).
+  std::optional<JointPath> plan(const panda::Joints& from, const panda::Joints& to);
+
+  const TransitParams& params() const { return params_; }
+  long queries() const { return queries_; }
+  long collisionChecks() const { return checks_; }
+
+ private:
+  struct Ompl;
+  void shortcut(JointPath& path);
+
+  const World& world_;
+  TransitParams params_;
+  Rng rng_;
+  MjDataPtr data_;
+  std::unique_ptr<Ompl> ompl_;
+  long queries_ = 0;
+  long checks_ = 0;
+};
+
+}  // namespace kdrrf
