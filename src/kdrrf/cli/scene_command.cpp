@@ -1,10 +1,62 @@
 // kdrrf scene ...: check, export and generate scene files.
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+
 #include "kdrrf/cli/commands.h"
+#include "kdrrf/model/atomic_file.h"
+#include "kdrrf/model/scene_io.h"
+#include "kdrrf/world/world.h"
 
 namespace kdrrf::cli {
+namespace {
 
+std::string counted(size_t n, const char* noun) { return fmt::format("{} {}{}", n, noun, n == 1 ? "" : "s"); }
+
+std::string summary(const Scene& scene) {
+  return fmt::format("{}: {}, {}, task {}", scene.name, counted(scene.objects.size(), "object"),
+                     counted(scene.obstacles.size(), "obstacle"), scene.task.type);
+}
+
+// A scene is OK when it loads (every rule of scene_io) and MuJoCo compiles its model.
+void runCheck(const std::string& file) {
+  const Scene scene = loadScene(file);
+  const World world(scene);
+  fmt::print("{}: OK\n", summary(scene));
+}
+
+// The model is compiled before anything is written, so an exported file always loads in MuJoCo.
+void runExport(const std::string& file, const std::string& output) {
+  const World world(loadScene(file));
+  writeFileAtomically(output, world.mjcf());
+  fmt::print("{}: wrote {}\n", summary(world.scene()), output);
+}
+
+void addCheckCommand(CLI::App& scene) {
+  CLI::App* check = scene.add_subcommand("check", "Validate a scene file and compile its MuJoCo model");
+  auto file = std::make_shared<std::string>();
+  check->add_option("FILE", *file, "Scene file (YAML, docs/scene-format.md)")->required();
+  check->callback([file] { runCheck(*file); });
+}
+
+void addExportCommand(CLI::App& scene) {
+  CLI::App* exp = scene.add_subcommand("export", "Write a scene's standalone MuJoCo model (MJCF)");
+  auto file = std::make_shared<std::string>();
+  auto output = std::make_shared<std::string>();
+  exp->add_option("FILE", *file, "Scene file (YAML, docs/scene-format.md)")->required();
+  exp->add_option("-o,--output", *output, "MJCF file to write")->required();
+  exp->callback([file, output] { runExport(*file, *output); });
+}
+
+}  // namespace
+
+// Each subcommand registers itself on `scene`; `generate` (tasks/scene generation) joins them here.
 void registerSceneCommands(CLI::App& app) {
-  app.add_subcommand("scene", "Work with scene files (check, export, generate)")->require_subcommand(1);
+  CLI::App* scene = app.add_subcommand("scene", "Work with scene files (check, export, generate)");
+  scene->require_subcommand(1);
+  addCheckCommand(*scene);
+  addExportCommand(*scene);
 }
 
 }  // namespace kdrrf::cli
