@@ -225,6 +225,7 @@ TEST(SceneIoErrors, YamlSyntaxErrorsNameTheLine) {
   expectError(with("  push_height: 0.01", "    push_height: 0.01"), 5, "", "end of map not found");
   expectError("", 1, "", "expected a map of scene keys");
   expectError("- 1\n- 2\n", 1, "", "expected a map of scene keys");
+  expectError(kBase + "---\nname: u\n", 19, "", "a scene file holds one YAML document");
 }
 
 TEST(SceneIoErrors, MissingFileIsASceneError) {

@@ -359,7 +359,11 @@ Scene parseScene(const std::string& yaml_text, const std::string& source_name) {
   SceneReader reader(source_name);
   Scene scene;
   try {
-    scene = reader.read(YAML::Load(yaml_text));
+    // A second document would be ignored by YAML::Load; a file holds one scene, so say so.
+    const std::vector<YAML::Node> documents = YAML::LoadAll(yaml_text);
+    if (documents.size() > 1)
+      throw SceneError(source_name, documents[1].Mark().line + 1, "", "a scene file holds one YAML document");
+    scene = reader.read(documents.empty() ? YAML::Node() : documents[0]);
   } catch (const YAML::Exception& e) {
     throw SceneError(source_name, e.mark.is_null() ? 0 : e.mark.line + 1, "", e.msg);
   }
