@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "kdrrf/model/scene_io.h"
+
 namespace kdrrf {
 
 const char* toString(RunOutcome o) {
@@ -34,6 +36,8 @@ void measurePaths(RunResult& r) {
 RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& executor, const RunOptions& options) {
   RunResult result;
   result.params = planner.params().toJson();
+  result.scene = planner.world().scene().name;
+  result.scene_yaml = sceneToYaml(planner.world().scene());
   result.budget_s = options.budget_s;
   PlanningClock clock;
   const TerminationCondition ptc = planningBudget(clock, options.budget_s, options.cancel);

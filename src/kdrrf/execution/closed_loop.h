@@ -34,6 +34,7 @@ struct CycleRecord {
 
 struct RunResult {
   std::string planner, task, scene;
+  std::string scene_yaml;              // the planner's scene, so that a run file is self-contained
   std::uint64_t seed = 0;
   nlohmann::json params;
   bool success = false;

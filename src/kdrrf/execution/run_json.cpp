@@ -76,6 +76,7 @@ json toJson(const RunResult& r) {
           {"planner", r.planner},
           {"task", r.task},
           {"scene", r.scene},
+          {"scene_yaml", r.scene_yaml},
           {"seed", r.seed},
           {"params", r.params},
           {"budget_s", r.budget_s},

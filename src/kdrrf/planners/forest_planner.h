@@ -55,6 +55,7 @@ class ForestPlanner {
 
   const CycleStats& stats() const { return stats_; }
   const ParamSet& params() const { return params_; }
+  const World& world() const { return world_; }
   const Forest& forest() const { return forest_; }
   const TransitionFunction& transition() const { return gamma_; }
   // Whether the closed loop replans after executing a segment (false for kdRRT).
