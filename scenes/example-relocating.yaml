@@ -7,8 +7,8 @@ table: {center: [0.55, 0.0], size: [0.8, 1.0]}
 
 robot:
   base: [0.0, 0.0, 0.0]        # x, y (m), yaw (rad)
-  # Joint angles (rad) with the fingertips pointing down 6 cm above (0.35, 0), clear of everything.
-  initial_joints: [0.0289, 0.1215, -0.0240, -2.8623, 0.0185, 2.9838, -0.7985]
+  # Joint angles (rad) with the fingertips pointing down at the pushing height over (0.33, 0), yaw pi/2.
+  initial_joints: [-0.0538, 0.3203, -0.0445, -2.8559, -0.3873, 3.1787, -0.4943]
   push_height: 0.01            # fingertip centre above the table while pushing (m)
 
 physics: {timestep: 0.004, contact_friction: 0.5}

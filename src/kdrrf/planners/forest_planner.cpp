@@ -40,8 +40,9 @@ ParamSet forestPlannerParams() {
   p.declareInt("ik_restarts", 3, 0, 1000, "random restarts of the IK solver per root sample");
   p.declareInt("transit_iterations", 2000, 1, 10000000, "RRT-Connect iterations per ExistsPath query");
   p.declareReal("transit_time_limit", 2.0, 1e-3, 600.0, "s, safety net per ExistsPath query");
-  p.declareReal("object_sample_prob", 0.5, 0.0, 1.0, "probability that q_rand also moves one object");
-  p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves that object");
+  p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
+  p.declareReal("descent_bias", 0.5, 0.0, 1.0, "probability that q_rand moves its object along -grad h");
+  p.declareReal("tool_near_object", 0.8, 0.0, 1.0, "probability that q_rand's tool is near its object");
   p.declareReal("yaw_weight", 0.05, 0.0, 10.0, "m/rad, weight of the tool yaw in the state distance");
   p.declareReal("object_weight", 1.0, 0.0, 100.0, "weight of object positions in the state distance");
   p.declareBool("record_forest", false, "keep a per-cycle forest snapshot (node positions, edges) for pictures");
@@ -103,12 +104,21 @@ Pose2 ForestPlanner::toolPose(const State& q) {
 
 std::optional<MotionSegment> ForestPlanner::plan(const State& current, const TerminationCondition& ptc) {
   stats_ = CycleStats{};
+  // Without transit motions every node descends from the current state, so it must be on M.
+  if (!params_.boolean("transit")) {
+    const std::string off = gamma_.manifoldError(data_.get(), current);
+    if (!off.empty())
+      throw std::invalid_argument("planner without transit motions (transit=false): " + off +
+                                  "; give the scene initial joints at the pushing height");
+  }
   current_ = current;
   const Pose2 tcp = toolPose(current);
   current_h_ = task_.heuristic(current, tcp);
   stats_.heuristic_start = current_h_;
   stats_.heuristic_best = current_h_;
   rand_state_ = current;
+  gradients_ = task_.objectGradients(current, tcp);
+  object_probabilities_ = objectSelectionProbabilities(task_, current, tcp, root_params_);
 
   spawnForest(current, tcp, ptc);
   while (!ptc()) {
@@ -137,7 +147,6 @@ void ForestPlanner::spawnForest(const State& current, const Pose2& tcp, const Te
   forest_.addRoot(current, tcp, current_h_, {});
   if (!params_.boolean("transit")) return;
 
-  object_probabilities_ = objectSelectionProbabilities(task_, current, tcp, root_params_);
   transit_.setObstacles(current);
   PlanarIkOptions ik;
   ik.random_restarts = static_cast<int>(params_.integer("ik_restarts"));
@@ -178,22 +187,31 @@ void ForestPlanner::spawnForest(const State& current, const Pose2& tcp, const Te
   }
 }
 
-// q_rand: a tool pose anywhere over the table; the objects where they are now, except that with
-// probability object_sample_prob one object (chosen as roots choose theirs) is moved up to
-// object_sample_radius. Sampling every object's pose would make q_rand meaningless in clutter.
+// SampleState of Alg. 3 (left open by the paper). q_rand keeps the objects where they are now except
+// one, chosen as roots choose theirs (P(i)), which is displaced up to object_sample_radius: with
+// probability descent_bias along -grad_{q_i} h (towards the goal), otherwise in a random direction.
+// The tool is sampled near that object with probability tool_near_object, otherwise anywhere over
+// the table. Sampling every object's pose would make q_rand meaningless in clutter; sampling only
+// the tool would rarely ask the trees to move an object.
 void ForestPlanner::sampleRandomState() {
   const TableSpec& t = world_.scene().table;
+  for (int i = 0; i < current_.numObjects(); ++i) rand_state_.setObject(i, current_.object(i));
   rand_tcp_ = {uniform(rng_, t.center_x - t.size_x / 2, t.center_x + t.size_x / 2),
                uniform(rng_, t.center_y - t.size_y / 2, t.center_y + t.size_y / 2), uniform(rng_, -kPi, kPi)};
-  for (int i = 0; i < current_.numObjects(); ++i) rand_state_.setObject(i, current_.object(i));
-  if (current_.numObjects() > 0 && uniform(rng_, 0, 1) < params_.real("object_sample_prob")) {
-    const int i = object_probabilities_.empty() ? uniformIndex(rng_, current_.numObjects())
-                                                : sampleIndex(object_probabilities_, rng_);
-    const double r = params_.real("object_sample_radius") * std::sqrt(uniform(rng_, 0, 1));
-    const double a = uniform(rng_, -kPi, kPi);
-    Pose2 p = current_.object(i);
-    p.x += r * std::cos(a), p.y += r * std::sin(a);
-    rand_state_.setObject(i, p);
+  if (current_.numObjects() == 0) return;
+
+  const int i = sampleIndex(object_probabilities_, rng_);
+  Pose2 p = current_.object(i);
+  const double r = params_.real("object_sample_radius") * std::sqrt(uniform(rng_, 0, 1));
+  const Eigen::Vector2d g = gradients_[i].head<2>();
+  double a = uniform(rng_, -kPi, kPi);
+  if (g.norm() > 1e-12 && uniform(rng_, 0, 1) < params_.real("descent_bias")) a = std::atan2(-g.y(), -g.x());
+  p.x += r * std::cos(a), p.y += r * std::sin(a);
+  rand_state_.setObject(i, p);
+  if (uniform(rng_, 0, 1) < params_.real("tool_near_object")) {
+    const double rt = params_.real("object_sample_radius") * std::sqrt(uniform(rng_, 0, 1));
+    const double at = uniform(rng_, -kPi, kPi);
+    rand_tcp_.x = p.x + rt * std::cos(at), rand_tcp_.y = p.y + rt * std::sin(at);
   }
 }
 

@@ -86,7 +86,8 @@ class ForestPlanner {
 
   State current_;
   double current_h_ = 0;
-  std::vector<double> object_probabilities_;
+  std::vector<double> object_probabilities_;  // P(i) of Sec. IV-A at the current state
+  std::vector<Eigen::Vector3d> gradients_;    // grad_{q_i} h at the current state
   State rand_state_;
   Pose2 rand_tcp_;
 };

@@ -99,9 +99,44 @@ bool TransitPlanner::segmentFree(const panda::Joints& a, const panda::Joints& b,
   return true;
 }
 
+// After a push the fingers usually still touch an object, so `from` is rarely in Q^R_free. The arm
+// first retreats straight up (same planar pose, retreat_height higher), a motion that may slide
+// along the objects it touches but must not meet the table, an obstacle or itself; the free path
+// starts there.
+std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
+  setArm(world_, data_.get(), from);
+  const TcpPose tcp = tcpPose(world_, data_.get());
+  PlanarIkOptions ik;
+  ik.random_restarts = 2;
+  const auto up = solvePlanarIk(world_, data_.get(), {tcp.position.x(), tcp.position.y(), tcp.yaw()},
+                                tcp.position.z() + params_.retreat_height, from, rng_, ik);
+  if (!up || !isFree(*up)) return std::nullopt;
+  const double resolution = params_.final_check_resolution;
+  const int n = std::max(1, static_cast<int>(std::ceil(jointDistance(from, *up) / resolution)));
+  for (int k = 0; k <= n; ++k) {
+    const double t = static_cast<double>(k) / n;
+    panda::Joints q;
+    for (int j = 0; j < panda::kDof; ++j) q[j] = from[j] + t * ((*up)[j] - from[j]);
+    ++checks_;
+    setArm(world_, data_.get(), q);
+    mj_collision(world_.model(), data_.get());
+    checkSimulationWarnings(data_.get());
+    if (world_.summarizeContacts(data_.get()).validity != Validity::Valid) return std::nullopt;
+  }
+  return JointPath{from, *up};
+}
+
 std::optional<JointPath> TransitPlanner::plan(const panda::Joints& from, const panda::Joints& to) {
   ++queries_;
-  if (!isFree(from) || !isFree(to)) return std::nullopt;
+  if (!isFree(to)) return std::nullopt;
+  if (!isFree(from)) {
+    auto lifted = retreat(from);
+    if (!lifted) return std::nullopt;
+    auto rest = plan(lifted->back(), to);
+    if (!rest) return std::nullopt;
+    lifted->insert(lifted->end(), rest->begin() + 1, rest->end());
+    return lifted;
+  }
   // The straight line is the common case between nearby roots: no tree needed.
   if (segmentFree(from, to, params_.final_check_resolution)) return JointPath{from, to};
 

@@ -21,6 +21,7 @@ struct TransitParams {
   double check_resolution = 0.02;      // rad (joint-space L2) between checked states while planning
   double final_check_resolution = 0.005;  // rad, dense re-check of the returned path
   int shortcut_attempts = 40;          // random shortcuts tried on a found path
+  double retreat_height = 0.08;        // m, straight-up retreat from a start that touches objects
 };
 
 // Joint-space path length (sum of L2 distances between waypoints), rad.
@@ -41,7 +42,8 @@ class TransitPlanner {
   // Whether the straight joint-space segment a -> b is free, checked every `resolution` rad.
   bool segmentFree(const panda::Joints& a, const panda::Joints& b, double resolution);
   // ExistsPath(q_a, q_b) of Alg. 2: a simplified, densely re-checked path, or nullopt when none was
-  // found within the time limit (or either end is in collision).
+  // found within the limits or `to` is not free. A `from` that touches objects (as after a push)
+  // starts with a straight-up retreat; every other point of the path touches nothing.
   std::optional<JointPath> plan(const panda::Joints& from, const panda::Joints& to);
 
   const TransitParams& params() const { return params_; }
@@ -51,6 +53,7 @@ class TransitPlanner {
  private:
   struct Ompl;
   void shortcut(JointPath& path);
+  std::optional<JointPath> retreat(const panda::Joints& from);
 
   const World& world_;
   TransitParams params_;

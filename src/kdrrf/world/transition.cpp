@@ -42,6 +42,22 @@ void TransitionFunction::checkTwist(const Twist2& v) const {
         "twist ({}, {}, {}) outside the bounds |vx|,|vy| <= {} m/s, |omega| <= {} rad/s", v.vx, v.vy, v.omega, lin, ang));
 }
 
+namespace {
+
+std::string manifoldErrorAt(const TcpPose& pose, double height, const TransitionParams& params) {
+  const double dz = std::abs(pose.position.z() - height);
+  if (dz > params.manifold_height_tolerance || pose.tilt() > params.manifold_tilt_tolerance)
+    return fmt::format("start is off the manifold: height error {:.4f} m, tilt {:.4f} rad", dz, pose.tilt());
+  return "";
+}
+
+}  // namespace
+
+std::string TransitionFunction::manifoldError(mjData* d, const State& q) const {
+  setArm(world_, d, q.robot());
+  return manifoldErrorAt(tcpPose(world_, d), world_.scene().robot.push_height, params_);
+}
+
 TransitionResult TransitionFunction::operator()(mjData* d, const State& q, const Twist2& v, double duration,
                                                 const StepObserver& observer) const {
   world_.loadState(q, d);
@@ -75,10 +91,8 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     mj_comPos(m, d);
     const TcpPose pose = tcpPose(world_, d);
     if (step == 0) {
-      const double dz = std::abs(pose.position.z() - height);
-      if (dz > params_.manifold_height_tolerance || pose.tilt() > params_.manifold_tilt_tolerance)
-        return finish(TransitionStatus::ProjectionFailed,
-                      fmt::format("start is off the manifold: height error {:.4f} m, tilt {:.4f} rad", dz, pose.tilt()));
+      std::string off = manifoldErrorAt(pose, height, params_);
+      if (!off.empty()) return finish(TransitionStatus::ProjectionFailed, std::move(off));
     }
     const Jacobian jac = tcpJacobian(world_, d);
     const double w = manipulability(jac);

@@ -65,6 +65,9 @@ class TransitionFunction {
   TransitionResult operator()(mjData* d, const State& q, const Twist2& v, double duration,
                               const StepObserver& observer = {}) const;
 
+  // Why the arm at q is not on the manifold M within the start tolerances, or "" when it is.
+  std::string manifoldError(mjData* d, const State& q) const;
+
   // The same rollout continuing from whatever d holds (the executor's world between controls).
   // The solver starts cold here too, so that it matches a rollout from a stored State exactly.
   TransitionResult rollout(mjData* d, const Twist2& v, double duration, const StepObserver& observer = {}) const;

@@ -1,0 +1,44 @@
+// kdrrf plan SCENE: one closed-loop run of a planner on a scene, written as run JSON.
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+
+#include <fmt/format.h>
+
+#include "kdrrf/cli/commands.h"
+#include "kdrrf/cli/run_planner.h"
+#include "kdrrf/execution/run_json.h"
+#include "kdrrf/model/atomic_file.h"
+#include "kdrrf/model/scene_io.h"
+
+namespace kdrrf::cli {
+namespace {
+
+std::atomic<bool> g_cancel{false};
+void onSignal(int) { g_cancel.store(true); }
+
+}  // namespace
+
+void registerPlanCommand(CLI::App& app) {
+  auto opts = std::make_shared<PlanOptions>();
+  auto output = std::make_shared<std::string>();
+  auto scene_path = std::make_shared<std::string>();
+  CLI::App* plan = app.add_subcommand("plan", "Plan and execute a task on a scene (closed loop), write run JSON");
+  plan->add_option("scene", *scene_path, "scene file (YAML)")->required();
+  addPlanOptions(*plan, *opts);
+  plan->add_option("-o,--output", *output, "run JSON to write")->required();
+  plan->callback([opts, output, scene_path] {
+    const Scene scene = loadScene(*scene_path);
+    std::signal(SIGINT, onSignal);
+    opts->cancel = &g_cancel;
+    const RunResult result = runPlanner(scene, *opts, isatty(STDERR_FILENO) != 0);
+    writeFileAtomically(*output, toJson(result).dump(1) + "\n");
+    fmt::print("{}: {} in {:.1f} s planning, {} actions, {} transit motions ({}) -> {}\n", result.planner,
+               result.success ? "success" : "failure", result.planning_time_s, result.num_actions,
+               result.num_transit_motions, toString(result.outcome), *output);
+  });
+}
+
+}  // namespace kdrrf::cli

@@ -1,0 +1,62 @@
+#include "kdrrf/cli/run_planner.h"
+
+#include <cstdio>
+
+#include <fmt/format.h>
+
+#include "kdrrf/model/random.h"
+#include "kdrrf/planners/planner_registry.h"
+#include "kdrrf/tasks/task_registry.h"
+
+namespace kdrrf::cli {
+
+void addPlanOptions(CLI::App& cmd, PlanOptions& opts) {
+  cmd.add_option("--planner", opts.planner, "kdrrf | kdrrf-uniform | dhrrt | kdrrt | r-kdrrt")
+      ->check(CLI::IsMember(plannerNames()))
+      ->capture_default_str();
+  cmd.add_option("--seed", opts.seed, "seed of every random choice")->capture_default_str();
+  cmd.add_option("--budget", opts.budget, "planning-time budget (s)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--param", opts.params, "planner parameter name=value (repeatable); see docs/planners.md");
+  cmd.add_option("--friction-spread", opts.perturbation.friction_spread, "executor: relative friction mismatch")
+      ->check(CLI::Range(0.0, 0.9));
+  cmd.add_option("--mass-spread", opts.perturbation.mass_spread, "executor: relative mass mismatch")
+      ->check(CLI::Range(0.0, 0.9));
+  cmd.add_option("--size-spread", opts.perturbation.size_spread, "executor: relative size mismatch")
+      ->check(CLI::Range(0.0, 0.5));
+  cmd.add_option("--position-noise", opts.perturbation.position_noise, "executor: observation noise (m, std)")
+      ->check(CLI::Range(0.0, 0.1));
+  cmd.add_option("--yaw-noise", opts.perturbation.yaw_noise, "executor: observation noise (rad, std)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--disturbance-period", opts.perturbation.disturbance_period,
+                 "executor: push a random object every this many seconds (0: off)")
+      ->check(CLI::Range(0.0, 1e6));
+}
+
+RunResult runPlanner(const Scene& scene, const PlanOptions& opts, bool progress) {
+  const std::unique_ptr<Task> task = makeTask(scene);
+  ParamSet params = plannerParams(opts.planner, scene.task.type);
+  for (const std::string& a : opts.params) params.setAssignment(a);
+  World world(scene);
+  ForestPlanner planner(world, *task, params, deriveSeed(opts.seed, 0));
+  SimulatedExecutor executor(scene, world.initialState(), planner.transition().params(), opts.perturbation,
+                             deriveSeed(opts.seed, 1));
+  RunOptions run;
+  run.budget_s = opts.budget;
+  run.cancel = opts.cancel;
+  if (progress) {
+    run.on_cycle = [](const CycleRecord& c, double elapsed) {
+      std::fprintf(stderr, "\r\033[Kcycle %d  forest %d  trees %zu  h %.4f -> %.4f  %s  planning %.1f s", c.cycle,
+                   c.stats.forest_size, c.stats.tree_sizes.size(), c.stats.heuristic_start, c.heuristic_observed,
+                   c.reason.c_str(), elapsed);
+      std::fflush(stderr);
+    };
+  }
+  RunResult result = runClosedLoop(planner, *task, executor, run);
+  if (progress) std::fprintf(stderr, "\n");
+  result.planner = opts.planner;
+  result.task = scene.task.type;
+  result.seed = opts.seed;
+  return result;
+}
+
+}  // namespace kdrrf::cli

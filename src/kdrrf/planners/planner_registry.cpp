@@ -1,0 +1,41 @@
+#include "kdrrf/planners/planner_registry.h"
+
+#include <fmt/format.h>
+
+#include "kdrrf/planners/forest_planner.h"
+
+namespace kdrrf {
+
+const std::vector<std::string>& plannerNames() {
+  static const std::vector<std::string> names = {"kdrrf", "kdrrf-uniform", "dhrrt", "kdrrt", "r-kdrrt"};
+  return names;
+}
+
+ParamSet plannerParams(const std::string& planner, const std::string& task_type) {
+  ParamSet p = forestPlannerParams();
+  // Task defaults. Control durations are the dhRRT paper's (0.2 s grasping/relocating, 0.4 s
+  // sorting); p is scaled to each heuristic's units (metres for grasping and relocating, squared
+  // metres summed over objects for sorting with goals).
+  if (task_type == "sorting" || task_type == "sorting-goals") p.set("control_duration", "0.4");
+  if (task_type == "grasping") p.set("progress", "0.03");
+  if (task_type == "relocating") p.set("progress", "0.04");
+  if (task_type == "sorting") p.set("progress", "0.01");
+  if (task_type == "sorting-goals") p.set("progress", "0.01");
+
+  if (planner == "kdrrf") return p;
+  if (planner == "kdrrf-uniform") {
+    p.set("root_sampling", "uniform");
+    return p;
+  }
+  p.set("trees", "1");
+  p.set("transit", "false");
+  if (planner == "dhrrt") return p;
+  if (planner == "kdrrt" || planner == "r-kdrrt") {
+    p.set("horizon", "goal");
+    p.set("replan", planner == "r-kdrrt" ? "true" : "false");
+    return p;
+  }
+  throw ParamError(fmt::format("unknown planner '{}' (known: {})", planner, fmt::join(plannerNames(), ", ")));
+}
+
+}  // namespace kdrrf
