@@ -37,3 +37,26 @@ inline State stateWithArmAt(const World& world, mjData* d, const Pose2& pose) {
 }
 
 }  // namespace kdrrf::testing
+
+namespace kdrrf::testing {
+
+// A small scene of `task` type on the default table, the arm at the pushing height over
+// (0.33, 0) with yaw pi/2 (joints solved here), objects listed by the caller.
+inline Scene smallScene(const std::string& task, std::vector<ObjectSpec> objects) {
+  Scene s;
+  s.name = "small-" + task;
+  s.task.type = task;
+  s.objects = std::move(objects);
+  World world(s);
+  MjDataPtr d = world.makeData();
+  s.robot.initial_joints = armAt(world, d.get(), {0.33, 0.0, kPi / 2});
+  return s;
+}
+
+inline ObjectSpec classed(const std::string& id, double x, double y, int class_id) {
+  ObjectSpec o = cube(id, x, y);
+  o.class_id = class_id;
+  return o;
+}
+
+}  // namespace kdrrf::testing

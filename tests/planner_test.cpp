@@ -1,0 +1,277 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+#include "kdrrf/execution/closed_loop.h"
+#include "kdrrf/execution/simulated_executor.h"
+#include "kdrrf/planners/planner_registry.h"
+#include "kdrrf/tasks/task_registry.h"
+
+namespace kdrrf {
+namespace {
+
+using testing::classed;
+using testing::cube;
+using testing::smallScene;
+
+Scene relocatingScene() {
+  ObjectSpec target = cube("target", 0.5, -0.05);
+  target.target = true;
+  Scene s = smallScene("relocating", {target, cube("a", 0.6, 0.1), cube("b", 0.45, 0.2)});
+  s.task.params = {{"goal_x", 0.55}, {"goal_y", -0.22}, {"goal_radius", 0.1}};
+  return s;
+}
+
+Scene graspingScene() {
+  ObjectSpec target = cube("target", 0.55, 0.1, 0.5);
+  target.target = true;
+  return smallScene("grasping", {target, cube("a", 0.62, 0.1), cube("b", 0.5, -0.15)});
+}
+
+Scene sortingScene() {
+  return smallScene("sorting", {classed("a0", 0.5, 0.0, 0), classed("b0", 0.56, 0.0, 1), classed("a1", 0.62, 0.0, 0),
+                                classed("b1", 0.5, 0.12, 1)});
+}
+
+Scene sortingGoalsScene() {
+  Scene s = smallScene("sorting-goals", {classed("a0", 0.5, 0.05, 0), classed("b0", 0.5, -0.05, 1)});
+  s.goal_regions = {{0, 0.5, -0.17, 0.12, 0.12}, {1, 0.5, 0.17, 0.12, 0.12}};
+  return s;
+}
+
+struct PlannedRun {
+  RunResult result;
+  std::unique_ptr<World> world;
+};
+
+PlannedRun runOn(const Scene& scene, const std::string& planner_name, std::uint64_t seed, double budget,
+          const std::vector<std::string>& overrides = {}) {
+  const std::unique_ptr<Task> task = makeTask(scene);
+  ParamSet params = plannerParams(planner_name, scene.task.type);
+  for (const auto& a : overrides) params.setAssignment(a);
+  PlannedRun run{{}, std::make_unique<World>(scene)};
+  ForestPlanner planner(*run.world, *task, params, seed);
+  SimulatedExecutor executor(scene, run.world->initialState(), planner.transition().params(), {}, seed + 1);
+  RunOptions options;
+  options.budget_s = budget;
+  run.result = runClosedLoop(planner, *task, executor, options);
+  return run;
+}
+
+class SolvesEveryTask : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
+
+TEST_P(SolvesEveryTask, WithinAGenerousBudget) {
+  const auto& [task, planner] = GetParam();
+  const Scene scene = task == "relocating" ? relocatingScene()
+                      : task == "grasping" ? graspingScene()
+                      : task == "sorting"  ? sortingScene()
+                                           : sortingGoalsScene();
+  const PlannedRun run = runOn(scene, planner, 7, 120);
+  EXPECT_TRUE(run.result.success) << task << " / " << planner << ": " << toString(run.result.outcome);
+  EXPECT_GT(run.result.num_actions, 0);
+  EXPECT_LE(run.result.planning_time_s, 120 + 5);
+  if (planner == "dhrrt") {
+    EXPECT_EQ(run.result.num_transit_motions, 0);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Planners, SolvesEveryTask,
+                         ::testing::Combine(::testing::Values("grasping", "relocating", "sorting", "sorting-goals"),
+                                            ::testing::Values("kdrrf", "dhrrt")),
+                         [](const auto& info) {
+                           std::string name = std::get<0>(info.param) + "_" + std::get<1>(info.param);
+                           for (char& c : name)
+                             if (c == '-') c = '_';
+                           return name;
+                         });
+
+// Every executed rearranging state is valid and on the manifold; every transit path is free when
+// re-checked ten times finer than it was planned.
+TEST(Planner, ExecutionStaysValidAndOnTheManifold) {
+  const Scene scene = relocatingScene();
+  const PlannedRun run = runOn(scene, "kdrrf", 3, 120);
+  ASSERT_TRUE(run.result.success);
+  const World& world = *run.world;
+  MjDataPtr d = world.makeData();
+  int rearranging = 0;
+  for (const TrajectoryFrame& f : run.result.trajectory) {
+    if (f.phase != TrajectoryFrame::Phase::Rearrange) continue;
+    ++rearranging;
+    State q(world.numObjects());
+    q.setRobot(f.robot);
+    for (int i = 0; i < world.numObjects(); ++i) q.setObject(i, f.objects[i]);
+    EXPECT_EQ(world.validity(q, d.get()), Validity::Valid) << "t = " << f.time;
+    EXPECT_NEAR(f.tcp[2], scene.robot.push_height, 0.002) << "t = " << f.time;
+  }
+  EXPECT_GT(rearranging, 0);
+
+  TransitPlanner checker(world, {}, 1);
+  State q = world.initialState();
+  int checked = 0;
+  for (const CycleRecord& c : run.result.cycles) {
+    if (!c.transit) continue;
+    // Objects as they were when the cycle planned: the frame where its transit starts.
+    for (const TrajectoryFrame& f : run.result.trajectory)
+      if (f.cycle == c.cycle) {
+        for (int i = 0; i < world.numObjects(); ++i) q.setObject(i, f.objects[i]);
+        break;
+      }
+    checker.setObstacles(q);
+    // The first segment may be the straight-up retreat from contact; the rest touches nothing.
+    for (size_t k = 2; k < c.transit_path.size(); ++k) {
+      EXPECT_TRUE(checker.segmentFree(c.transit_path[k - 1], c.transit_path[k], 0.0005));
+      ++checked;
+    }
+  }
+  SUCCEED() << checked << " transit segments re-checked";
+}
+
+// The controls of an extracted segment, replayed from its root in the planner's model, give the
+// predicted node states bit for bit; and the unperturbed executor observes exactly the prediction.
+TEST(Planner, ExtractedControlsReplayBitForBit) {
+  const Scene scene = relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 11);
+  PlanningClock clock;
+  const auto segment = planner.plan(world.initialState(), planningBudget(clock, 60));
+  ASSERT_TRUE(segment.has_value());
+  ASSERT_FALSE(segment->controls.empty());
+  MjDataPtr d = world.makeData();
+  State q = segment->root;
+  for (size_t k = 0; k < segment->controls.size(); ++k) {
+    const TransitionResult r = planner.transition()(d.get(), q, segment->controls[k], segment->control_duration);
+    ASSERT_TRUE(r.ok());
+    EXPECT_EQ(r.state, segment->predicted[k]) << "control " << k;
+    q = r.state;
+  }
+  SimulatedExecutor executor(scene, world.initialState(), planner.transition().params(), {}, 1);
+  ASSERT_TRUE(executor.follow(segment->transit).ok);
+  ASSERT_TRUE(executor.execute(segment->controls, segment->control_duration).ok);
+  const State observed = executor.observe();
+  for (int i = 0; i < world.numObjects(); ++i) EXPECT_EQ(observed.object(i), segment->predicted.back().object(i));
+  EXPECT_EQ(observed.robot(), segment->predicted.back().robot());
+}
+
+TEST(Planner, SameSeedSameResult) {
+  const Scene scene = sortingGoalsScene();
+  const PlannedRun a = runOn(scene, "kdrrf", 5, 120), b = runOn(scene, "kdrrf", 5, 120);
+  ASSERT_TRUE(a.result.success && b.result.success);
+  EXPECT_EQ(a.result.num_actions, b.result.num_actions);
+  EXPECT_EQ(a.result.final_state, b.result.final_state);
+  ASSERT_EQ(a.result.cycles.size(), b.result.cycles.size());
+  for (size_t k = 0; k < a.result.cycles.size(); ++k) {
+    EXPECT_EQ(a.result.cycles[k].controls, b.result.cycles[k].controls);
+    EXPECT_EQ(a.result.cycles[k].transit_path, b.result.cycles[k].transit_path);
+  }
+}
+
+// With N_tree = 1 and no transit motions the kdRRF engine is dhRRT.
+TEST(Planner, SingleTreeWithoutTransitIsDhrrt) {
+  const Scene scene = relocatingScene();
+  const PlannedRun kd = runOn(scene, "kdrrf", 9, 120, {"trees=1", "transit=false"});
+  const PlannedRun dh = runOn(scene, "dhrrt", 9, 120);
+  ASSERT_TRUE(kd.result.success);
+  EXPECT_EQ(kd.result.num_actions, dh.result.num_actions);
+  EXPECT_EQ(kd.result.final_state, dh.result.final_state);
+  EXPECT_EQ(kd.result.num_transit_motions, 0);
+}
+
+// The budget is respected: overrun at most one expansion (here well under a second).
+TEST(Planner, BudgetIsRespected) {
+  Scene scene = relocatingScene();
+  scene.task.params["goal_x"] = 0.8;  // far: not solvable in the budget
+  scene.task.params["goal_y"] = 0.4;
+  const PlannedRun run = runOn(scene, "kdrrf", 2, 1.5);
+  EXPECT_FALSE(run.result.success);
+  EXPECT_EQ(run.result.outcome, RunOutcome::Budget);
+  EXPECT_GE(run.result.planning_time_s, 1.5);
+  EXPECT_LT(run.result.planning_time_s, 1.5 + 0.5);
+}
+
+TEST(Planner, KdrrtExecutesOneOpenLoopPlan) {
+  const Scene scene = sortingGoalsScene();
+  const PlannedRun run = runOn(scene, "kdrrt", 4, 120);
+  EXPECT_EQ(run.result.cycles.size(), 1u);
+  EXPECT_TRUE(run.result.success);  // unperturbed execution follows the plan exactly
+  EXPECT_EQ(run.result.cycles[0].reason, "goal");
+}
+
+TEST(Planner, RejectsBadParameters) {
+  ParamSet p = plannerParams("kdrrf", "relocating");
+  EXPECT_THROW(p.setAssignment("trees=0"), ParamError);
+  EXPECT_THROW(p.setAssignment("controls=2.5"), ParamError);
+  EXPECT_THROW(p.setAssignment("root_sampling=random"), ParamError);
+  EXPECT_THROW(p.setAssignment("no_such=1"), ParamError);
+  EXPECT_THROW(p.setAssignment("progress"), ParamError);
+  EXPECT_THROW(plannerParams("rrt-star", "relocating"), ParamError);
+  const Scene scene = relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  ParamSet bad = plannerParams("kdrrf", "relocating");
+  bad.set("control_duration", "0.21");  // not a multiple of the 4 ms timestep
+  EXPECT_THROW(ForestPlanner(world, *task, bad, 1), std::invalid_argument);
+}
+
+// Chi-square goodness of fit of the task-oriented object selection against P(i).
+TEST(RootSampling, TaskOrientedFrequenciesMatchTheDistribution) {
+  const Scene scene = sortingGoalsScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  State q = world.initialState();
+  q.setObject(0, {0.45, 0.1, 0.0});
+  for (const char* stretch : {"exp", "power"}) {
+    RootSamplingParams params;
+    params.stretch = stretch;
+    const std::vector<double> p = objectSelectionProbabilities(*task, q, {0.3, 0.0, 0.0}, params);
+    ASSERT_EQ(p.size(), 2u);
+    EXPECT_NE(p[0], p[1]);
+    Rng rng(77);
+    const int draws = 20000;
+    std::vector<int> counts(p.size(), 0);
+    for (int k = 0; k < draws; ++k) counts[sampleIndex(p, rng)]++;
+    double chi2 = 0;
+    for (size_t i = 0; i < p.size(); ++i) chi2 += std::pow(counts[i] - draws * p[i], 2) / (draws * p[i]);
+    EXPECT_LT(chi2, 10.83) << stretch;  // 1 degree of freedom, p = 0.001
+  }
+}
+
+TEST(Forest, GnatAndLinearNearestAgree) {
+  Forest gnat({}, Forest::Index::Gnat), linear({}, Forest::Index::Linear);
+  Rng rng(8);
+  const auto randomState = [&] {
+    State s(4);
+    for (int i = 0; i < 4; ++i) s.setObject(i, {uniform(rng, 0.3, 0.8), uniform(rng, -0.4, 0.4), 0});
+    return s;
+  };
+  const auto randomTcp = [&] { return Pose2{uniform(rng, 0.3, 0.8), uniform(rng, -0.4, 0.4), uniform(rng, -3, 3)}; };
+  for (auto* f : {&gnat, &linear}) f->clear();
+  State s0 = randomState();
+  Pose2 t0 = randomTcp();
+  gnat.addRoot(s0, t0, 0, {});
+  linear.addRoot(s0, t0, 0, {});
+  for (int k = 0; k < 500; ++k) {
+    const State s = randomState();
+    const Pose2 t = randomTcp();
+    const int parent = uniformIndex(rng, gnat.size());
+    gnat.addNode(parent, s, t, {}, 0);
+    linear.addNode(parent, s, t, {}, 0);
+  }
+  for (int k = 0; k < 200; ++k) {
+    const State s = randomState();
+    const Pose2 t = randomTcp();
+    EXPECT_EQ(gnat.nearest(s, t), linear.nearest(s, t));
+  }
+}
+
+TEST(Forest, NodeIsUnderTwoKibibytesAt36Objects) {
+  Forest f({});
+  State s(36);
+  f.addRoot(s, {}, 0, {});
+  for (int k = 0; k < 100; ++k) f.addNode(k, s, {}, {}, 0);
+  EXPECT_LE(f.memoryBytes() / f.size(), 2048u);
+}
+
+}  // namespace
+}  // namespace kdrrf
