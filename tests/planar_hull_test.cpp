@@ -1,11 +1,12 @@
 // Convex hull (monotone chain), polygon distance and rectangle footprints.
+#include "kdrrf/tasks/planar_hull.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "kdrrf/model/random.h"
-#include "kdrrf/tasks/planar_hull.h"
 
 namespace kdrrf {
 namespace {
@@ -67,12 +68,12 @@ TEST(PlanarHull, RandomPointsAreEnclosed) {
 
 TEST(PolygonDistance, SeparatedTouchingOverlappingContained) {
   const Polygon2 a = square(0, 0, 0.5);
-  EXPECT_DOUBLE_EQ(convexPolygonDistance(a, square(2, 0, 0.5)), 1.0);          // edge to edge
+  EXPECT_DOUBLE_EQ(convexPolygonDistance(a, square(2, 0, 0.5)), 1.0);             // edge to edge
   EXPECT_DOUBLE_EQ(convexPolygonDistance(a, square(2, 2, 0.5)), std::sqrt(2.0));  // corner to corner
-  EXPECT_DOUBLE_EQ(convexPolygonDistance(a, square(1, 0.3, 0.5)), 0.0);        // touching edges
-  EXPECT_DOUBLE_EQ(convexPolygonDistance(a, square(0.7, 0.7, 0.5)), 0.0);      // overlapping
-  EXPECT_DOUBLE_EQ(convexPolygonDistance(a, square(0.1, 0, 0.1)), 0.0);        // b inside a
-  EXPECT_DOUBLE_EQ(convexPolygonDistance(square(0.1, 0, 0.1), a), 0.0);        // a inside b
+  EXPECT_DOUBLE_EQ(convexPolygonDistance(a, square(1, 0.3, 0.5)), 0.0);           // touching edges
+  EXPECT_DOUBLE_EQ(convexPolygonDistance(a, square(0.7, 0.7, 0.5)), 0.0);         // overlapping
+  EXPECT_DOUBLE_EQ(convexPolygonDistance(a, square(0.1, 0, 0.1)), 0.0);           // b inside a
+  EXPECT_DOUBLE_EQ(convexPolygonDistance(square(0.1, 0, 0.1), a), 0.0);           // a inside b
   // A point and a segment as degenerate polygons.
   EXPECT_DOUBLE_EQ(convexPolygonDistance(a, {{0, 3}}), 2.5);
   EXPECT_DOUBLE_EQ(convexPolygonDistance(a, {{0.2, 0.1}}), 0.0);
@@ -98,7 +99,8 @@ TEST(PolygonDistance, MatchesSampledBoundaries) {
     if (d == 0) {
       // Overlap: the sampled boundaries cross or one rectangle holds the other; both centres'
       // distance is then below the sum of the half diagonals.
-      EXPECT_LT((Point2(pa.x, pa.y) - Point2(pb.x, pb.y)).norm(), std::hypot(0.05, 0.04) / 2 + std::hypot(0.06, 0.05) / 2);
+      EXPECT_LT((Point2(pa.x, pa.y) - Point2(pb.x, pb.y)).norm(),
+                std::hypot(0.05, 0.04) / 2 + std::hypot(0.06, 0.05) / 2);
     } else {
       EXPECT_NEAR(d, sampled, 2e-4);
       EXPECT_LE(d, sampled + 1e-12);

@@ -1,13 +1,12 @@
 // The four tasks: goal criteria on hand-built states (boundaries included), heuristic values and
 // monotonicity, analytic gradients against central differences, and the registry's validation.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "kdrrf/model/random.h"
 #include "kdrrf/tasks/grasping_task.h"
@@ -241,8 +240,9 @@ TEST(RelocatingTask, GoalParametersAreValidated) {
 TEST(SortingTask, HullsAtExactlyEpsDAreSorted) {
   // Binary fractions: 1/16 m cubes whose facing edges are exactly 1/16 m apart.
   const double e = 0.0625;
-  const Scene s = sceneOf("sorting", {cube("a", {0.5, 0.25, 0.0}, 0, false, e), cube("b", {0.625, 0.25, 0.0}, 1, false, e)},
-                          {{"eps_d", e}});
+  const Scene s =
+      sceneOf("sorting", {cube("a", {0.5, 0.25, 0.0}, 0, false, e), cube("b", {0.625, 0.25, 0.0}, 1, false, e)},
+              {{"eps_d", e}});
   const auto task = makeTask(s);
   EXPECT_EQ(task->name(), "sorting");
   State q = stateOf(s);
@@ -255,7 +255,8 @@ TEST(SortingTask, HullsAtExactlyEpsDAreSorted) {
 
 Scene threeClasses() {
   std::vector<ObjectSpec> o;
-  for (int i = 0; i < 9; ++i) o.push_back(cube(fmt::format("o{}", i), {0.5 + 0.06 * (i % 3), 0.06 * (i / 3), 0.1 * i}, i % 3));
+  for (int i = 0; i < 9; ++i)
+    o.push_back(cube(fmt::format("o{}", i), {0.5 + 0.06 * (i % 3), 0.06 * (i / 3), 0.1 * i}, i % 3));
   return sceneOf("sorting", o);
 }
 
@@ -346,8 +347,8 @@ TEST(SortingTask, NeedsTwoClasses) {
 // ---- sorting with goal regions -------------------------------------------------------------
 
 Scene goalsScene() {
-  Scene s = sceneOf("sorting-goals", {cube("a", {0.4, 0.0, 0.0}, 0), cube("b", {0.5, 0.0, 0.0}, 1),
-                                      cube("c", {0.6, 0.0, 0.0}, 0)});
+  Scene s = sceneOf("sorting-goals",
+                    {cube("a", {0.4, 0.0, 0.0}, 0), cube("b", {0.5, 0.0, 0.0}, 1), cube("c", {0.6, 0.0, 0.0}, 0)});
   s.goal_regions = {{0, 0.5, 0.25, 0.125, 0.125}, {1, 0.5, -0.25, 0.125, 0.25}};
   return s;
 }
@@ -445,7 +446,9 @@ TEST(TaskRegistry, BadParametersNameTheParameter) {
   // Boundaries of closed ranges are accepted.
   EXPECT_EQ(err("grasping", {{"eps_alpha", kPi / 4}, {"w_a", 0.0}, {"region_half_width", 0.04}}), "");
   // Both weights zero: a constant heuristic.
-  EXPECT_NE(invalidArgument([] { makeTask(graspScene({{"w_d", 0.0}, {"w_a", 0.0}})); }).find("task.w_d"),
+  EXPECT_NE(invalidArgument([] {
+              makeTask(graspScene({{"w_d", 0.0}, {"w_a", 0.0}}));
+            }).find("task.w_d"),
             std::string::npos);
 }
 
