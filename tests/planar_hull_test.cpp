@@ -1,12 +1,11 @@
 // Convex hull (monotone chain), polygon distance and rectangle footprints.
-#include "kdrrf/tasks/planar_hull.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "kdrrf/model/random.h"
+#include "kdrrf/tasks/planar_hull.h"
 
 namespace kdrrf {
 namespace {

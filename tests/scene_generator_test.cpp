@@ -1,8 +1,6 @@
 // The seeded scene generator: determinism, the paper's set-ups and overrides, option errors, and
 // over 100 seeds per task that every scene is geometrically sound, valid at the start and not yet
 // solved. The cheap start-state check is compared against a full World.
-#include "kdrrf/tasks/scene_generator.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +10,7 @@
 #include <string>
 
 #include "kdrrf/tasks/planar_hull.h"
+#include "kdrrf/tasks/scene_generator.h"
 #include "kdrrf/tasks/task_registry.h"
 #include "kdrrf/world/kinematics.h"
 #include "kdrrf/world/world.h"

@@ -1,12 +1,13 @@
 // The four tasks: goal criteria on hand-built states (boundaries included), heuristic values and
 // monotonicity, analytic gradients against central differences, and the registry's validation.
-#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include <fmt/format.h>
 
 #include "kdrrf/model/random.h"
 #include "kdrrf/tasks/grasping_task.h"

@@ -5,9 +5,10 @@
 // (model/footprint.h on another branch has an oriented-rectangle overlap test; to be unified.)
 #pragma once
 
-#include <Eigen/Core>
 #include <array>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "kdrrf/model/geometry.h"
 

@@ -1,9 +1,9 @@
 #include "kdrrf/tasks/relocating_task.h"
 
-#include <fmt/format.h>
-
 #include <cmath>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "kdrrf/tasks/target_object.h"
 

@@ -1,12 +1,12 @@
 #include "kdrrf/tasks/scene_generator.h"
 
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "kdrrf/model/random.h"
 #include "kdrrf/tasks/planar_hull.h"

@@ -1,10 +1,10 @@
 #include "kdrrf/tasks/sorting_goals_task.h"
 
-#include <fmt/format.h>
-
 #include <cmath>
 #include <map>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace kdrrf {
 

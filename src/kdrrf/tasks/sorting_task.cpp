@@ -1,12 +1,12 @@
 #include "kdrrf/tasks/sorting_task.h"
 
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace kdrrf {
 namespace {

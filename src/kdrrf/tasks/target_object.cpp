@@ -1,8 +1,8 @@
 #include "kdrrf/tasks/target_object.h"
 
-#include <fmt/format.h>
-
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace kdrrf {
 

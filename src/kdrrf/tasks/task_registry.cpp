@@ -1,12 +1,12 @@
 #include "kdrrf/tasks/task_registry.h"
 
-#include <fmt/format.h>
-#include <fmt/ranges.h>
-
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <stdexcept>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "kdrrf/tasks/grasping_task.h"
 #include "kdrrf/tasks/relocating_task.h"
