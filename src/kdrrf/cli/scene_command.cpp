@@ -7,6 +7,8 @@
 #include "kdrrf/cli/commands.h"
 #include "kdrrf/model/atomic_file.h"
 #include "kdrrf/model/scene_io.h"
+#include "kdrrf/tasks/scene_generator.h"
+#include "kdrrf/tasks/task_registry.h"
 #include "kdrrf/world/world.h"
 
 namespace kdrrf::cli {
@@ -49,14 +51,39 @@ void addExportCommand(CLI::App& scene) {
   exp->callback([file, output] { runExport(*file, *output); });
 }
 
+void addGenerateCommand(CLI::App& scene) {
+  CLI::App* gen = scene.add_subcommand("generate", "Generate a seeded scene of the paper's set-ups");
+  auto task = std::make_shared<std::string>();
+  auto output = std::make_shared<std::string>();
+  auto seed = std::make_shared<std::uint64_t>(1);
+  auto options = std::make_shared<GeneratorOptions>();
+  gen->add_option("--task", *task, "grasping | relocating | sorting | sorting-goals")
+      ->required()
+      ->check(CLI::IsMember(taskTypes()));
+  gen->add_option("--seed", *seed, "seed of the layout")->capture_default_str();
+  gen->add_option("--setup", options->setup, "sim (paper Sec. VI-A) or real (Sec. VI-B)")
+      ->check(CLI::IsMember({"sim", "real"}))
+      ->capture_default_str();
+  gen->add_option("--objects", options->num_objects, "override the number of objects");
+  gen->add_option("--classes", options->num_classes, "override the number of classes (sorting)");
+  gen->add_option("--obstacles", options->num_obstacles, "override the number of static obstacles");
+  gen->add_option("-o,--output", *output, "scene file to write (YAML)")->required();
+  gen->callback([task, output, seed, options] {
+    const Scene scene = generateScene(*task, *seed, *options);
+    saveScene(scene, *output);
+    fmt::print("{}: wrote {}\n", summary(scene), *output);
+  });
+}
+
 }  // namespace
 
-// Each subcommand registers itself on `scene`; `generate` (tasks/scene generation) joins them here.
+// Each subcommand registers itself on `scene`.
 void registerSceneCommands(CLI::App& app) {
   CLI::App* scene = app.add_subcommand("scene", "Work with scene files (check, export, generate)");
   scene->require_subcommand(1);
   addCheckCommand(*scene);
   addExportCommand(*scene);
+  addGenerateCommand(*scene);
 }
 
 }  // namespace kdrrf::cli

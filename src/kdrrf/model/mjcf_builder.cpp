@@ -31,10 +31,12 @@ std::string obstacleGeomName(int i) { return fmt::format("obstacle{}", i); }
 // axis (a square friction limit instead of a circle), within 30% of Coulomb's in any direction.
 std::string buildSceneMjcf(const Scene& scene) {
   const int n = static_cast<int>(scene.objects.size());
-  // Box-box contacts produce up to 8 points; in practice few objects touch at once.
-  const int nconmax = 100 + 24 * n;
-  const int njmax = 4 * nconmax + 3 * n + 64;
-
+  // MuJoCo 2.2.2 keeps dense njmax x njmax matrices in mjData (efc_AR), so the buffers are sized for
+  // what a scene can use, not generously: frictionloss rows (3 per object) plus 4 rows per
+  // pyramidal contact, with room for about 8 contacts per object. A full buffer is reported as an
+  // error (checkSimulationWarnings), never silently truncated.
+  const int nconmax = 60 + 8 * n;
+  const int njmax = 3 * n + 4 * nconmax;
   std::string xml;
   xml += fmt::format("<mujoco model=\"{}\">\n", scene.name);
   xml += "  <compiler angle=\"radian\"/>\n";
