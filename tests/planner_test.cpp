@@ -191,8 +191,8 @@ TEST(Planner, BudgetIsRespected) {
 }
 
 TEST(Planner, KdrrtExecutesOneOpenLoopPlan) {
-  const Scene scene = sortingGoalsScene();
-  const PlannedRun run = runOn(scene, "kdrrt", 4, 120);
+  const Scene scene = relocatingScene();
+  const PlannedRun run = runOn(scene, "kdrrt", 4, 60);
   EXPECT_EQ(run.result.cycles.size(), 1u);
   EXPECT_TRUE(run.result.success);  // unperturbed execution follows the plan exactly
   EXPECT_EQ(run.result.cycles[0].reason, "goal");

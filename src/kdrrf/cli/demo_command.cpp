@@ -1,55 +1,60 @@
-// kdrrf demo: the main job on the embedded default scene.
-#include <stdexcept>
+// kdrrf demo: the main job on an embedded default scene — a kdRRF run, end to end: generate the
+// scene, plan and execute in closed loop, write the scene and the run JSON.
+#include <unistd.h>
+
+#include <filesystem>
 
 #include <fmt/format.h>
 
 #include "kdrrf/cli/commands.h"
-#include "kdrrf/world/kinematics.h"
-#include "kdrrf/world/transition.h"
+#include "kdrrf/cli/run_planner.h"
+#include "kdrrf/execution/run_json.h"
+#include "kdrrf/model/atomic_file.h"
+#include "kdrrf/model/scene_io.h"
+#include "kdrrf/tasks/scene_generator.h"
+#include "kdrrf/tasks/task_registry.h"
 
 namespace kdrrf::cli {
 namespace {
 
+struct DemoOptions {
+  std::string task = "relocating";
+  int objects = 12;
+  std::uint64_t scene_seed = 1;
+  std::string output_dir = "kdrrf-demo";
+  PlanOptions plan;
+};
 
-
-// One object in front of the arm, pushed by a scripted twist: shows Gamma end to end.
-void runDemo() {
-  Scene scene;
-  scene.name = "demo";
-  ObjectSpec box;
-  box.id = "box";
-  box.pose = {0.55, 0.0, 0.0};
-  scene.objects.push_back(box);
-  World world(scene);
-  MjDataPtr d = world.makeData();
-  Rng rng(1);
-  const auto start = solvePlanarIk(world, d.get(), {0.42, 0.0, kPi / 2}, scene.robot.push_height,
-                                   {0, 0, 0, -2.2, 0, 2.2, 0.8}, rng);
-  if (!start) throw std::runtime_error("demo: no IK solution for the start pose");
-  State q(1);
-  q.setRobot(*start);
-  q.setObject(0, box.pose);
-  TransitionFunction gamma(world);
-  fmt::print("kdrrf demo: push one box with the twist (0.1, 0, 0) for 2 s (10 controls of 0.2 s)\n");
-  for (int k = 0; k <= 10; ++k) {
-    setArm(world, d.get(), q.robot());
-    const TcpPose tcp = tcpPose(world, d.get());
-    const Pose2 b = q.object(0);
-    fmt::print("t={:4.2f} s  tcp=({:.3f}, {:.3f}, {:.3f}) yaw={:+.3f}  box=({:.3f}, {:.3f}, {:+.3f})\n", 0.2 * k,
-               tcp.position.x(), tcp.position.y(), tcp.position.z(), tcp.yaw(), b.x, b.y, b.yaw);
-    if (k == 10) break;
-    const TransitionResult r = gamma(d.get(), q, {0.1, 0.0, 0.0}, 0.2);
-    if (!r.ok()) throw std::runtime_error(std::string("demo: push failed: ") + r.reason);
-    q = r.state;
-  }
+void runDemo(DemoOptions& o) {
+  GeneratorOptions gen;
+  gen.num_objects = o.objects;
+  if (o.task == "sorting" || o.task == "sorting-goals") gen.num_objects = 0;  // the paper's 3 x 3
+  const Scene scene = generateScene(o.task, o.scene_seed, gen);
+  std::filesystem::create_directories(o.output_dir);
+  const std::string scene_file = o.output_dir + "/scene.yaml", run_file = o.output_dir + "/run.json";
+  saveScene(scene, scene_file);
+  fmt::print("kdrrf demo: {} with {} objects ({}), planner {}, budget {} s\n", o.task, scene.objects.size(),
+             scene_file, o.plan.planner, o.plan.budget);
+  const RunResult r = runPlanner(scene, o.plan, isatty(STDERR_FILENO) != 0);
+  writeFileAtomically(run_file, toJson(r).dump(1) + "\n");
+  fmt::print("{}: {} after {:.1f} s planning, {} rearranging actions, {} transit motions, {} cycles\n", r.planner,
+             r.success ? "goal reached" : fmt::format("no goal ({})", toString(r.outcome)), r.planning_time_s,
+             r.num_actions, r.num_transit_motions, r.cycles.size());
+  fmt::print("heuristic {:.4f} -> {:.4f}; run written to {}\n", r.heuristic_start, r.heuristic_final, run_file);
 }
 
 }  // namespace
 
-
 void registerDemoCommand(CLI::App& app) {
-  CLI::App* demo = app.add_subcommand("demo", "Push one object with a scripted twist and print the state");
-  demo->callback([] { runDemo(); });
+  auto o = std::make_shared<DemoOptions>();
+  o->plan.budget = 60;
+  CLI::App* demo = app.add_subcommand("demo", "Run kdRRF end to end on an embedded default scene");
+  demo->add_option("--task", o->task, "task of the generated scene")->check(CLI::IsMember(taskTypes()))->capture_default_str();
+  demo->add_option("--objects", o->objects, "objects (grasping, relocating)")->check(CLI::Range(1, 48))->capture_default_str();
+  demo->add_option("--scene-seed", o->scene_seed, "seed of the generated scene")->capture_default_str();
+  demo->add_option("-o,--output-dir", o->output_dir, "folder for scene.yaml and run.json")->capture_default_str();
+  addPlanOptions(*demo, o->plan);
+  demo->callback([o] { runDemo(*o); });
 }
 
 }  // namespace kdrrf::cli
