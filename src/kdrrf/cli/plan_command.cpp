@@ -12,6 +12,8 @@
 #include "kdrrf/execution/run_json.h"
 #include "kdrrf/model/atomic_file.h"
 #include "kdrrf/model/scene_io.h"
+#include "kdrrf/planners/planner_registry.h"
+#include "kdrrf/tasks/task_registry.h"
 
 namespace kdrrf::cli {
 namespace {
@@ -22,6 +24,17 @@ void onSignal(int) { g_cancel.store(true); }
 }  // namespace
 
 void registerPlanCommand(CLI::App& app) {
+  auto planner = std::make_shared<std::string>("kdrrf");
+  auto task = std::make_shared<std::string>("relocating");
+  CLI::App* list = app.add_subcommand("params", "List a planner's parameters with defaults, ranges and meaning");
+  list->add_option("--planner", *planner, "planner name")->check(CLI::IsMember(plannerNames()))->capture_default_str();
+  list->add_option("--task", *task, "task type (some defaults depend on it)")
+      ->check(CLI::IsMember(taskTypes()))
+      ->capture_default_str();
+  list->callback([planner, task] {
+    fmt::print("{} on {}:\n{}", *planner, *task, plannerParams(*planner, *task).describe());
+  });
+
   auto opts = std::make_shared<PlanOptions>();
   auto output = std::make_shared<std::string>();
   auto scene_path = std::make_shared<std::string>();
