@@ -17,6 +17,9 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+# cairo (viz/): one drawing code path for SVG and PNG pictures of runs.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # The robot MJCF lives in models/ as a file users can read; it is compiled into the library so
 # that the binary needs no data directory at run time.
@@ -30,7 +33,7 @@ add_library(kdrrf_core STATIC ${KDRRF_SOURCES} ${CMAKE_BINARY_DIR}/generated/pan
 target_include_directories(kdrrf_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(kdrrf_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_link_libraries(kdrrf_core PUBLIC mujoco::mujoco ${OMPL_LIBRARIES} Eigen3::Eigen yaml-cpp
-                      nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+                      nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::CAIRO)
 target_compile_options(kdrrf_core PRIVATE -Wall -Wextra)
 
 file(GLOB KDRRF_CLI_SOURCES CONFIGURE_DEPENDS src/kdrrf/cli/*.cpp)

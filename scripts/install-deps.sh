@@ -2,6 +2,7 @@
 # Installs the Debian 12 packages kdrrf needs to build, test and run (as root, or with sudo).
 # libqhull-dev: libmujoco-dev's CMake config names its headers but the package does not depend on it.
 # libboost-*-dev: ${OMPL_LIBRARIES} links these three by file name.
+# libcairo2-dev: the pictures of runs (viz/), found with pkg-config.
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
@@ -9,6 +10,7 @@ packages=(
   libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libeigen3-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libcairo2-dev
 )
 missing=()
 for p in "${packages[@]}"; do
