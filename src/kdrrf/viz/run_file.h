@@ -1,0 +1,76 @@
+// A run file ("kdrrf-run/1", written by execution/run_json.cpp) read back for drawing: only the
+// fields the pictures use, each checked, so that a broken file names the field that is wrong
+// ("run.json: field 'trajectory[3].tcp': expected 4 numbers") instead of drawing nonsense.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "kdrrf/model/scene.h"
+
+namespace kdrrf::viz {
+
+// A run file that cannot be read, or a field of it that is missing or malformed.
+class RunFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One recorded instant of the executed trajectory (the robot's joints are not drawn, so not read).
+struct RunFrame {
+  enum class Phase { Start, Transit, Rearrange };
+  double time = 0;
+  Phase phase = Phase::Start;
+  int cycle = 0;
+  int action = 0;
+  std::array<double, 4> tcp{};  // x, y, z, yaw of the tool centre point
+  std::vector<Pose2> objects;   // one per scene object
+};
+
+// The forest of one planning cycle: each node's tool position, its parent (-1 at a root) and tree,
+// and the branch that was executed (node indices from its root on; empty when none was chosen).
+struct ForestSnapshot {
+  std::vector<Eigen::Vector2d> node_xy;
+  std::vector<int> parent;
+  std::vector<int> tree;
+  std::vector<int> chosen_branch;
+};
+
+struct RunCycle {
+  int cycle = 0;
+  double planning_time_s = 0;
+  bool planned = false;
+  std::string reason;
+  int tree = -1;
+  int num_controls = 0;
+  bool transit = false;
+  std::optional<ForestSnapshot> forest;  // present when the run recorded forests
+};
+
+struct RunFile {
+  std::string source;  // the file name errors were reported against
+  bool success = false;
+  std::string outcome, planner, task, scene_name;
+  Scene scene;         // parsed from scene_yaml
+  std::uint64_t seed = 0;
+  double budget_s = 0, planning_time_s = 0, execution_time_s = 0;
+  int num_actions = 0, num_transit_motions = 0;
+  double transit_path_m = 0, rearrange_path_m = 0;  // ee_path_length_m
+  double heuristic_start = 0, heuristic_final = 0;  // NaN when the file holds null
+  std::vector<Pose2> final_objects;                 // final_state.objects
+  std::vector<RunCycle> cycles;
+  std::vector<RunFrame> trajectory;
+};
+
+// Parses the text of a run file; `source_name` starts every error message. Throws RunFileError.
+RunFile parseRunFile(const std::string& json_text, const std::string& source_name);
+// Reads and parses the file at `path` (errors are reported against the path as given).
+RunFile readRunFile(const std::string& path);
+
+}  // namespace kdrrf::viz
