@@ -8,5 +8,6 @@ namespace kdrrf::cli {
 
 void registerDemoCommand(CLI::App& app);
 void registerSceneCommands(CLI::App& app);
+void registerRenderCommand(CLI::App& app);
 
 }  // namespace kdrrf::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   kdrrf::cli::registerDemoCommand(app);
   kdrrf::cli::registerSceneCommands(app);
+  kdrrf::cli::registerRenderCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
