@@ -13,6 +13,7 @@
 #include "kdrrf/model/scene_io.h"
 #include "kdrrf/tasks/scene_generator.h"
 #include "kdrrf/tasks/task_registry.h"
+#include "kdrrf/viz/render_run.h"
 
 namespace kdrrf::cli {
 namespace {
@@ -41,6 +42,8 @@ void runDemo(DemoOptions& o) {
              r.success ? "goal reached" : fmt::format("no goal ({})", toString(r.outcome)), r.planning_time_s,
              r.num_actions, r.num_transit_motions, r.cycles.size());
   fmt::print("heuristic {:.4f} -> {:.4f}; run written to {}\n", r.heuristic_start, r.heuristic_final, run_file);
+  viz::renderRun(run_file, o.output_dir, {.cycles = true});
+  fmt::print("pictures: {0}/start.png, {0}/final.png, {0}/cycle_<k>.png (and .svg)\n", o.output_dir);
 }
 
 }  // namespace
@@ -48,6 +51,7 @@ void runDemo(DemoOptions& o) {
 void registerDemoCommand(CLI::App& app) {
   auto o = std::make_shared<DemoOptions>();
   o->plan.budget = 60;
+  o->plan.params.push_back("record_forest=true");  // the demo draws every cycle's forest
   CLI::App* demo = app.add_subcommand("demo", "Run kdRRF end to end on an embedded default scene");
   demo->add_option("--task", o->task, "task of the generated scene")->check(CLI::IsMember(taskTypes()))->capture_default_str();
   demo->add_option("--objects", o->objects, "objects (grasping, relocating)")->check(CLI::Range(1, 48))->capture_default_str();

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 
 #include <fmt/format.h>
 
@@ -14,6 +15,7 @@
 #include "kdrrf/model/scene_io.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/task_registry.h"
+#include "kdrrf/viz/render_run.h"
 
 namespace kdrrf::cli {
 namespace {
@@ -42,7 +44,11 @@ void registerPlanCommand(CLI::App& app) {
   plan->add_option("scene", *scene_path, "scene file (YAML)")->required();
   addPlanOptions(*plan, *opts);
   plan->add_option("-o,--output", *output, "run JSON to write")->required();
-  plan->callback([opts, output, scene_path] {
+  auto pictures = std::make_shared<std::string>();
+  auto no_pictures = std::make_shared<bool>(false);
+  plan->add_option("--pictures", *pictures, "folder for the pictures of the run (default: <output>-pictures)");
+  plan->add_flag("--no-pictures", *no_pictures, "do not render pictures");
+  plan->callback([opts, output, scene_path, pictures, no_pictures] {
     const Scene scene = loadScene(*scene_path);
     std::signal(SIGINT, onSignal);
     opts->cancel = &g_cancel;
@@ -51,6 +57,12 @@ void registerPlanCommand(CLI::App& app) {
     fmt::print("{}: {} in {:.1f} s planning, {} actions, {} transit motions ({}) -> {}\n", result.planner,
                result.success ? "success" : "failure", result.planning_time_s, result.num_actions,
                result.num_transit_motions, toString(result.outcome), *output);
+    if (!*no_pictures) {
+      std::string dir = *pictures;
+      if (dir.empty()) dir = std::filesystem::path(*output).replace_extension("").string() + "-pictures";
+      viz::renderRun(*output, dir, {.cycles = true});
+      fmt::print("pictures in {}/\n", dir);
+    }
   });
 }
 
