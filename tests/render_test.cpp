@@ -18,6 +18,8 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+
+#include "scratch_dir.h"
 #include <nlohmann/json.hpp>
 
 #include "kdrrf/model/scene_io.h"
@@ -160,26 +162,9 @@ Rgba over(const Rgba& top, double a, const Rgba& under) {
   return {a * top.r + (1 - a) * under.r, a * top.g + (1 - a) * under.g, a * top.b + (1 - a) * under.b, 1};
 }
 
-// A scratch directory per test, removed afterwards.
-class RenderFiles : public ::testing::Test {
+// A scratch directory per test (tests/scratch_dir.h).
+class RenderFiles : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / fmt::format("kdrrf_render_{}_{}", ::getpid(), info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  static std::string read(const std::string& file) {
-    std::ifstream in(file);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
   std::string writeRun(const json& run, const std::string& name = "run.json") const {
     std::ofstream(path(name)) << run.dump(1);
     return path(name);
@@ -195,10 +180,6 @@ class RenderFiles : public ::testing::Test {
     return "";
   }
 
-  struct Run {
-    int exit_code;
-    std::string out, err;
-  };
   Run kdrrf(const std::string& args) const {
     const std::string out = path("stdout.txt"), err = path("stderr.txt");
     const std::string command = fmt::format("'{}' {} >'{}' 2>'{}'", KDRRF_BINARY, args, out, err);
@@ -206,7 +187,6 @@ class RenderFiles : public ::testing::Test {
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(out), read(err)};
   }
 
-  fs::path dir_;
 };
 
 TEST_F(RenderFiles, WritesStartFinalAndCyclePictures) {

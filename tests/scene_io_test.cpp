@@ -14,6 +14,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "scratch_dir.h"
+
 #include "kdrrf/model/mujoco_support.h"
 #include "kdrrf/world/world.h"
 
@@ -237,41 +239,10 @@ TEST(SceneIoErrors, MissingFileIsASceneError) {
   }
 }
 
-// A scratch directory per test, removed afterwards.
-class SceneIoFiles : public ::testing::Test {
+// A scratch directory per test (tests/scratch_dir.h).
+class SceneIoFiles : public testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / fmt::format("kdrrf_scene_io_{}_{}", ::getpid(), info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  static std::string read(const std::string& file) {
-    std::ifstream in(file);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
   void write(const std::string& file, const std::string& text) const { std::ofstream(file) << text; }
-
-  struct Run {
-    int exit_code;
-    std::string out, err;
-  };
-  // Runs the kdrrf binary with `args`, capturing its output.
-  Run kdrrf(const std::string& args) const {
-    const std::string out = path("stdout.txt"), err = path("stderr.txt");
-    const std::string command = fmt::format("'{}' {} >'{}' 2>'{}'", KDRRF_BINARY, args, out, err);
-    const int status = std::system(command.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read(out), read(err)};
-  }
-
-  fs::path dir_;
 };
 
 // Values whose shortest decimal form is long, tiny or unusual.
