@@ -11,7 +11,7 @@ robot:
   initial_joints: [-0.0538, 0.3203, -0.0445, -2.8559, -0.3873, 3.1787, -0.4943]
   push_height: 0.01            # fingertip centre above the table while pushing (m)
 
-physics: {timestep: 0.004, contact_friction: 0.5}
+physics: {timestep: 0.008, contact_friction: 0.5}
 
 # 5 cm cubes of 200 g; pose is [x, y, yaw] of the centre (m, m, rad).
 objects:

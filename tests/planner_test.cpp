@@ -210,7 +210,7 @@ TEST(Planner, RejectsBadParameters) {
   const auto task = makeTask(scene);
   World world(scene);
   ParamSet bad = plannerParams("kdrrf", "relocating");
-  bad.set("control_duration", "0.21");  // not a multiple of the 4 ms timestep
+  bad.set("control_duration", "0.21");  // not a multiple of the 8 ms timestep
   EXPECT_THROW(ForestPlanner(world, *task, bad, 1), std::invalid_argument);
 }
 

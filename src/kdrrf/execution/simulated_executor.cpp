@@ -80,7 +80,7 @@ void SimulatedExecutor::record(TrajectoryFrame::Phase phase) {
 
 void SimulatedExecutor::maybeDisturb() {
   if (perturbation_.disturbance_period <= 0 || world_->numObjects() == 0) return;
-  while (time_ >= next_disturbance_) {
+  while (time_ + 1e-9 >= next_disturbance_) {  // time_ sums steps: allow for rounding
     const int i = uniformIndex(rng_, world_->numObjects());
     const double a = uniform(rng_, -kPi, kPi);
     mjtNum* qv = data_->qvel + world_->objectDof(i);

@@ -64,7 +64,7 @@ struct TaskSpec {
 };
 
 struct PhysicsSpec {
-  double timestep = 0.004;         // MuJoCo step (s)
+  double timestep = 0.008;         // MuJoCo step (s)
   double contact_friction = 0.5;   // robot-object and object-object sliding friction
   bool operator==(const PhysicsSpec&) const = default;
 };

@@ -1,0 +1,96 @@
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+#include "kdrrf/execution/simulated_executor.h"
+
+namespace kdrrf {
+namespace {
+
+using testing::cube;
+using testing::smallScene;
+
+Scene pushScene() { return smallScene("sorting-goals", {cube("a", 0.45, 0.0), cube("b", 0.7, 0.3)}); }
+
+// The twists that push cube a from the start pose (tool at (0.33, 0), fingers along x).
+const std::vector<Twist2> kPush = {{0.2, 0.0, 0.0}, {0.2, 0.0, 0.0}, {0.2, 0.0, 0.0}, {0.1, 0.0, 0.0}};
+
+TEST(SimulatedExecutor, UnperturbedMatchesThePlannersModel) {
+  const Scene scene = pushScene();
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  State q = world.initialState();
+  for (const Twist2& v : kPush) q = gamma(d.get(), q, v, 0.2).state;
+  SimulatedExecutor exec(scene, world.initialState(), {}, {}, 1);
+  ASSERT_TRUE(exec.execute(kPush, 0.2).ok);
+  EXPECT_EQ(exec.observe(), q);
+  EXPECT_GT(q.object(0).x, 0.46);  // the push reached the cube
+}
+
+TEST(SimulatedExecutor, ObservationNoiseIsSeededAndSized) {
+  const Scene scene = pushScene();
+  World world(scene);
+  ExecutorPerturbation noise;
+  noise.position_noise = 0.003;
+  noise.yaw_noise = 0.02;
+  SimulatedExecutor a(scene, world.initialState(), {}, noise, 5), b(scene, world.initialState(), {}, noise, 5);
+  double sum_sq = 0;
+  int n = 0;
+  for (int k = 0; k < 200; ++k) {
+    const State oa = a.observe(), ob = b.observe();
+    EXPECT_EQ(oa, ob);  // same seed, same noise
+    const Pose2 truth = a.trueState().object(0), seen = oa.object(0);
+    sum_sq += (seen.x - truth.x) * (seen.x - truth.x) + (seen.y - truth.y) * (seen.y - truth.y);
+    n += 2;
+    EXPECT_EQ(oa.robot(), a.trueState().robot());  // proprioception is exact
+  }
+  EXPECT_NEAR(std::sqrt(sum_sq / n), 0.003, 0.0006);
+}
+
+TEST(SimulatedExecutor, PhysicsMismatchChangesTheOutcome) {
+  const Scene scene = pushScene();
+  World world(scene);
+  ExecutorPerturbation mismatch;
+  mismatch.friction_spread = 0.5;
+  mismatch.mass_spread = 0.5;
+  mismatch.size_spread = 0.1;
+  SimulatedExecutor exact(scene, world.initialState(), {}, {}, 1);
+  SimulatedExecutor perturbed(scene, world.initialState(), {}, mismatch, 1);
+  ASSERT_TRUE(exact.execute(kPush, 0.2).ok);
+  ASSERT_TRUE(perturbed.execute(kPush, 0.2).ok);
+  EXPECT_NE(exact.trueState().object(0), perturbed.trueState().object(0));
+  const ObjectSpec& o = perturbed.world().scene().objects[0];
+  EXPECT_NE(o.size_x, scene.objects[0].size_x);
+  EXPECT_NEAR(o.size_x, scene.objects[0].size_x, 0.1 * scene.objects[0].size_x + 1e-12);
+}
+
+TEST(SimulatedExecutor, DisturbancesKickObjects) {
+  const Scene scene = pushScene();
+  World world(scene);
+  ExecutorPerturbation kicks;
+  kicks.disturbance_period = 0.2;
+  SimulatedExecutor exec(scene, world.initialState(), {}, kicks, 3);
+  // The tool moves away from the cubes: only disturbances can move them.
+  ASSERT_TRUE(exec.execute({{-0.05, 0.0, 0.0}, {-0.05, 0.0, 0.0}}, 0.2).ok);
+  const State s = exec.trueState();
+  const State start = world.initialState();
+  EXPECT_TRUE(s.object(0) != start.object(0) || s.object(1) != start.object(1));
+}
+
+TEST(SimulatedExecutor, RecordsTheTrajectoryByPhase) {
+  const Scene scene = pushScene();
+  World world(scene);
+  SimulatedExecutor exec(scene, world.initialState(), {}, {}, 1);
+  ASSERT_TRUE(exec.execute(kPush, 0.2).ok);
+  const auto& frames = exec.trajectory();
+  ASSERT_GE(frames.size(), 10u);
+  EXPECT_EQ(frames.front().phase, TrajectoryFrame::Phase::Start);
+  EXPECT_EQ(frames.back().phase, TrajectoryFrame::Phase::Rearrange);
+  EXPECT_NEAR(frames.back().time, 0.8, 1e-9);
+  for (size_t k = 1; k < frames.size(); ++k) EXPECT_GE(frames[k].time, frames[k - 1].time);
+}
+
+}  // namespace
+}  // namespace kdrrf
