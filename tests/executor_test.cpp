@@ -73,7 +73,8 @@ TEST(SimulatedExecutor, DisturbancesKickObjects) {
   kicks.disturbance_period = 0.2;
   SimulatedExecutor exec(scene, world.initialState(), {}, kicks, 3);
   // The tool moves away from the cubes: only disturbances can move them.
-  ASSERT_TRUE(exec.execute({{-0.05, 0.0, 0.0}, {-0.05, 0.0, 0.0}}, 0.2).ok);
+  const ExecutionReport r = exec.execute({{0.0, 0.05, 0.0}, {0.0, 0.05, 0.0}, {0.0, 0.05, 0.0}}, 0.2);
+  ASSERT_TRUE(r.ok) << r.reason;
   const State s = exec.trueState();
   const State start = world.initialState();
   EXPECT_TRUE(s.object(0) != start.object(0) || s.object(1) != start.object(1));
