@@ -72,6 +72,19 @@ TEST(Transition, PushMovesTheObjectInTheTwistDirection) {
   EXPECT_EQ(r.touched_objects, std::vector<int>{0});
 }
 
+TEST(Transition, PushedObjectPushesTheNextOne) {
+  Scene s;
+  s.objects = {cube("a", 0.55, 0.0), cube("b", 0.62, 0.0)};
+  World world(s);
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  const State q = stateWithArmAt(world, d.get(), {0.48, 0.0, kPi / 2});
+  const TransitionResult r = gamma(d.get(), q, {0.15, 0.0, 0.0}, 1.2);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_EQ(r.touched_objects, std::vector<int>{0});  // the arm touches only a ...
+  EXPECT_GT(r.state.object(1).x - 0.62, 0.05);        // ... and a pushes b along
+}
+
 TEST(Transition, ObjectStopsSoonAfterContactEnds) {
   Scene s;
   s.objects = {cube("a", 0.55, 0.0)};
