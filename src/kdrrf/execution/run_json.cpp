@@ -29,6 +29,8 @@ json toJson(const CycleRecord& c) {
                 {"roots_rejected_path", c.stats.roots_rejected_path},
                 {"heuristic_best", c.stats.heuristic_best},
                 {"forest_bytes", c.stats.forest_bytes},
+                {"max_contacts", c.stats.max_contacts},
+                {"max_constraint_rows", c.stats.max_constraint_rows},
                 {"timed_out", c.stats.timed_out}};
   json out = {{"cycle", c.cycle},
               {"planning_time_s", c.planning_time_s},

@@ -1,5 +1,6 @@
 #include "kdrrf/planners/forest_planner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -234,6 +235,8 @@ bool ForestPlanner::expandForest() {
     const Twist2 v{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
     ++stats_.rollouts;
     TransitionResult r = gamma_(data_.get(), forest_.node(near).state, v, duration);
+    stats_.max_contacts = std::max(stats_.max_contacts, r.max_contacts);
+    stats_.max_constraint_rows = std::max(stats_.max_constraint_rows, r.max_constraint_rows);
     if (!r.ok()) continue;
     const double dist = metric.distance(r.tcp, r.state, rand_tcp_, rand_state_);
     if (dist < best_distance) best_distance = dist, best_control = v, best = std::move(r);

@@ -40,6 +40,7 @@ struct CycleStats {
   bool timed_out = false;
   int chosen_tree = -1;
   size_t forest_bytes = 0;
+  int max_contacts = 0, max_constraint_rows = 0;  // peak use of MuJoCo's buffers in the rollouts
   // Forest snapshot for pictures (only when record_forest is on): tool x, y per node, parents.
   std::vector<std::array<float, 2>> node_xy;
   std::vector<int> node_parent, node_tree, chosen_branch;

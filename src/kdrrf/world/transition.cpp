@@ -123,6 +123,8 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     mj_step(m, d);
     checkSimulationWarnings(d);
     ++result.steps;
+    result.max_contacts = std::max(result.max_contacts, d->ncon);
+    result.max_constraint_rows = std::max(result.max_constraint_rows, d->nefc);
     if (observer) observer(step, d);
 
     // mj_step collided the configuration it started from; positions are checked after the step.

@@ -44,6 +44,8 @@ struct TransitionResult {
   std::string reason;                   // human-readable cause when status != Ok
   double min_manipulability = 0;
   int steps = 0;                        // physics steps taken
+  int max_contacts = 0;                 // most contacts / constraint rows in one step (buffer use)
+  int max_constraint_rows = 0;
   std::vector<int> touched_objects;     // objects the robot touched, ascending
   bool ok() const { return status == TransitionStatus::Ok; }
 };
