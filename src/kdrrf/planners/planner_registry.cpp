@@ -21,6 +21,11 @@ ParamSet plannerParams(const std::string& planner, const std::string& task_type)
   if (task_type == "relocating") p.set("progress", "0.04");
   if (task_type == "sorting") p.set("progress", "0.01");
   if (task_type == "sorting-goals") p.set("progress", "0.01");
+  // Task-oriented stretch: with one target only the target's gradient is non-zero, and x^k puts
+  // every root at the target (measured on relocating N = 36, seeds 101-104: mean 40 s vs 84 s with
+  // e^x, one e^x failure at 120 s); with every gradient non-zero (sorting), e^x keeps some mass
+  // on the objects already near their goal.
+  p.set("stretch", task_type == "grasping" || task_type == "relocating" ? "power" : "exp");
 
   if (planner == "kdrrf") return p;
   if (planner == "kdrrf-uniform") {
