@@ -164,6 +164,8 @@ RunCycle readCycle(const Field& f) {
   c.tree = f["tree"].integer();
   c.num_controls = f["num_controls"].integer();
   c.transit = f["transit"].boolean();
+  c.heuristic_start = f["heuristic_start"].numberOrNaN();
+  c.heuristic_observed = f["heuristic_observed"].numberOrNaN();
   if (f.has("forest_snapshot")) c.forest = readForest(f["forest_snapshot"]);
   return c;
 }
@@ -174,6 +176,7 @@ RunFrame readFrame(const Field& f, size_t num_objects) {
   r.phase = readPhase(f["phase"]);
   r.cycle = f["cycle"].integer();
   r.action = f["action"].integer();
+  r.robot = f["robot"].numbers<panda::kDof>();
   r.tcp = f["tcp"].numbers<4>();
   r.objects = f["objects"].poses(num_objects);
   return r;

@@ -22,13 +22,14 @@ class RunFileError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// One recorded instant of the executed trajectory (the robot's joints are not drawn, so not read).
+// One recorded instant of the executed trajectory.
 struct RunFrame {
   enum class Phase { Start, Transit, Rearrange };
   double time = 0;
   Phase phase = Phase::Start;
   int cycle = 0;
   int action = 0;
+  panda::Joints robot{};        // arm joint angles (rad), joint1 to joint7
   std::array<double, 4> tcp{};  // x, y, z, yaw of the tool centre point
   std::vector<Pose2> objects;   // one per scene object
 };
@@ -50,6 +51,8 @@ struct RunCycle {
   int tree = -1;
   int num_controls = 0;
   bool transit = false;
+  double heuristic_start = 0;     // on the state the cycle planned from; NaN when the file holds null
+  double heuristic_observed = 0;  // on the state observed after its execution; NaN as above
   std::optional<ForestSnapshot> forest;  // present when the run recorded forests
 };
 
