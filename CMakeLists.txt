@@ -27,9 +27,49 @@ file(READ ${CMAKE_SOURCE_DIR}/models/panda_body.xml KDRRF_PANDA_BODY_XML)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/panda_body.xml)
 configure_file(src/kdrrf/model/panda_mjcf.cpp.in ${CMAKE_BINARY_DIR}/generated/panda_mjcf.cpp @ONLY)
 
+# The replay page's script (viewer/, docs/viewer.md): `npm ci` installs the pinned three.js, esbuild
+# and playwright-core (viewer/package-lock.json) into the build tree, esbuild bundles viewer/src into
+# one script, and cmake/embed_viewer_bundle.cmake turns that into a C++ source of kdrrf_core, so
+# that `kdrrf view` writes pages that work offline. Editing viewer/src rebuilds the bundle.
+find_program(NODE_EXECUTABLE node REQUIRED)
+find_program(NPM_EXECUTABLE npm REQUIRED)
+set(KDRRF_VIEWER_BUILD_DIR ${CMAKE_BINARY_DIR}/viewer)
+set(KDRRF_VIEWER_NODE_MODULES ${KDRRF_VIEWER_BUILD_DIR}/node_modules)
+file(MAKE_DIRECTORY ${KDRRF_VIEWER_BUILD_DIR})
+add_custom_command(
+  OUTPUT ${KDRRF_VIEWER_BUILD_DIR}/npm-ci.stamp
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/viewer/package.json ${CMAKE_SOURCE_DIR}/viewer/package-lock.json
+          ${KDRRF_VIEWER_BUILD_DIR}
+  # --ignore-scripts: esbuild's optional postinstall only speeds up its start; nothing else has one.
+  COMMAND ${NPM_EXECUTABLE} ci --no-audit --no-fund --ignore-scripts --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -E touch ${KDRRF_VIEWER_BUILD_DIR}/npm-ci.stamp
+  WORKING_DIRECTORY ${KDRRF_VIEWER_BUILD_DIR}
+  DEPENDS ${CMAKE_SOURCE_DIR}/viewer/package.json ${CMAKE_SOURCE_DIR}/viewer/package-lock.json
+  COMMENT "viewer: npm ci (three, esbuild, playwright-core)"
+  VERBATIM)
+file(GLOB KDRRF_VIEWER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/viewer/src/*)
+add_custom_command(
+  OUTPUT ${KDRRF_VIEWER_BUILD_DIR}/viewer.bundle.js
+  # NODE_PATH: the sources in viewer/src import packages installed in the build tree.
+  COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=${KDRRF_VIEWER_NODE_MODULES}
+          ${KDRRF_VIEWER_NODE_MODULES}/.bin/esbuild ${CMAKE_SOURCE_DIR}/viewer/src/main.js --bundle --format=iife
+          --minify --target=es2020 --loader:.css=text --log-level=warning
+          --outfile=${KDRRF_VIEWER_BUILD_DIR}/viewer.bundle.js
+  DEPENDS ${KDRRF_VIEWER_BUILD_DIR}/npm-ci.stamp ${KDRRF_VIEWER_SOURCES}
+  COMMENT "viewer: esbuild viewer/src -> viewer/viewer.bundle.js"
+  VERBATIM)
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/generated/viewer_bundle.cpp
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${KDRRF_VIEWER_BUILD_DIR}/viewer.bundle.js
+          -DOUTPUT=${CMAKE_BINARY_DIR}/generated/viewer_bundle.cpp -P ${CMAKE_SOURCE_DIR}/cmake/embed_viewer_bundle.cmake
+  DEPENDS ${KDRRF_VIEWER_BUILD_DIR}/viewer.bundle.js ${CMAKE_SOURCE_DIR}/cmake/embed_viewer_bundle.cmake
+  COMMENT "viewer: embed the bundle in generated/viewer_bundle.cpp"
+  VERBATIM)
+
 file(GLOB_RECURSE KDRRF_SOURCES CONFIGURE_DEPENDS src/kdrrf/*.cpp)
 list(FILTER KDRRF_SOURCES EXCLUDE REGEX ".*/cli/.*")
-add_library(kdrrf_core STATIC ${KDRRF_SOURCES} ${CMAKE_BINARY_DIR}/generated/panda_mjcf.cpp)
+add_library(kdrrf_core STATIC ${KDRRF_SOURCES} ${CMAKE_BINARY_DIR}/generated/panda_mjcf.cpp
+                              ${CMAKE_BINARY_DIR}/generated/viewer_bundle.cpp)
 target_include_directories(kdrrf_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(kdrrf_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_link_libraries(kdrrf_core PUBLIC mujoco::mujoco ${OMPL_LIBRARIES} Eigen3::Eigen yaml-cpp
@@ -55,6 +95,7 @@ if(KDRRF_BUILD_TESTS)
     add_dependencies(${name} kdrrf)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endforeach()
+
 endif()
 
 option(KDRRF_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
