@@ -1,0 +1,31 @@
+// The replay page of a run: one self-contained HTML file that plays the run in 3-D (three.js,
+// inlined, so it works offline and from file://). The page's script reads a compact description
+// of the run that this module writes into the page ("kdrrf-viewer/1", docs/viewer.md): the static
+// scene, the arm's kinematic tree and geoms taken from the compiled MuJoCo model (the script does
+// the forward kinematics of each frame), the frames with the heuristic to show at each, and the
+// cycles' forests when the run recorded them.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "kdrrf/viz/run_file.h"
+
+namespace kdrrf::viz {
+
+// The heuristic shown at each frame of the trajectory. A cycle's frames show the heuristic of the
+// state it planned from (the cycle's heuristic_start) while it executes, and the heuristic of the
+// state observed afterwards (its heuristic_observed) from its last frame on, so the value changes
+// once per cycle, when that cycle's execution ends. Frames of a cycle the file does not list show
+// the run's heuristic_start. NaN where the file holds null.
+std::vector<double> frameHeuristics(const RunFile& run);
+
+// The description of the run the page's script reads (format "kdrrf-viewer/1").
+nlohmann::json viewerData(const RunFile& run);
+
+// The whole page: the data and the script inlined.
+std::string viewerPage(const RunFile& run);
+
+}  // namespace kdrrf::viz
