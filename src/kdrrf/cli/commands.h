@@ -10,5 +10,6 @@ void registerDemoCommand(CLI::App& app);
 void registerSceneCommands(CLI::App& app);
 void registerPlanCommand(CLI::App& app);
 void registerRenderCommand(CLI::App& app);
+void registerViewCommand(CLI::App& app);
 
 }  // namespace kdrrf::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   kdrrf::cli::registerSceneCommands(app);
   kdrrf::cli::registerPlanCommand(app);
   kdrrf::cli::registerRenderCommand(app);
+  kdrrf::cli::registerViewCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
