@@ -96,6 +96,13 @@ if(KDRRF_BUILD_TESTS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endforeach()
 
+  # The replay page in a real browser: Debian's Chromium, headless, driven by playwright-core.
+  find_program(CHROMIUM_EXECUTABLE chromium REQUIRED)
+  add_test(NAME Viewer.BrowserReplay
+           COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_SOURCE_DIR}/tests/viewer/viewer.test.mjs)
+  set_tests_properties(Viewer.BrowserReplay PROPERTIES
+    TIMEOUT 600
+    ENVIRONMENT "KDRRF_BINARY=$<TARGET_FILE:kdrrf>;KDRRF_SOURCE_DIR=${CMAKE_SOURCE_DIR};KDRRF_BUILD_DIR=${CMAKE_BINARY_DIR};KDRRF_VIEWER_NODE_MODULES=${KDRRF_VIEWER_NODE_MODULES};KDRRF_CHROMIUM=${CHROMIUM_EXECUTABLE}")
 endif()
 
 option(KDRRF_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)

@@ -1,0 +1,255 @@
+// The replay page in a real browser (run by CTest as Viewer.BrowserReplay): a real kdRRF run on
+// the example scene with its forests recorded, `kdrrf view` writes its page, and headless Chromium
+// (Debian's, driven by playwright-core) opens it from file:// and checks that it starts without
+// errors, draws the scene (many colours, the yellow target), that the arm's forward kinematics in
+// the page lands on the tool centre point MuJoCo recorded, that scrubbing to the end shows the run's
+// action count and final heuristic, and that playing, the speed choice and the forest overlay work.
+// A second test serves the page with `kdrrf view --serve` and loads it over HTTP.
+// Screenshots are left in <build>/viewer-test/ for a look.
+import assert from 'node:assert/strict';
+import { execFileSync, spawn } from 'node:child_process';
+import fs from 'node:fs';
+import http from 'node:http';
+import { createRequire } from 'node:module';
+import path from 'node:path';
+import { after, before, test } from 'node:test';
+
+function required(name) {
+  const value = process.env[name];
+  if (!value) throw new Error(`${name} is not set: run this test through ctest (Viewer.BrowserReplay)`);
+  return value;
+}
+
+const kdrrf = required('KDRRF_BINARY');
+const sourceDir = required('KDRRF_SOURCE_DIR');
+const buildDir = required('KDRRF_BUILD_DIR');
+const nodeModules = required('KDRRF_VIEWER_NODE_MODULES');
+const chromiumPath = process.env.KDRRF_CHROMIUM || '/usr/bin/chromium';
+// playwright-core is installed in the build tree by the build's `npm ci` (viewer/package-lock.json).
+const { chromium } = createRequire(path.join(nodeModules, 'index.js'))('playwright-core');
+
+// Without the background-networking flags Chromium waits on a network that is not there; WebGL
+// runs on SwiftShader, Chromium's software renderer, as there is no GPU.
+const kChromiumArgs = [
+  '--headless',
+  '--no-sandbox',
+  '--disable-gpu',
+  '--disable-quic',
+  '--no-first-run',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+  '--use-angle=swiftshader',
+  '--enable-unsafe-swiftshader',
+];
+
+const workDir = path.join(buildDir, 'viewer-test');
+const runPath = path.join(workDir, 'run.json');
+const pagePath = path.join(workDir, 'run.html');
+let run;
+let browser;
+
+before(async () => {
+  fs.rmSync(workDir, { recursive: true, force: true });
+  fs.mkdirSync(workDir, { recursive: true });
+  const scene = path.join(sourceDir, 'scenes', 'example-relocating.yaml');
+  const plan = ['plan', scene, '--planner', 'kdrrf', '--budget', '60', '--param', 'record_forest=true', '-o', runPath];
+  process.stdout.write(execFileSync(kdrrf, plan, { encoding: 'utf8', timeout: 300_000 }));
+  run = JSON.parse(fs.readFileSync(runPath, 'utf8'));
+  process.stdout.write(execFileSync(kdrrf, ['view', runPath, '-o', pagePath], { encoding: 'utf8', timeout: 60_000 }));
+  browser = await chromium.launch({ executablePath: chromiumPath, args: kChromiumArgs, timeout: 60_000 });
+});
+
+after(async () => {
+  if (browser) await browser.close();
+});
+
+// A page that records its console errors and uncaught exceptions.
+async function openPage(url) {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  const errors = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error') errors.push(`console: ${m.text()}`);
+  });
+  page.on('pageerror', (e) => errors.push(`page error: ${e.message}`));
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 30_000 });
+  return { page, errors };
+}
+
+// The WebGL canvas as drawn: distinct colours (5 bits per channel), how many pixels are the
+// target's yellow, and a checksum to tell two pictures apart.
+function canvasStats(page) {
+  return page.evaluate(() => {
+    window.kdrrfViewer.render();
+    const canvas = document.querySelector('#view canvas');
+    const gl = canvas.getContext('webgl2') || canvas.getContext('webgl');
+    const w = gl.drawingBufferWidth;
+    const h = gl.drawingBufferHeight;
+    const px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    const colours = new Set();
+    let yellow = 0;
+    let checksum = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      const [r, g, b] = [px[i], px[i + 1], px[i + 2]];
+      colours.add(((r >> 3) << 10) | ((g >> 3) << 5) | (b >> 3));
+      if (r > 190 && g > 150 && b < 90 && r - b > 120) ++yellow;
+      checksum = (checksum * 31 + r + 7 * g + 13 * b) >>> 0;
+    }
+    return { w, h, distinct: colours.size, yellow, checksum };
+  });
+}
+
+const text = (page, id) => page.$eval(`#${id}`, (e) => e.textContent);
+
+async function scrubTo(page, k) {
+  await page.$eval(
+    '#scrubber',
+    (e, value) => {
+      e.value = String(value);
+      e.dispatchEvent(new Event('input', { bubbles: true }));
+    },
+    k,
+  );
+}
+
+function assertTcpMatches(tcp, where) {
+  const [fk, recorded] = tcp;
+  assert.ok(fk, `${where}: the page has no tool centre point`);
+  const d = Math.hypot(fk[0] - recorded[0], fk[1] - recorded[1], fk[2] - recorded[2]);
+  assert.ok(d < 1e-3, `${where}: forward kinematics in the page puts the tool ${d} m from MuJoCo's (${fk} vs ${recorded})`);
+}
+
+test('the replay page draws the run, scrubs, plays and shows the forest', async () => {
+  const { page, errors } = await openPage(`file://${pagePath}`);
+  const frames = run.trajectory;
+  assert.equal(await page.evaluate(() => window.kdrrfViewer.frameCount), frames.length);
+
+  // The first frame: the scene is drawn, the target visible, the arm where MuJoCo had it.
+  const start = await canvasStats(page);
+  assert.ok(start.w >= 1000 && start.h >= 600, `canvas ${start.w} x ${start.h}`);
+  assert.ok(start.distinct > 200, `only ${start.distinct} distinct colours: is the canvas blank?`);
+  assert.ok(start.yellow > 100, `only ${start.yellow} yellow pixels: where is the target?`);
+  assert.equal(Number(await text(page, 'action')), 0);
+  assert.equal(Number(await text(page, 'cycle')), frames[0].cycle);
+  assertTcpMatches(await page.evaluate(() => [window.kdrrfViewer.tcpFromKinematics(), window.kdrrfViewer.recordedTcp()]), 'frame 0');
+  await page.screenshot({ path: path.join(workDir, 'replay-start.png') });
+
+  // Scrubbed to the end: the run's totals.
+  const last = frames.length - 1;
+  await scrubTo(page, last);
+  assert.equal(await page.evaluate(() => window.kdrrfViewer.frame()), last);
+  assert.equal(Number(await text(page, 'action')), run.num_actions);
+  assert.equal(Number(await text(page, 'cycle')), frames[last].cycle);
+  const heuristic = Number.parseFloat(await text(page, 'heuristic'));
+  assert.ok(
+    Math.abs(heuristic - run.heuristic_final) <= 1e-3 * Math.max(1, Math.abs(run.heuristic_final)),
+    `#heuristic shows ${heuristic}, the run ended at ${run.heuristic_final}`,
+  );
+  assert.ok(Math.abs(Number.parseFloat(await text(page, 'time')) - frames[last].t) < 0.01);
+  assertTcpMatches(await page.evaluate(() => [window.kdrrfViewer.tcpFromKinematics(), window.kdrrfViewer.recordedTcp()]), 'last frame');
+  await page.screenshot({ path: path.join(workDir, 'replay-final.png') });
+
+  // Mid-run, in a cycle with a recorded forest: the overlay toggles and draws.
+  const withForest = run.cycles.filter((c) => c.forest_snapshot && c.forest_snapshot.node_xy.length > 20);
+  assert.ok(withForest.length > 0, 'the run recorded no forest with more than 20 nodes');
+  const cycle = withForest[0].cycle;
+  const k = frames.findIndex((f) => f.cycle === cycle && f.phase !== 'start');
+  await scrubTo(page, k);
+  assertTcpMatches(await page.evaluate(() => [window.kdrrfViewer.tcpFromKinematics(), window.kdrrfViewer.recordedTcp()]), `frame ${k}`);
+  assert.equal(await page.getAttribute('body', 'data-forest'), 'off');
+  const without = await canvasStats(page);
+  await page.click('#forest-toggle');
+  assert.equal(await page.getAttribute('body', 'data-forest'), 'on');
+  assert.equal(await page.getAttribute('#forest-toggle', 'aria-pressed'), 'true');
+  assert.match(await text(page, 'forest-info'), new RegExp(`cycle ${cycle}: ${withForest[0].forest_snapshot.node_xy.length} nodes`));
+  const withOverlay = await canvasStats(page);
+  assert.notEqual(withOverlay.checksum, without.checksum, 'the forest overlay changed nothing on the canvas');
+  await page.screenshot({ path: path.join(workDir, 'replay-forest.png') });
+  await page.click('#forest-toggle');
+  assert.equal(await page.getAttribute('body', 'data-forest'), 'off');
+  assert.equal((await canvasStats(page)).checksum, without.checksum, 'the forest overlay did not go away');
+
+  // Playing moves on, pausing stops; at 8x the clock runs 8 s of the run per second (it follows
+  // wall time, however slowly software WebGL draws).
+  await scrubTo(page, 0);
+  await page.click('#play');
+  assert.equal(await page.getAttribute('body', 'data-playing'), 'true');
+  await page.waitForFunction(() => window.kdrrfViewer.frame() > 0, null, { timeout: 10_000 });
+  await page.click('#play');
+  assert.equal(await page.getAttribute('body', 'data-playing'), 'false');
+  const paused = await page.evaluate(() => window.kdrrfViewer.frame());
+  await page.waitForTimeout(300);
+  assert.equal(await page.evaluate(() => window.kdrrfViewer.frame()), paused);
+  await scrubTo(page, 0);
+  await page.selectOption('#speed', '8');
+  await page.click('#play');
+  const rate = await page.evaluate(
+    () =>
+      new Promise((resolve) => {
+        const viewer = window.kdrrfViewer;
+        const wall0 = performance.now();
+        const run0 = viewer.time();
+        const check = () => {
+          const wall = (performance.now() - wall0) / 1000;
+          const advanced = viewer.time() - run0;
+          if (wall > 1.5 || advanced > 12) resolve(advanced / wall);
+          else requestAnimationFrame(check);
+        };
+        requestAnimationFrame(check);
+      }),
+  );
+  await page.click('#play');
+  assert.ok(rate > 4 && rate < 10, `at 8x the clock ran ${rate} s of the run per second`);
+
+  assert.deepEqual(errors, []);
+  await page.close();
+});
+
+function get(url) {
+  return new Promise((resolve, reject) => {
+    http
+      .get(url, (res) => {
+        let body = '';
+        res.setEncoding('utf8');
+        res.on('data', (chunk) => (body += chunk));
+        res.on('end', () => resolve({ status: res.statusCode, type: res.headers['content-type'], body }));
+      })
+      .on('error', reject);
+  });
+}
+
+test('kdrrf view --serve serves the page on 127.0.0.1 until SIGINT', async () => {
+  const server = spawn(kdrrf, ['view', runPath, '--serve', '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
+  const exited = new Promise((resolve) => server.on('exit', (code, signal) => resolve({ code, signal })));
+  try {
+    const url = await new Promise((resolve, reject) => {
+      let out = '';
+      const timer = setTimeout(() => reject(new Error(`no URL printed within 30 s: ${out}`)), 30_000);
+      server.stdout.setEncoding('utf8');
+      server.stdout.on('data', (chunk) => {
+        out += chunk;
+        const m = out.match(/http:\/\/127\.0\.0\.1:\d+\//);
+        if (m) {
+          clearTimeout(timer);
+          resolve(m[0]);
+        }
+      });
+      server.on('exit', () => reject(new Error(`the server exited: ${out}`)));
+    });
+    const page = await get(url);
+    assert.equal(page.status, 200);
+    assert.match(page.type, /^text\/html/);
+    assert.equal(page.body, fs.readFileSync(pagePath, 'utf8'));
+    assert.equal((await get(`${url}missing.js`)).status, 404);
+
+    const { page: tab, errors } = await openPage(url);
+    assert.equal(Number(await text(tab, 'action')), 0);
+    assert.deepEqual(errors, []);
+    await tab.close();
+  } finally {
+    server.kill('SIGINT');
+  }
+  assert.deepEqual(await exited, { code: 0, signal: null });
+});
