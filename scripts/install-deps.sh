@@ -3,6 +3,10 @@
 # libqhull-dev: libmujoco-dev's CMake config names its headers but the package does not depend on it.
 # libboost-*-dev: ${OMPL_LIBRARIES} links these three by file name.
 # libcairo2-dev: the pictures of runs (viz/), found with pkg-config.
+# chromium: the replay page's browser test (tests/viewer/), headless.
+# nodejs, npm: the replay page's script is bundled at build time (viewer/). They are installed only
+# when the commands are missing, so that a newer Node.js from elsewhere (whose nodejs package
+# conflicts with Debian's npm) is kept; Debian 12's Node.js 18 and npm 9 are enough.
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
@@ -11,11 +15,14 @@ packages=(
   libeigen3-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
+  chromium
 )
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+command -v node >/dev/null 2>&1 || missing+=(nodejs)
+command -v npm >/dev/null 2>&1 || missing+=(npm)
 if [ ${#missing[@]} -gt 0 ]; then
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO=sudo
   $SUDO apt-get update -qq
