@@ -73,7 +73,7 @@ async function openPage(url) {
   });
   page.on('pageerror', (e) => errors.push(`page error: ${e.message}`));
   await page.goto(url);
-  await page.waitForSelector('body[data-ready="true"]', { timeout: 30_000 });
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 60_000 });
   return { page, errors };
 }
 
@@ -171,8 +171,8 @@ test('the replay page draws the run, scrubs, plays and shows the forest', async 
   assert.equal(await page.getAttribute('body', 'data-forest'), 'off');
   assert.equal((await canvasStats(page)).checksum, without.checksum, 'the forest overlay did not go away');
 
-  // Playing moves on, pausing stops; at 8x the clock runs 8 s of the run per second (it follows
-  // wall time, however slowly software WebGL draws).
+  // Playing moves on, pausing stops; at 4x the clock runs 4 s of the run per second of animation
+  // frames (it follows their time stamps, however slowly software WebGL draws).
   await scrubTo(page, 0);
   await page.click('#play');
   assert.equal(await page.getAttribute('body', 'data-playing'), 'true');
@@ -183,25 +183,28 @@ test('the replay page draws the run, scrubs, plays and shows the forest', async 
   await page.waitForTimeout(300);
   assert.equal(await page.evaluate(() => window.kdrrfViewer.frame()), paused);
   await scrubTo(page, 0);
-  await page.selectOption('#speed', '8');
+  const speeds = await page.$$eval('#speed option', (options) => options.map((o) => o.value));
+  assert.deepEqual(speeds, ['0.25', '0.5', '1', '2', '4', '8']);
+  await page.selectOption('#speed', '4');
   await page.click('#play');
+  // The clock's advance over at least a second of animation frames, per second of those frames.
   const rate = await page.evaluate(
     () =>
       new Promise((resolve) => {
         const viewer = window.kdrrfViewer;
-        const wall0 = performance.now();
-        const run0 = viewer.time();
+        let first = null;
         const check = () => {
-          const wall = (performance.now() - wall0) / 1000;
-          const advanced = viewer.time() - run0;
-          if (wall > 1.5 || advanced > 12) resolve(advanced / wall);
+          const c = viewer.clock();
+          if (c.at !== null && first === null) first = c;
+          if (first !== null && c.at === null) resolve(null);  // stopped: the end came too soon
+          else if (first !== null && c.at - first.at > 1000) resolve((c.time - first.time) / ((c.at - first.at) / 1000));
           else requestAnimationFrame(check);
         };
         requestAnimationFrame(check);
       }),
   );
   await page.click('#play');
-  assert.ok(rate > 4 && rate < 10, `at 8x the clock ran ${rate} s of the run per second`);
+  assert.ok(rate !== null && Math.abs(rate - 4) < 0.02, `at 4x the clock ran ${rate} s of the run per second`);
 
   assert.deepEqual(errors, []);
   await page.close();

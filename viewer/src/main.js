@@ -118,6 +118,7 @@ function start() {
   ui.forest.addEventListener('click', () => setForest(!state.forest));
   window.addEventListener('keydown', (e) => {
     if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
+    if (e.key === ' ' && e.target instanceof HTMLButtonElement) return;  // the button clicks itself
     if (e.key === ' ') {
       setPlaying(!state.playing);
       e.preventDefault();
@@ -166,7 +167,8 @@ function start() {
   window.kdrrfViewer = {
     frameCount: run.count,
     frame: () => state.frame,
-    time: () => state.time,
+    // The playback clock (s of the run) and the animation-frame time (ms) it was last advanced at.
+    clock: () => ({ time: state.time, at: lastTick }),
     seekFrame: (k) => {
       setPlaying(false);
       showTime(run.time(k));
