@@ -1,0 +1,150 @@
+#include "kdrrf/bench/result_line.h"
+
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "kdrrf/bench/host_info.h"
+#include "kdrrf/bench/version.h"
+
+namespace kdrrf::bench {
+
+using nlohmann::json;
+
+namespace {
+
+// The fields every line has, whatever the outcome.
+json lineHead(const Trial& trial, const TrialCost& cost, const Provenance& where) {
+  return {{"format", kLineFormat},
+          {"key", trial.key()},
+          {"config", trial.fingerprint()},
+          {"suite", trial.suite},
+          {"task", trial.task},
+          {"planner", trial.planner},
+          {"trial", trial.index},
+          {"scene_seed", trial.scene_seed},
+          {"planner_seed", trial.plannerSeed()},
+          {"executor_seed", trial.executorSeed()},
+          {"scene", toJson(trial.scene)},
+          {"budget_s", trial.budget_s},
+          {"params", trial.params.toJson()},
+          {"perturbation", toJson(trial.perturbation)},
+          {"wall_time_s", cost.wall_time_s},
+          {"cpu_time_s", cost.cpu_time_s},
+          {"host", where.host},
+          {"cpu", where.cpu},
+          {"jobs", where.jobs},
+          {"finished_at", utcTimestamp()},
+          {"kdrrf_version", kVersion}};
+}
+
+}  // namespace
+
+json resultLine(const Trial& trial, const RunResult& run, const TrialCost& cost, const Provenance& where) {
+  json line = lineHead(trial, cost, where);
+  line["scene_name"] = run.scene;
+  line["success"] = run.success;
+  line["outcome"] = toString(run.outcome);
+  line["message"] = run.message;
+  line["planning_time_s"] = run.planning_time_s;
+  line["execution_time_s"] = run.execution_time_s;
+  line["num_actions"] = run.num_actions;
+  line["num_transit_motions"] = run.num_transit_motions;
+  line["num_cycles"] = run.cycles.size();
+  line["ee_path_length_m"] = {{"transit", run.transit_path_length_m}, {"rearrange", run.rearrange_path_length_m}};
+  line["transit_joint_length_rad"] = run.transit_joint_length_rad;
+  line["heuristic_start"] = run.heuristic_start;
+  line["heuristic_final"] = run.heuristic_final;
+  return line;
+}
+
+json errorLine(const Trial& trial, const std::string& message, const TrialCost& cost, const Provenance& where) {
+  json line = lineHead(trial, cost, where);
+  line["scene_name"] = "";
+  line["success"] = false;
+  line["outcome"] = kErrorOutcome;
+  line["message"] = message;
+  line["planning_time_s"] = 0.0;
+  line["execution_time_s"] = 0.0;
+  line["num_actions"] = 0;
+  line["num_transit_motions"] = 0;
+  line["num_cycles"] = 0;
+  line["ee_path_length_m"] = {{"transit", 0.0}, {"rearrange", 0.0}};
+  line["transit_joint_length_rad"] = 0.0;
+  line["heuristic_start"] = nullptr;
+  line["heuristic_final"] = nullptr;
+  return line;
+}
+
+namespace {
+
+const json& field(const json& j, const char* name) {
+  if (!j.is_object()) throw RecordError("a results line is not a JSON object");
+  const auto it = j.find(name);
+  if (it == j.end()) throw RecordError(fmt::format("missing field '{}'", name));
+  return *it;
+}
+
+std::string text(const json& j, const char* name) {
+  const json& v = field(j, name);
+  if (!v.is_string()) throw RecordError(fmt::format("field '{}' is not a string", name));
+  return v.get<std::string>();
+}
+
+double number(const json& j, const char* name) {
+  const json& v = field(j, name);
+  if (v.is_null()) return std::numeric_limits<double>::quiet_NaN();  // not measured (an error line)
+  if (!v.is_number()) throw RecordError(fmt::format("field '{}' is not a number", name));
+  return v.get<double>();
+}
+
+template <typename Int>
+Int integer(const json& j, const char* name) {
+  const json& v = field(j, name);
+  if (!v.is_number_integer()) throw RecordError(fmt::format("field '{}' is not an integer", name));
+  return v.get<Int>();
+}
+
+}  // namespace
+
+TrialRecord parseRecord(const json& line) {
+  TrialRecord r;
+  const std::string format = text(line, "format");
+  if (format != kLineFormat)
+    throw RecordError(fmt::format("format '{}' is not '{}'", format, kLineFormat));
+  r.key = text(line, "key");
+  r.config = text(line, "config");
+  r.suite = text(line, "suite");
+  r.task = text(line, "task");
+  r.planner = text(line, "planner");
+  r.outcome = text(line, "outcome");
+  r.message = text(line, "message");
+  r.trial = integer<int>(line, "trial");
+  r.scene_seed = integer<std::uint64_t>(line, "scene_seed");
+  const json& success = field(line, "success");
+  if (!success.is_boolean()) throw RecordError("field 'success' is not true/false");
+  r.success = success.get<bool>();
+  r.budget_s = number(line, "budget_s");
+  r.planning_time_s = number(line, "planning_time_s");
+  r.execution_time_s = number(line, "execution_time_s");
+  r.wall_time_s = number(line, "wall_time_s");
+  r.cpu_time_s = line.contains("cpu_time_s") ? number(line, "cpu_time_s") : std::numeric_limits<double>::quiet_NaN();
+  r.num_actions = integer<int>(line, "num_actions");
+  r.num_transit_motions = integer<int>(line, "num_transit_motions");
+  r.num_cycles = integer<int>(line, "num_cycles");
+  const json& ee = field(line, "ee_path_length_m");
+  r.transit_path_m = number(ee, "transit");
+  r.rearrange_path_m = number(ee, "rearrange");
+  r.transit_joint_rad = number(line, "transit_joint_length_rad");
+  r.heuristic_start = number(line, "heuristic_start");
+  r.heuristic_final = number(line, "heuristic_final");
+  r.params = field(line, "params");
+  r.scene = field(line, "scene");
+  r.perturbation = field(line, "perturbation");
+  r.host = text(line, "host");
+  r.cpu = text(line, "cpu");
+  r.finished_at = text(line, "finished_at");
+  return r;
+}
+
+}  // namespace kdrrf::bench

@@ -1,0 +1,59 @@
+// One line of a results file (JSON Lines, docs/benchmark.md): a finished trial's settings and
+// measurements, without its trajectory. resultLine() writes it; parseRecord() reads it back,
+// checking the fields that report, merge and export rely on.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "kdrrf/bench/trial.h"
+#include "kdrrf/execution/closed_loop.h"
+
+namespace kdrrf::bench {
+
+inline constexpr const char* kLineFormat = "kdrrf-bench/1";
+// The outcome of a trial that threw (scene generation, MuJoCo); besides closed_loop.h's outcomes.
+inline constexpr const char* kErrorOutcome = "error";
+
+// Where the trial ran.
+struct Provenance {
+  std::string host, cpu;
+  int jobs = 1;  // trials run at the same time (planning time is wall time)
+};
+
+// What a trial cost, scene generation and execution included.
+struct TrialCost {
+  double wall_time_s = 0;
+  double cpu_time_s = 0;  // of the trial's thread: below wall_time_s when the machine is oversubscribed
+};
+
+nlohmann::json resultLine(const Trial& trial, const RunResult& run, const TrialCost& cost, const Provenance& where);
+// A trial that threw `message` before or while running.
+nlohmann::json errorLine(const Trial& trial, const std::string& message, const TrialCost& cost,
+                         const Provenance& where);
+
+class RecordError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// A results line, read back.
+struct TrialRecord {
+  std::string key, config, suite, task, planner, outcome, message;
+  int trial = 0;
+  std::uint64_t scene_seed = 0;
+  bool success = false;
+  double budget_s = 0, planning_time_s = 0, execution_time_s = 0, wall_time_s = 0, cpu_time_s = 0;
+  int num_actions = 0, num_transit_motions = 0, num_cycles = 0;
+  double transit_path_m = 0, rearrange_path_m = 0, transit_joint_rad = 0;
+  double heuristic_start = 0, heuristic_final = 0;
+  nlohmann::json params, scene, perturbation;
+  std::string host, cpu, finished_at;
+};
+
+// Throws RecordError naming the missing or mistyped field.
+TrialRecord parseRecord(const nlohmann::json& line);
+
+}  // namespace kdrrf::bench

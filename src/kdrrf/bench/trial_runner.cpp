@@ -1,0 +1,77 @@
+#include "kdrrf/bench/trial_runner.h"
+
+#include <time.h>
+
+#include <chrono>
+#include <exception>
+#include <memory>
+
+#include "kdrrf/execution/run_json.h"
+#include "kdrrf/execution/simulated_executor.h"
+#include "kdrrf/planners/forest_planner.h"
+#include "kdrrf/tasks/task_registry.h"
+#include "kdrrf/world/world.h"
+
+namespace kdrrf::bench {
+namespace {
+
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Wall and CPU time since construction, on the constructing thread.
+class CostMeter {
+ public:
+  TrialCost cost() const {
+    return {std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_).count(), threadCpuSeconds() - cpu_};
+  }
+
+ private:
+  std::chrono::steady_clock::time_point wall_ = std::chrono::steady_clock::now();
+  double cpu_ = threadCpuSeconds();
+};
+
+}  // namespace
+
+TrialRun runTrial(const Trial& trial, const TrialRunOptions& options) {
+  const CostMeter meter;
+  TrialRun out;
+  try {
+    // The same scene for every planner of this trial index: (task, scene seed, options) alone.
+    const Scene scene = generateScene(trial.task, trial.scene_seed, trial.scene);
+    const std::unique_ptr<Task> task = makeTask(scene);
+    World world(scene);
+    ForestPlanner planner(world, *task, trial.params, trial.plannerSeed());
+    SimulatedExecutor executor(scene, world.initialState(), planner.transition().params(), trial.perturbation,
+                               trial.executorSeed());
+    RunOptions run;
+    run.budget_s = trial.budget_s;
+    run.cancel = options.cancel;
+    RunResult result = runClosedLoop(planner, *task, executor, run);
+    // A run that ended for any other reason finished: its line is kept even if Ctrl-C came just after.
+    if (result.outcome == RunOutcome::Cancelled) {
+      out.cancelled = true;
+      return out;
+    }
+    result.planner = trial.planner;
+    result.task = trial.task;
+    result.seed = trial.scene_seed;
+    out.line = resultLine(trial, result, meter.cost(), options.where);
+    if (options.keep_run) {
+      nlohmann::json run_json = toJson(result);
+      run_json["bench"] = {{"key", trial.key()}, {"settings", trial.settings()}};
+      out.run = std::move(run_json);
+    }
+  } catch (const std::exception& e) {
+    if (options.cancel && options.cancel->load()) {
+      out.cancelled = true;
+      return out;
+    }
+    out.line = errorLine(trial, e.what(), meter.cost(), options.where);
+  }
+  return out;
+}
+
+}  // namespace kdrrf::bench
