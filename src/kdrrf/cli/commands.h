@@ -9,5 +9,6 @@ namespace kdrrf::cli {
 void registerDemoCommand(CLI::App& app);
 void registerSceneCommands(CLI::App& app);
 void registerPlanCommand(CLI::App& app);
+void registerBenchCommands(CLI::App& app);
 
 }  // namespace kdrrf::cli

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   kdrrf::cli::registerDemoCommand(app);
   kdrrf::cli::registerSceneCommands(app);
   kdrrf::cli::registerPlanCommand(app);
+  kdrrf::cli::registerBenchCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
