@@ -1,0 +1,617 @@
+// The bench layer: shard slicing, statistics, results lines and files (resume, torn lines), merge,
+// report, the OMPL log writer, and the whole `kdrrf bench` pipeline through the CLI on a tiny run.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "kdrrf/bench/merge.h"
+#include "kdrrf/bench/ompl_log.h"
+#include "kdrrf/bench/paper_tables.h"
+#include "kdrrf/bench/report.h"
+#include "kdrrf/bench/result_line.h"
+#include "kdrrf/bench/results_file.h"
+#include "kdrrf/bench/shard.h"
+#include "kdrrf/bench/statistics.h"
+#include "kdrrf/bench/success_plot.h"
+#include "kdrrf/bench/trial.h"
+#include "kdrrf/bench/version.h"
+#include "kdrrf/planners/params.h"
+
+namespace kdrrf::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ---------------------------------------------------------------------------------------------
+// Helpers
+
+// A fresh folder under the temporary directory, removed at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() / ("kdrrf_bench_" + std::string(info->name()) + "_" + std::to_string(getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+std::vector<std::string> splitLines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+// Runs the kdrrf binary with `args` (a shell word list), in `dir`.
+CommandResult kdrrf(const std::string& args, const std::string& dir) {
+  const std::string cmd = "cd '" + dir + "' && '" KDRRF_BINARY "' " + args + " 2>&1";
+  CommandResult r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return r;
+  char buf[4096];
+  for (size_t n; (n = fread(buf, 1, sizeof(buf), pipe)) > 0;) r.output.append(buf, n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+// Trials of the quick suite, for lines built without running anything.
+std::vector<Trial> quickTrials(int trials = 2) {
+  TrialRequest request;
+  request.trials = trials;
+  return planTrials(findSuite("quick"), request);
+}
+
+RunResult fakeRun(bool success, double time, int actions) {
+  RunResult r;
+  r.success = success;
+  r.outcome = success ? RunOutcome::Goal : RunOutcome::Budget;
+  r.planning_time_s = time;
+  r.num_actions = actions;
+  r.num_transit_motions = actions / 4;
+  r.heuristic_start = 1.0;
+  r.heuristic_final = success ? 0.0 : 0.5;
+  return r;
+}
+
+json fakeLine(const Trial& trial, bool success, double time, int actions) {
+  return resultLine(trial, fakeRun(success, time, actions), {time + 1, time}, {"host", "cpu model", 1});
+}
+
+// A reader of OMPL's benchmark log grammar (OMPL doc/markdown/benchmark.md, "The benchmark
+// logfile format"), written from the grammar; fails the test on the first deviation.
+struct OmplLogSummary {
+  std::string experiment;
+  int planners = 0;
+  std::map<std::string, int> runs;  // planner -> runs
+  std::vector<std::string> properties;
+};
+
+OmplLogSummary readOmplLog(const std::string& text) {
+  OmplLogSummary s;
+  const std::vector<std::string> lines = splitLines(text);
+  size_t i = 0;
+  const auto next = [&]() -> std::string {
+    if (i >= lines.size()) {
+      ADD_FAILURE() << "log ends early";
+      return "";
+    }
+    return lines[i++];
+  };
+  const auto endsWith = [](const std::string& s, const std::string& tail) {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  const auto count = [&](const std::string& line, const std::string& tail) {
+    EXPECT_TRUE(endsWith(line, tail)) << "'" << line << "' should end with '" << tail << "'";
+    return std::atoi(line.c_str());
+  };
+  EXPECT_EQ(next(), std::string("kdrrf version ") + kVersion);
+  std::string line = next();
+  EXPECT_EQ(line.rfind("Experiment ", 0), 0u) << line;
+  s.experiment = line.substr(std::min<size_t>(line.size(), 11));
+  EXPECT_EQ(s.experiment.find(' '), std::string::npos);
+  EXPECT_EQ(next().rfind("Running on ", 0), 0u);
+  EXPECT_EQ(next().rfind("Starting at ", 0), 0u);
+  for (int block = 0; block < 2; ++block) {  // setup, then cpuinfo
+    EXPECT_EQ(next(), "<<<|");
+    while (i < lines.size() && lines[i] != "|>>>") ++i;
+    EXPECT_EQ(next(), "|>>>");
+  }
+  count(next(), " is the random seed");
+  count(next(), " seconds per run");
+  count(next(), " MB per run");
+  count(next(), " runs per planner");
+  count(next(), " seconds spent to collect the data");
+  const int enums = count(next(), " enum type");
+  for (int k = 0; k < enums; ++k) EXPECT_NE(next().find('|'), std::string::npos);
+  s.planners = count(next(), " planners");
+  for (int p = 0; p < s.planners; ++p) {
+    const std::string name = next();
+    const int common = count(next(), " common properties");
+    for (int k = 0; k < common; ++k) EXPECT_NE(next().find(" = "), std::string::npos);
+    const int properties = count(next(), " properties for each run");
+    s.properties.clear();
+    for (int k = 0; k < properties; ++k) {
+      const std::string prop = next();
+      const std::string type = prop.substr(prop.rfind(' ') + 1);
+      EXPECT_TRUE(type == "REAL" || type == "INTEGER" || type == "BOOLEAN" || type == "ENUM") << prop;
+      s.properties.push_back(prop);
+    }
+    const int runs = count(next(), " runs");
+    s.runs[name] = runs;
+    for (int k = 0; k < runs; ++k) {
+      const std::string run = next();
+      EXPECT_TRUE(endsWith(run, "; ")) << run;
+      size_t values = 0;
+      for (size_t at = 0; (at = run.find("; ", at)) != std::string::npos; at += 2) ++values;
+      EXPECT_EQ(values, static_cast<size_t>(properties)) << run;
+    }
+    EXPECT_EQ(next(), ".");
+  }
+  EXPECT_EQ(i, lines.size()) << "text after the last planner";
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Shards
+
+TEST(Shard, ParsesKOverN) {
+  const Shard s = parseShard("3/16");
+  EXPECT_EQ(s.index, 3);
+  EXPECT_EQ(s.count, 16);
+  for (const char* bad : {"", "3", "0/4", "5/4", "a/b", "1/0", "-1/4", "1/4x", "/4"})
+    EXPECT_THROW(parseShard(bad), std::invalid_argument) << bad;
+}
+
+TEST(Shard, SlicesAreDisjointAndCoverTheList) {
+  for (int n : {1, 2, 3, 16}) {
+    std::vector<int> owner(37, 0);
+    for (int k = 1; k <= n; ++k)
+      for (size_t i : shardPositions(owner.size(), {k, n})) {
+        EXPECT_EQ(i % n, static_cast<size_t>(k - 1));
+        ++owner[i];
+      }
+    for (int o : owner) EXPECT_EQ(o, 1) << "N = " << n;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Statistics
+
+TEST(Statistics, MeanStdMedian) {
+  const std::vector<double> x = {2, 4, 4, 4, 5, 5, 7, 9};
+  EXPECT_DOUBLE_EQ(mean(x), 5.0);
+  EXPECT_DOUBLE_EQ(populationStd(x), 2.0);
+  EXPECT_DOUBLE_EQ(median(x), 4.5);
+  EXPECT_DOUBLE_EQ(median({3, 1, 2}), 2.0);
+  const Summary s = summarize({54.8});
+  EXPECT_EQ(s.n, 1);
+  EXPECT_DOUBLE_EQ(s.std, 0.0);  // the paper's "54.8 +- 0.0"
+  EXPECT_DOUBLE_EQ(s.min, 54.8);
+  EXPECT_TRUE(std::isnan(summarize({}).mean));
+  EXPECT_TRUE(std::isnan(median({})));
+  EXPECT_EQ(meanStd(20.25, 18.94), "20.2 ± 18.9");
+  EXPECT_EQ(meanStd(NAN, 0), "--");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Trials, keys and lines
+
+TEST(Trials, ListIsTaskMajorPairedAndDeterministic) {
+  TrialRequest request;
+  request.trials = 3;
+  request.first_seed = 10;
+  const std::vector<Trial> trials = planTrials(findSuite("quick"), request);
+  ASSERT_EQ(trials.size(), 4u * 3u * 2u);
+  std::set<std::string> keys;
+  for (const Trial& t : trials) keys.insert(t.key());
+  EXPECT_EQ(keys.size(), trials.size());
+  EXPECT_EQ(trials[0].key(), "quick/grasping/kdrrf/seed-10");
+  EXPECT_EQ(trials[1].key(), "quick/grasping/dhrrt/seed-10");
+  EXPECT_EQ(trials[2].key(), "quick/grasping/kdrrf/seed-11");
+  // Paired: both planners of a trial index share the scene and the executor's and planner's seeds.
+  EXPECT_EQ(trials[0].scene_seed, trials[1].scene_seed);
+  EXPECT_EQ(trials[0].executorSeed(), trials[1].executorSeed());
+  EXPECT_EQ(trials[0].plannerSeed(), trials[1].plannerSeed());
+  EXPECT_NE(trials[0].plannerSeed(), trials[2].plannerSeed());
+  EXPECT_NE(trials[0].plannerSeed(), trials[0].executorSeed());
+  // The same request gives the same list.
+  const std::vector<Trial> again = planTrials(findSuite("quick"), request);
+  for (size_t i = 0; i < trials.size(); ++i) EXPECT_EQ(trials[i].fingerprint(), again[i].fingerprint());
+}
+
+TEST(Trials, RequestSelectsAndOverrides) {
+  TrialRequest request;
+  request.tasks = {"sorting-goals", "grasping"};  // suite order whatever the order given
+  request.planners = {"dhrrt", "dhrrt"};
+  request.trials = 1;
+  request.budget_scale = 0.5;
+  request.params = {"controls=7"};
+  const std::vector<Trial> trials = planTrials(findSuite("quick"), request);
+  ASSERT_EQ(trials.size(), 2u);
+  EXPECT_EQ(trials[0].task, "grasping");
+  EXPECT_EQ(trials[1].task, "sorting-goals");
+  EXPECT_DOUBLE_EQ(trials[0].budget_s, 10.0);
+  EXPECT_EQ(trials[0].params.integer("controls"), 7);
+
+  TrialRequest plain = request;
+  plain.params.clear();
+  EXPECT_NE(planTrials(findSuite("quick"), plain)[0].fingerprint(), trials[0].fingerprint());
+
+  TrialRequest bad = request;
+  bad.params = {"no_such_param=1"};
+  EXPECT_THROW(planTrials(findSuite("quick"), bad), ParamError);
+  bad = request;
+  bad.budget_scale = 0;
+  EXPECT_THROW(planTrials(findSuite("quick"), bad), std::invalid_argument);
+  EXPECT_THROW(findSuite("nope"), std::invalid_argument);
+}
+
+TEST(Trials, RealSuiteEmulatesTheRobot) {
+  const std::vector<Trial> trials = planTrials(findSuite("real"), {});
+  ASSERT_EQ(trials.size(), 4u * 10u * 3u);
+  for (const Trial& t : trials) {
+    EXPECT_DOUBLE_EQ(t.params.real("max_linear_speed"), 0.1);
+    EXPECT_TRUE(t.perturbation.any());
+    EXPECT_EQ(t.scene.setup, "real");
+    EXPECT_DOUBLE_EQ(t.budget_s, t.task == "sorting-goals" ? 180 : 60);
+  }
+  const std::vector<Trial> sim = planTrials(findSuite("sim"), {});
+  EXPECT_EQ(sim.size(), 4u * 100u * 3u);
+  EXPECT_FALSE(sim.front().perturbation.any());
+}
+
+TEST(ResultLine, RoundTripsThroughParseRecord) {
+  const Trial trial = quickTrials().front();
+  const json line = fakeLine(trial, true, 3.5, 12);
+  EXPECT_EQ(line.count("trajectory"), 0u);
+  const TrialRecord r = parseRecord(json::parse(line.dump()));
+  EXPECT_EQ(r.key, trial.key());
+  EXPECT_EQ(r.config, trial.fingerprint());
+  EXPECT_EQ(r.task, "grasping");
+  EXPECT_EQ(r.planner, "kdrrf");
+  EXPECT_TRUE(r.success);
+  EXPECT_EQ(r.outcome, "goal");
+  EXPECT_DOUBLE_EQ(r.planning_time_s, 3.5);
+  EXPECT_EQ(r.num_actions, 12);
+  EXPECT_EQ(r.scene_seed, trial.scene_seed);
+  EXPECT_DOUBLE_EQ(r.budget_s, 20);
+  EXPECT_EQ(r.params["trees"], 5);
+
+  const TrialRecord e = parseRecord(errorLine(trial, "boom", {1, 1}, {"h", "c", 1}));
+  EXPECT_FALSE(e.success);
+  EXPECT_EQ(e.outcome, kErrorOutcome);
+  EXPECT_TRUE(std::isnan(e.heuristic_start));
+
+  json missing = line;
+  missing.erase("num_actions");
+  EXPECT_THROW(parseRecord(missing), RecordError);
+  json wrong = line;
+  wrong["success"] = "yes";
+  EXPECT_THROW(parseRecord(wrong), RecordError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Results files: torn lines, resume, appends
+
+TEST(ResultsFile, ParsesWholeLinesAndSpotsATornLastLine) {
+  const std::string a = R"({"a":1})", b = R"({"b":2})";
+  ResultsText t = parseResultsText(a + "\n\n" + b + "\n", "f");
+  EXPECT_EQ(t.lines.size(), 2u);
+  EXPECT_TRUE(t.torn.empty());
+  EXPECT_FALSE(t.missing_newline);
+
+  t = parseResultsText(a + "\n" + b + "\n" + R"({"c":)", "f");
+  EXPECT_EQ(t.lines.size(), 2u);
+  EXPECT_EQ(t.torn, R"({"c":)");
+  EXPECT_EQ(t.kept_bytes, a.size() + b.size() + 2);
+
+  t = parseResultsText(a + "\n" + b, "f");  // whole, but the newline is missing
+  EXPECT_EQ(t.lines.size(), 2u);
+  EXPECT_TRUE(t.torn.empty());
+  EXPECT_TRUE(t.missing_newline);
+
+  EXPECT_THROW(parseResultsText(a + "\nnot json\n" + b + "\n", "f"), ResultsFileError);
+  EXPECT_TRUE(parseResultsText("", "f").lines.empty());
+}
+
+TEST(ResultsFile, RepairCutsTheTornLineAndAppendsWholeLines) {
+  TempDir dir;
+  const std::string path = dir / "r.jsonl";
+  EXPECT_TRUE(repairResultsFile(path).lines.empty());  // no file yet
+  writeText(path, "{\"a\":1}\n{\"b\":2}\n{\"c\":3,\"d");
+  const ResultsText r = repairResultsFile(path);
+  EXPECT_EQ(r.lines.size(), 2u);
+  EXPECT_FALSE(r.torn.empty());
+  EXPECT_EQ(readText(path), "{\"a\":1}\n{\"b\":2}\n");
+
+  writeText(path, "{\"a\":1}");
+  repairResultsFile(path);
+  EXPECT_EQ(readText(path), "{\"a\":1}\n");
+
+  // Many threads appending at once: every line whole.
+  {
+    ResultsAppender out(path);
+    std::vector<std::thread> threads;
+    for (int k = 0; k < 4; ++k)
+      threads.emplace_back([&out, k] {
+        for (int i = 0; i < 50; ++i) out.append({{"thread", k}, {"i", i}, {"pad", std::string(500, 'x')}});
+      });
+    for (std::thread& t : threads) t.join();
+  }
+  const ResultsText all = readResultsFile(path);
+  EXPECT_TRUE(all.torn.empty());
+  EXPECT_EQ(all.lines.size(), 1u + 200u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Merge
+
+TEST(Merge, DedupesSortsAndRefusesConflicts) {
+  const std::vector<Trial> trials = quickTrials();
+  std::vector<json> lines;
+  for (size_t i = 0; i < trials.size(); ++i) lines.push_back(fakeLine(trials[i], i % 3 != 0, 1.0 + i, 5 + i));
+  // Two shards, given in reverse order, plus the first shard again.
+  NamedLines odd{"odd", {}}, even{"even", {}};
+  for (size_t i = 0; i < lines.size(); ++i) (i % 2 ? odd : even).lines.push_back(lines[i]);
+  const std::vector<json> merged = mergeLines({odd, even, odd});
+  ASSERT_EQ(merged.size(), lines.size());
+  for (size_t i = 1; i < merged.size(); ++i) EXPECT_FALSE(lineBefore(merged[i], merged[i - 1]));
+  std::set<std::string> keys;
+  for (const json& l : merged) keys.insert(l["key"].get<std::string>());
+  EXPECT_EQ(keys.size(), lines.size());
+  EXPECT_EQ(merged.front()["task"], "grasping");
+  EXPECT_EQ(merged.front()["planner"], "kdrrf");  // planner registry order
+  EXPECT_EQ(merged.back()["task"], "sorting-goals");
+
+  NamedLines other{"other", {fakeLine(trials[0], true, 99.0, 1)}};
+  EXPECT_THROW(mergeLines({even, other}), MergeConflict);
+  NamedLines broken{"broken", {json{{"format", "kdrrf-bench/1"}}}};
+  EXPECT_THROW(mergeLines({broken}), RecordError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Report, plot, OMPL log
+
+std::vector<TrialRecord> fakeRecords() {
+  std::vector<TrialRecord> records;
+  const std::vector<Trial> trials = quickTrials(4);
+  for (size_t i = 0; i < trials.size(); ++i)
+    records.push_back(parseRecord(fakeLine(trials[i], i % 4 != 3, 2.0 + i % 5, 10 + i % 7)));
+  return records;
+}
+
+TEST(Report, PaperLayoutWithThePaperBeside) {
+  const std::vector<GroupSummary> groups = summarizeGroups(fakeRecords());
+  ASSERT_EQ(groups.size(), 8u);  // 4 tasks x 2 planners
+  EXPECT_EQ(groups[0].task, "grasping");
+  EXPECT_EQ(groups[0].trials, 4);
+  const std::string md = markdownReport(groups);
+  EXPECT_NE(md.find("| Success |"), std::string::npos);
+  EXPECT_NE(md.find(" / 4 |"), std::string::npos);
+  EXPECT_NE(md.find("96 / 100"), std::string::npos);      // Table I, kdRRF grasping
+  EXPECT_NE(md.find("215.3 ± 52.4"), std::string::npos);  // Table I, dhRRT sorting with goals
+  const std::string csv = csvReport(groups);
+  EXPECT_EQ(splitLines(csv).size(), 1u + groups.size());
+  EXPECT_EQ(csv.rfind("suite,task,planner,", 0), 0u);
+
+  const PaperFigures* t2 = paperFigures("II", "sorting-goals", "dhrrt");
+  ASSERT_NE(t2, nullptr);
+  EXPECT_EQ(t2->successes, 0);
+  EXPECT_FALSE(t2->time_s.has_value());
+  EXPECT_EQ(paperFigures("I", "grasping", "kdrrf-uniform"), nullptr);
+}
+
+TEST(SuccessPlot, CurveIsTheFractionSolvedWithinT) {
+  std::vector<TrialRecord> group(4);
+  group[0].success = true, group[0].planning_time_s = 2;
+  group[1].success = true, group[1].planning_time_s = 5;
+  group[2].success = false, group[2].planning_time_s = 10;
+  group[3].success = true, group[3].planning_time_s = 5;
+  const auto curve = successCurve(group, 10);
+  const auto at = [&](double t) {
+    double f = 0;
+    for (const auto& [x, y] : curve)
+      if (x <= t) f = y;
+    return f;
+  };
+  EXPECT_DOUBLE_EQ(curve.front().first, 0);
+  EXPECT_DOUBLE_EQ(curve.back().first, 10);
+  EXPECT_DOUBLE_EQ(at(1), 0.0);
+  EXPECT_DOUBLE_EQ(at(3), 0.25);
+  EXPECT_DOUBLE_EQ(at(10), 0.75);
+  const std::string svg = successPlotSvg(fakeRecords());
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  size_t lines = 0;
+  for (size_t at_ = 0; (at_ = svg.find("stroke-width=\"2\"", at_)) != std::string::npos; ++at_) ++lines;
+  EXPECT_EQ(lines, 8u);  // one line per planner and task
+  EXPECT_NE(svg.find("dhrrt"), std::string::npos);
+}
+
+TEST(OmplLog, FollowsTheLogfileGrammar) {
+  const std::vector<OmplExperiment> experiments = omplExperiments(fakeRecords());
+  ASSERT_EQ(experiments.size(), 4u);
+  EXPECT_EQ(experiments[0].name, "quick-grasping");
+  const std::string log = omplLog(experiments[0]);
+  const OmplLogSummary s = readOmplLog(log);
+  EXPECT_EQ(s.experiment, "quick-grasping");
+  EXPECT_EQ(s.planners, 2);
+  EXPECT_EQ(s.runs.at("kdrrf"), 4);
+  EXPECT_EQ(s.runs.at("dhrrt"), 4);
+  ASSERT_GE(s.properties.size(), 4u);
+  EXPECT_EQ(s.properties[0], "time REAL");
+  EXPECT_EQ(s.properties[1], "solved BOOLEAN");
+  EXPECT_NE(log.find("num_actions INTEGER\n"), std::string::npos);
+  EXPECT_NE(log.find("num_transit_motions INTEGER\n"), std::string::npos);
+  EXPECT_NE(log.find("\n20 seconds per run\n"), std::string::npos);
+  EXPECT_NE(log.find("\n4 runs per planner\n"), std::string::npos);
+  EXPECT_NE(log.find("\noutcome|goal|budget|"), std::string::npos);
+  // The first run of kdrrf: solved, time 2.
+  EXPECT_NE(log.find("\n2; 1; 0; 10; "), std::string::npos);
+
+  // Two parameter sets of one planner: two configurations with distinct names.
+  std::vector<TrialRecord> records = experiments[0].records;
+  records.back().params["controls"] = 9;
+  const OmplLogSummary two = readOmplLog(omplLog({"x", records}));
+  EXPECT_EQ(two.planners, 3);
+}
+
+TEST(Version, MatchesTheCMakeProject) {
+  const std::string cmake = readText(KDRRF_SOURCE_DIR "/CMakeLists.txt");
+  EXPECT_NE(cmake.find(std::string("project(kdrrf VERSION ") + kVersion + " "), std::string::npos)
+      << "update src/kdrrf/bench/version.h";
+}
+
+// ---------------------------------------------------------------------------------------------
+// The pipeline through the CLI, tiny: 2 tasks x 2 planners x 1 trial with 10 s budgets.
+
+std::map<std::string, json> linesByKey(const std::string& path) {
+  std::map<std::string, json> out;
+  for (const std::string& line : splitLines(readText(path))) {
+    const json j = json::parse(line);  // throws on a torn line
+    EXPECT_TRUE(out.emplace(j.at("key").get<std::string>(), j).second) << "duplicate key";
+  }
+  return out;
+}
+
+TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
+  TempDir dir;
+  const std::string run = "bench run --suite quick --tasks grasping,sorting --trials 1 --jobs 2 --budget-scale 0.5 ";
+
+  // Run: one line per trial, with the fields the format promises.
+  CommandResult r = kdrrf(run + "-o results.jsonl", dir / "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::map<std::string, json> lines = linesByKey(dir / "results.jsonl");
+  const std::set<std::string> expected_keys = {"quick/grasping/kdrrf/seed-1", "quick/grasping/dhrrt/seed-1",
+                                               "quick/sorting/kdrrf/seed-1", "quick/sorting/dhrrt/seed-1"};
+  std::set<std::string> keys;
+  for (const auto& [key, line] : lines) {
+    keys.insert(key);
+    for (const char* field :
+         {"suite", "task", "planner", "trial", "scene_seed", "success", "outcome", "planning_time_s", "num_actions",
+          "num_transit_motions", "num_cycles", "budget_s", "ee_path_length_m", "heuristic_start", "heuristic_final",
+          "params", "perturbation", "config"})
+      EXPECT_TRUE(line.contains(field)) << key << " lacks " << field;
+    EXPECT_FALSE(line.contains("trajectory"));
+    EXPECT_DOUBLE_EQ(line["budget_s"].get<double>(), 10.0);
+    EXPECT_NE(line["outcome"], "error") << line["message"];
+  }
+  EXPECT_EQ(keys, expected_keys);
+
+  // Resume: nothing left to run.
+  const auto t0 = std::chrono::steady_clock::now();
+  r = kdrrf(run + "-o results.jsonl", dir / "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+  EXPECT_NE(r.output.find("4 already in results.jsonl, 0 to run"), std::string::npos) << r.output;
+  EXPECT_EQ(splitLines(readText(dir / "results.jsonl")).size(), 4u);
+
+  // Other settings under the same keys are refused.
+  r = kdrrf("bench run --suite quick --tasks grasping,sorting --trials 1 --jobs 2 -o results.jsonl", dir / "");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("other settings"), std::string::npos) << r.output;
+
+  // A crash mid-write: the last line torn. Resuming cuts it off and runs that trial again.
+  std::vector<std::string> text = splitLines(readText(dir / "results.jsonl"));
+  const std::string last = text.back();
+  text.pop_back();
+  std::string torn;
+  for (const std::string& l : text) torn += l + "\n";
+  writeText(dir / "results.jsonl", torn + last.substr(0, last.size() / 2));
+  r = kdrrf(run + "-o results.jsonl", dir / "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("torn last line"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("1 to run"), std::string::npos) << r.output;
+  lines = linesByKey(dir / "results.jsonl");
+  keys.clear();
+  for (const auto& [key, line] : lines) keys.insert(key);
+  EXPECT_EQ(keys, expected_keys);
+
+  // Shards 1/2 and 2/2, merged: the same trials, and the same results where both runs reached the goal.
+  ASSERT_EQ(kdrrf(run + "--shard 1/2 -o shard1.jsonl", dir / "").exit_code, 0);
+  ASSERT_EQ(kdrrf(run + "--shard 2/2 -o shard2.jsonl", dir / "").exit_code, 0);
+  EXPECT_EQ(linesByKey(dir / "shard1.jsonl").size(), 2u);
+  r = kdrrf("bench merge shard2.jsonl shard1.jsonl -o merged.jsonl", dir / "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::map<std::string, json> merged = linesByKey(dir / "merged.jsonl");
+  ASSERT_EQ(merged.size(), lines.size());
+  int compared = 0;
+  for (const auto& [key, line] : lines) {
+    ASSERT_TRUE(merged.count(key)) << key;
+    const json& other = merged.at(key);
+    EXPECT_EQ(other["config"], line["config"]) << key;
+    EXPECT_EQ(other["scene_seed"], line["scene_seed"]);
+    if (line["success"].get<bool>() && other["success"].get<bool>()) {
+      EXPECT_EQ(other["num_actions"], line["num_actions"]) << key;
+      EXPECT_EQ(other["num_cycles"], line["num_cycles"]) << key;
+      EXPECT_DOUBLE_EQ(other["heuristic_final"].get<double>(), line["heuristic_final"].get<double>()) << key;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 0) << "no trial reached its goal in both runs: nothing to compare";
+
+  // Report: the table with k / n, and the plot.
+  r = kdrrf("bench report merged.jsonl --plot success.svg", dir / "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("| grasping | kdrrf |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" / 1 |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("96 / 100"), std::string::npos) << r.output;
+  const std::string svg = readText(dir / "success.svg");
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  EXPECT_NE(svg.find("<polyline"), std::string::npos);
+  r = kdrrf("bench report merged.jsonl --format csv -o table.csv", dir / "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(splitLines(readText(dir / "table.csv")).size(), 1u + 4u);
+
+  // OMPL logs: one per experiment (task), each following the grammar.
+  r = kdrrf("bench export-ompl merged.jsonl -o results.log", dir / "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* task : {"grasping", "sorting"}) {
+    const std::string log = readText(dir / (std::string("results.quick-") + task + ".log"));
+    ASSERT_FALSE(log.empty()) << task;
+    const OmplLogSummary s = readOmplLog(log);
+    EXPECT_EQ(s.experiment, std::string("quick-") + task);
+    EXPECT_EQ(s.planners, 2);
+    EXPECT_EQ(s.runs.count("kdrrf") ? s.runs.at("kdrrf") : 0, 1);
+    EXPECT_EQ(s.runs.count("dhrrt") ? s.runs.at("dhrrt") : 0, 1);
+  }
+}
+
+}  // namespace
+}  // namespace kdrrf::bench
