@@ -109,8 +109,20 @@ RunResult fakeRun(bool success, double time, int actions) {
   return r;
 }
 
+// A scene of 4 objects in 2 classes (nothing is generated).
+Scene fakeScene() {
+  Scene s;
+  for (int i = 0; i < 4; ++i) {
+    ObjectSpec o;
+    o.id = std::string(1, static_cast<char>('a' + i));
+    o.class_id = i % 2;
+    s.objects.push_back(o);
+  }
+  return s;
+}
+
 json fakeLine(const Trial& trial, bool success, double time, int actions) {
-  return resultLine(trial, fakeRun(success, time, actions), {time + 1, time}, {"host", "cpu model", 1});
+  return resultLine(trial, fakeScene(), fakeRun(success, time, actions), {time + 1, time}, {"host", "cpu model", 1});
 }
 
 // A reader of OMPL's benchmark log grammar (OMPL doc/markdown/benchmark.md, "The benchmark
@@ -312,6 +324,8 @@ TEST(ResultLine, RoundTripsThroughParseRecord) {
   EXPECT_EQ(r.scene_seed, trial.scene_seed);
   EXPECT_DOUBLE_EQ(r.budget_s, 20);
   EXPECT_EQ(r.params["trees"], 5);
+  EXPECT_EQ(r.scene_objects, 4);
+  EXPECT_EQ(r.scene_classes, 0);  // grasping: classes do not matter
 
   const TrialRecord e = parseRecord(errorLine(trial, "boom", {1, 1}, {"h", "c", 1}));
   EXPECT_FALSE(e.success);
@@ -421,6 +435,9 @@ TEST(Report, PaperLayoutWithThePaperBeside) {
   ASSERT_EQ(groups.size(), 8u);  // 4 tasks x 2 planners
   EXPECT_EQ(groups[0].task, "grasping");
   EXPECT_EQ(groups[0].trials, 4);
+  EXPECT_EQ(groups[0].scene, "sim, N = 4");
+  EXPECT_EQ(groups[4].task, "sorting");
+  EXPECT_EQ(groups[4].scene, "sim, N = 4, L = 2");
   const std::string md = markdownReport(groups);
   EXPECT_NE(md.find("| Success |"), std::string::npos);
   EXPECT_NE(md.find(" / 4 |"), std::string::npos);
@@ -526,7 +543,7 @@ TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
     for (const char* field :
          {"suite", "task", "planner", "trial", "scene_seed", "success", "outcome", "planning_time_s", "num_actions",
           "num_transit_motions", "num_cycles", "budget_s", "ee_path_length_m", "heuristic_start", "heuristic_final",
-          "params", "perturbation", "config"})
+          "params", "perturbation", "config", "scene_objects", "wall_time_s", "cpu_time_s"})
       EXPECT_TRUE(line.contains(field)) << key << " lacks " << field;
     EXPECT_FALSE(line.contains("trajectory"));
     EXPECT_DOUBLE_EQ(line["budget_s"].get<double>(), 10.0);

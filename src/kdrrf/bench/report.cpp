@@ -19,12 +19,17 @@ size_t rank(const std::vector<std::string>& known, const std::string& name) {
   return static_cast<size_t>(std::find(known.begin(), known.end(), name) - known.begin());
 }
 
-std::string sceneLabel(const nlohmann::json& scene) {
+// "sim, N = 36" or "real, N = 6, L = 3" from a generated scene, else from the generator options.
+std::string sceneLabel(const TrialRecord& r) {
+  const nlohmann::json& scene = r.scene;
   std::string out = scene.value("setup", "?");
+  if (r.scene_objects > 0)
+    return out + fmt::format(", N = {}", r.scene_objects) +
+           (r.scene_classes > 1 ? fmt::format(", L = {}", r.scene_classes) : "");
   const int objects = scene.value("num_objects", 0);
   const int classes = scene.value("num_classes", 0);
-  if (objects > 0) out += fmt::format(", {} objects", objects);
-  if (classes > 0) out += fmt::format(", {} classes", classes);
+  if (objects > 0) out += fmt::format(", N = {}", objects);
+  if (classes > 0) out += fmt::format(", L = {}", classes);
   return out;
 }
 
@@ -71,12 +76,13 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
     g.task = std::get<3>(key);
     g.planner = std::get<5>(key);
     g.trials = static_cast<int>(members.size());
-    g.scene = sceneLabel(members.front()->scene);
+    g.scene = sceneLabel(*members.front());
     g.budget_min_s = g.budget_max_s = members.front()->budget_s;
     std::vector<double> times, actions;
     for (const TrialRecord* r : members) {
       g.budget_min_s = std::min(g.budget_min_s, r->budget_s);
       g.budget_max_s = std::max(g.budget_max_s, r->budget_s);
+      if (r->scene_objects > 0 && g.scene.find("N =") == std::string::npos) g.scene = sceneLabel(*r);
       if (r->outcome == kErrorOutcome) ++g.errors;
       if (std::isfinite(r->wall_time_s) && std::isfinite(r->cpu_time_s)) {
         g.wall_s += r->wall_time_s;

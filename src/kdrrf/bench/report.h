@@ -16,7 +16,7 @@ struct GroupSummary {
   int trials = 0, successes = 0, errors = 0;
   Summary time_s, actions;  // over the successful trials
   double budget_min_s = 0, budget_max_s = 0;
-  std::string scene;        // "sim", "sim, 4 objects, 2 classes", ...
+  std::string scene;        // "sim, N = 36", "real, N = 6, L = 3", ...
   double wall_s = 0, cpu_s = 0;  // summed over the trials: their ratio shows an oversubscribed machine
 };
 

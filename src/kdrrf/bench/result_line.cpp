@@ -1,6 +1,7 @@
 #include "kdrrf/bench/result_line.h"
 
 #include <limits>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -40,9 +41,15 @@ json lineHead(const Trial& trial, const TrialCost& cost, const Provenance& where
 
 }  // namespace
 
-json resultLine(const Trial& trial, const RunResult& run, const TrialCost& cost, const Provenance& where) {
+json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, const TrialCost& cost,
+                const Provenance& where) {
   json line = lineHead(trial, cost, where);
   line["scene_name"] = run.scene;
+  line["scene_objects"] = scene.objects.size();
+  // Classes matter to the sorting tasks only; elsewhere every object is in class 0.
+  std::set<int> classes;
+  for (const ObjectSpec& o : scene.objects) classes.insert(o.class_id);
+  line["scene_classes"] = trial.task.rfind("sorting", 0) == 0 ? classes.size() : 0;
   line["success"] = run.success;
   line["outcome"] = toString(run.outcome);
   line["message"] = run.message;
@@ -61,6 +68,8 @@ json resultLine(const Trial& trial, const RunResult& run, const TrialCost& cost,
 json errorLine(const Trial& trial, const std::string& message, const TrialCost& cost, const Provenance& where) {
   json line = lineHead(trial, cost, where);
   line["scene_name"] = "";
+  line["scene_objects"] = 0;
+  line["scene_classes"] = 0;
   line["success"] = false;
   line["outcome"] = kErrorOutcome;
   line["message"] = message;
@@ -132,6 +141,8 @@ TrialRecord parseRecord(const json& line) {
   r.num_actions = integer<int>(line, "num_actions");
   r.num_transit_motions = integer<int>(line, "num_transit_motions");
   r.num_cycles = integer<int>(line, "num_cycles");
+  r.scene_objects = line.contains("scene_objects") ? integer<int>(line, "scene_objects") : 0;
+  r.scene_classes = line.contains("scene_classes") ? integer<int>(line, "scene_classes") : 0;
   const json& ee = field(line, "ee_path_length_m");
   r.transit_path_m = number(ee, "transit");
   r.rearrange_path_m = number(ee, "rearrange");

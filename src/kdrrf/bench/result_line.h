@@ -29,7 +29,9 @@ struct TrialCost {
   double cpu_time_s = 0;  // of the trial's thread: below wall_time_s when the machine is oversubscribed
 };
 
-nlohmann::json resultLine(const Trial& trial, const RunResult& run, const TrialCost& cost, const Provenance& where);
+// `scene` is the trial's generated scene (its object and class counts go into the line).
+nlohmann::json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, const TrialCost& cost,
+                          const Provenance& where);
 // A trial that threw `message` before or while running.
 nlohmann::json errorLine(const Trial& trial, const std::string& message, const TrialCost& cost,
                          const Provenance& where);
@@ -47,6 +49,7 @@ struct TrialRecord {
   bool success = false;
   double budget_s = 0, planning_time_s = 0, execution_time_s = 0, wall_time_s = 0, cpu_time_s = 0;
   int num_actions = 0, num_transit_motions = 0, num_cycles = 0;
+  int scene_objects = 0, scene_classes = 0;  // of the generated scene; 0 when unknown (an error line)
   double transit_path_m = 0, rearrange_path_m = 0, transit_joint_rad = 0;
   double heuristic_start = 0, heuristic_final = 0;
   nlohmann::json params, scene, perturbation;

@@ -58,7 +58,7 @@ TrialRun runTrial(const Trial& trial, const TrialRunOptions& options) {
     result.planner = trial.planner;
     result.task = trial.task;
     result.seed = trial.scene_seed;
-    out.line = resultLine(trial, result, meter.cost(), options.where);
+    out.line = resultLine(trial, scene, result, meter.cost(), options.where);
     if (options.keep_run) {
       nlohmann::json run_json = toJson(result);
       run_json["bench"] = {{"key", trial.key()}, {"settings", trial.settings()}};
