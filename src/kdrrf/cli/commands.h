@@ -11,5 +11,6 @@ void registerSceneCommands(CLI::App& app);
 void registerPlanCommand(CLI::App& app);
 void registerRenderCommand(CLI::App& app);
 void registerViewCommand(CLI::App& app);
+void registerBenchCommands(CLI::App& app);
 
 }  // namespace kdrrf::cli

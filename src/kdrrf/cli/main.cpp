@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   kdrrf::cli::registerPlanCommand(app);
   kdrrf::cli::registerRenderCommand(app);
   kdrrf::cli::registerViewCommand(app);
+  kdrrf::cli::registerBenchCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
