@@ -5,6 +5,7 @@
 #include "fixtures.h"
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
+#include "kdrrf/execution/simulated_run.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/task_registry.h"
 
@@ -42,21 +43,18 @@ Scene sortingGoalsScene() {
 
 struct PlannedRun {
   RunResult result;
-  std::unique_ptr<World> world;
+  std::unique_ptr<World> world;  // the planner's model, for re-checking what the run did
 };
 
 PlannedRun runOn(const Scene& scene, const std::string& planner_name, std::uint64_t seed, double budget,
-          const std::vector<std::string>& overrides = {}) {
-  const std::unique_ptr<Task> task = makeTask(scene);
+                 const std::vector<std::string>& overrides = {}) {
   ParamSet params = plannerParams(planner_name, scene.task.type);
   for (const auto& a : overrides) params.setAssignment(a);
-  PlannedRun run{{}, std::make_unique<World>(scene)};
-  ForestPlanner planner(*run.world, *task, params, seed);
-  SimulatedExecutor executor(scene, run.world->initialState(), planner.transition().params(), {}, seed + 1);
-  RunOptions options;
-  options.budget_s = budget;
-  run.result = runClosedLoop(planner, *task, executor, options);
-  return run;
+  SimulatedRunSpec spec;
+  spec.planner_seed = seed;
+  spec.executor_seed = seed + 1;
+  spec.run.budget_s = budget;
+  return {runSimulated(scene, params, spec), std::make_unique<World>(scene)};
 }
 
 class SolvesEveryTask : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};

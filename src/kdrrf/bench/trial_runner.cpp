@@ -7,10 +7,7 @@
 #include <memory>
 
 #include "kdrrf/execution/run_json.h"
-#include "kdrrf/execution/simulated_executor.h"
-#include "kdrrf/planners/forest_planner.h"
-#include "kdrrf/tasks/task_registry.h"
-#include "kdrrf/world/world.h"
+#include "kdrrf/execution/simulated_run.h"
 
 namespace kdrrf::bench {
 namespace {
@@ -41,15 +38,13 @@ TrialRun runTrial(const Trial& trial, const TrialRunOptions& options) {
   try {
     // The same scene for every planner of this trial index: (task, scene seed, options) alone.
     const Scene scene = generateScene(trial.task, trial.scene_seed, trial.scene);
-    const std::unique_ptr<Task> task = makeTask(scene);
-    World world(scene);
-    ForestPlanner planner(world, *task, trial.params, trial.plannerSeed());
-    SimulatedExecutor executor(scene, world.initialState(), planner.transition().params(), trial.perturbation,
-                               trial.executorSeed());
-    RunOptions run;
-    run.budget_s = trial.budget_s;
-    run.cancel = options.cancel;
-    RunResult result = runClosedLoop(planner, *task, executor, run);
+    SimulatedRunSpec spec;
+    spec.planner_seed = trial.plannerSeed();
+    spec.executor_seed = trial.executorSeed();
+    spec.perturbation = trial.perturbation;
+    spec.run.budget_s = trial.budget_s;
+    spec.run.cancel = options.cancel;
+    RunResult result = runSimulated(scene, trial.params, spec);
     // A run that ended for any other reason finished: its line is kept even if Ctrl-C came just after.
     if (result.outcome == RunOutcome::Cancelled) {
       out.cancelled = true;

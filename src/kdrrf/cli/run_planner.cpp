@@ -4,9 +4,9 @@
 
 #include <fmt/format.h>
 
+#include "kdrrf/execution/simulated_run.h"
 #include "kdrrf/model/random.h"
 #include "kdrrf/planners/planner_registry.h"
-#include "kdrrf/tasks/task_registry.h"
 
 namespace kdrrf::cli {
 
@@ -33,28 +33,25 @@ void addPlanOptions(CLI::App& cmd, PlanOptions& opts) {
 }
 
 RunResult runPlanner(const Scene& scene, const PlanOptions& opts, bool progress) {
-  const std::unique_ptr<Task> task = makeTask(scene);
   ParamSet params = plannerParams(opts.planner, scene.task.type);
   for (const std::string& a : opts.params) params.setAssignment(a);
-  World world(scene);
-  ForestPlanner planner(world, *task, params, deriveSeed(opts.seed, 0));
-  SimulatedExecutor executor(scene, world.initialState(), planner.transition().params(), opts.perturbation,
-                             deriveSeed(opts.seed, 1));
-  RunOptions run;
-  run.budget_s = opts.budget;
-  run.cancel = opts.cancel;
+  SimulatedRunSpec spec;
+  spec.planner_seed = deriveSeed(opts.seed, 0);
+  spec.executor_seed = deriveSeed(opts.seed, 1);
+  spec.perturbation = opts.perturbation;
+  spec.run.budget_s = opts.budget;
+  spec.run.cancel = opts.cancel;
   if (progress) {
-    run.on_cycle = [](const CycleRecord& c, double elapsed) {
+    spec.run.on_cycle = [](const CycleRecord& c, double elapsed) {
       std::fprintf(stderr, "\r\033[Kcycle %d  forest %d  trees %zu  h %.4f -> %.4f  %s  planning %.1f s", c.cycle,
                    c.stats.forest_size, c.stats.tree_sizes.size(), c.stats.heuristic_start, c.heuristic_observed,
                    c.reason.c_str(), elapsed);
       std::fflush(stderr);
     };
   }
-  RunResult result = runClosedLoop(planner, *task, executor, run);
+  RunResult result = runSimulated(scene, params, spec);
   if (progress) std::fprintf(stderr, "\n");
   result.planner = opts.planner;
-  result.task = scene.task.type;
   result.seed = opts.seed;
   return result;
 }

@@ -1,0 +1,22 @@
+// One closed-loop run of a planner on a scene against a simulated executor: the assembly that the
+// CLI, the benchmark and the tests share (task from the scene, planner world, planner, executor).
+#pragma once
+
+#include <cstdint>
+
+#include "kdrrf/execution/closed_loop.h"
+#include "kdrrf/execution/simulated_executor.h"
+
+namespace kdrrf {
+
+struct SimulatedRunSpec {
+  std::uint64_t planner_seed = 0;
+  std::uint64_t executor_seed = 1;
+  ExecutorPerturbation perturbation;
+  RunOptions run;
+};
+
+// Throws for a scene the task cannot work on or parameters the planner refuses.
+RunResult runSimulated(const Scene& scene, const ParamSet& params, const SimulatedRunSpec& spec);
+
+}  // namespace kdrrf
