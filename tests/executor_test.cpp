@@ -95,3 +95,32 @@ TEST(SimulatedExecutor, RecordsTheTrajectoryByPhase) {
 
 }  // namespace
 }  // namespace kdrrf
+
+namespace kdrrf {
+namespace {
+
+// A control that would run the arm into a static obstacle is refused: the world returns to where
+// the control started, the rest of the segment is dropped, and the run can replan.
+TEST(SimulatedExecutor, RefusesAControlThatLeavesQValid) {
+  Scene scene = testing::smallScene("sorting-goals", {testing::cube("a", 0.7, 0.3)});
+  ObstacleSpec wall;
+  wall.id = "wall";
+  wall.size_x = 0.04, wall.size_y = 0.3, wall.size_z = 0.15;
+  wall.pose = {0.45, 0.0, 0.0};
+  scene.obstacles.push_back(wall);
+  World world(scene);
+  SimulatedExecutor exec(scene, world.initialState(), {}, {}, 1);
+  const std::vector<Twist2> into_wall = {{0.0, 0.05, 0.0}, {0.2, 0.0, 0.0}, {0.2, 0.0, 0.0}, {0.0, 0.1, 0.0}};
+  const ExecutionReport r = exec.execute(into_wall, 0.4);
+  EXPECT_TRUE(r.ok);
+  EXPECT_TRUE(r.aborted);
+  EXPECT_LT(r.executed_controls, 4);
+  EXPECT_NE(r.reason.find("static obstacle"), std::string::npos) << r.reason;
+  // The state after the refused control is the state before it: valid, at rest in front of the wall.
+  MjDataPtr d = world.makeData();
+  EXPECT_EQ(world.validity(exec.trueState(), d.get()), Validity::Valid);
+  EXPECT_NEAR(exec.time(), 0.4 * r.executed_controls, 1e-9);
+}
+
+}  // namespace
+}  // namespace kdrrf

@@ -85,8 +85,12 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
       ++result.num_transit_motions;
       result.transit_joint_length_rad += jointPathLength(segment->transit);
     }
-    if (report.ok) report = executor.execute(segment->controls, segment->control_duration);
-    result.num_actions += rec.num_controls;
+    if (report.ok) {
+      report = executor.execute(segment->controls, segment->control_duration);
+      rec.executed_controls = report.executed_controls;
+      if (report.aborted) rec.aborted = report.reason, ++result.num_refused_controls;
+    }
+    result.num_actions += rec.executed_controls;
     q = executor.observe();
     const Pose2 tcp = planner.toolPose(q);
     rec.heuristic_observed = task.heuristic(q, tcp);

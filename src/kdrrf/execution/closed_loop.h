@@ -30,6 +30,8 @@ struct CycleRecord {
   double heuristic_observed = 0;  // after execution, on the observed state
   std::vector<Twist2> controls;
   JointPath transit_path;
+  int executed_controls = 0;      // fewer than num_controls when the executor refused one
+  std::string aborted;            // why the executor refused a control, or ""
 };
 
 struct RunResult {
@@ -44,6 +46,7 @@ struct RunResult {
   double planning_time_s = 0;
   double execution_time_s = 0;         // simulated seconds of executed motion
   int num_actions = 0;                 // executed controls
+  int num_refused_controls = 0;        // controls the executor refused (they would leave Q_valid)
   int num_transit_motions = 0;
   double transit_path_length_m = 0;    // tool centre point path length in transit
   double rearrange_path_length_m = 0;  // tool centre point path length while rearranging

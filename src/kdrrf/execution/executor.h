@@ -25,7 +25,9 @@ const char* toString(TrajectoryFrame::Phase p);
 
 struct ExecutionReport {
   bool ok = true;             // false: the motion hit something it must not (the run stops)
+  bool aborted = false;       // a control was refused before it left Q_valid; the rest was dropped
   std::string reason;
+  int executed_controls = 0;
   int robot_object_contacts = 0;  // transit only: steps in which the arm touched an object
 };
 

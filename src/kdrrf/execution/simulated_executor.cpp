@@ -139,17 +139,26 @@ ExecutionReport SimulatedExecutor::execute(const std::vector<Twist2>& controls, 
   for (const Twist2& v : controls) {
     maybeDisturb();
     const double start = time_;
+    const SimSnapshot before = SimSnapshot::capture(world_->model(), data_.get());
+    const size_t frames_before = frames_.size();
     const TransitionResult r = gamma_->rollout(data_.get(), v, duration, [&](int step, const mjData*) {
       time_ = start + (step + 1) * dt;
       if ((step + 1) % steps_per_record == 0) record(TrajectoryFrame::Phase::Rearrange);
     });
-    time_ = start + r.steps * dt;
-    ++action_;
     if (!r.ok()) {
-      report.ok = false;
-      report.reason = fmt::format("rearranging action {}: {}", action_, r.reason);
+      // The robot's guard refuses a control that would leave Q_valid (touch an obstacle or the table,
+      // push an object off, lose the projection): the world returns to where the control started
+      // and the rest of the segment is dropped, so the closed loop observes and replans.
+      before.restore(world_->model(), data_.get());
+      frames_.resize(frames_before);
+      time_ = start;
+      report.aborted = true;
+      report.reason = fmt::format("rearranging action {} refused: {}", action_ + 1, r.reason);
       break;
     }
+    time_ = start + r.steps * dt;
+    ++action_;
+    ++report.executed_controls;
   }
   record(TrajectoryFrame::Phase::Rearrange);
   return report;

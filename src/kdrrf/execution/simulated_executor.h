@@ -6,7 +6,10 @@
 //  - disturbances: every `disturbance_period` seconds of execution, one random object is given a
 //    planar velocity of `disturbance_speed` in a random direction (the dhRRT paper's
 //    non-deterministic physics test), applied at the next control boundary.
-// With every perturbation at zero it reproduces the planner's prediction exactly.
+// With every perturbation at zero it reproduces the planner's prediction exactly. A control that
+// would leave Q_valid (arm on an obstacle or the table, an object off the table, a failed
+// projection) is refused as a real arm's guard would: the world returns to where that control
+// started and the rest of the segment is dropped, so that the closed loop replans.
 #pragma once
 
 #include <cstdint>
