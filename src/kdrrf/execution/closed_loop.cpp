@@ -43,8 +43,9 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   const TerminationCondition ptc = planningBudget(clock, options.budget_s, options.cancel);
 
   State q = executor.observe();
-  result.heuristic_start = task.heuristic(q, planner.toolPose(q));
-  bool goal = task.goal(q, planner.toolPose(q));
+  const Pose2 start_tcp = planner.toolPose(q);
+  result.heuristic_start = task.heuristic(q, start_tcp);
+  bool goal = task.goal(q, start_tcp);
   for (int cycle = 0; !goal; ++cycle) {
     if (options.cancel && options.cancel->load()) {
       result.outcome = RunOutcome::Cancelled;

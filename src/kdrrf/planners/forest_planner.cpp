@@ -122,22 +122,21 @@ std::optional<MotionSegment> ForestPlanner::plan(const State& current, const Ter
   object_probabilities_ = objectSelectionProbabilities(task_, current, tcp, root_params_);
 
   spawnForest(current, tcp, ptc);
-  while (!ptc()) {
-    if (!expandForest()) continue;
-    if (auto segment = evaluateProgress(forest_.latest())) {
-      stats_.forest_size = forest_.size();
-      stats_.forest_bytes = forest_.memoryBytes();
-      for (int t = 0; t < forest_.numTrees(); ++t) stats_.tree_sizes.push_back(forest_.treeSize(t));
-      stats_.chosen_tree = segment->tree;
-      return segment;
-    }
+  std::optional<MotionSegment> segment;
+  while (!segment && !ptc()) {
+    if (expandForest()) segment = evaluateProgress(forest_.latest());
   }
-  stats_.timed_out = true;
+  // The forest as the cycle leaves it, whether a segment was chosen or the budget ran out.
   stats_.forest_size = forest_.size();
   stats_.forest_bytes = forest_.memoryBytes();
   for (int t = 0; t < forest_.numTrees(); ++t) stats_.tree_sizes.push_back(forest_.treeSize(t));
-  recordSnapshot(-1);
-  return std::nullopt;
+  if (segment) {
+    stats_.chosen_tree = segment->tree;
+  } else {
+    stats_.timed_out = true;
+    recordSnapshot(-1);
+  }
+  return segment;
 }
 
 // Alg. 2: the current state's root, then N_tree - 1 roots near objects that IK reaches, that are

@@ -34,6 +34,20 @@ double jointDistance(const panda::Joints& a, const panda::Joints& b) {
   return std::sqrt(s);
 }
 
+// Whether `ok` holds at every point of the straight joint-space segment a -> b, both ends included,
+// sampled at most `resolution` rad apart.
+template <typename Predicate>
+bool holdsAlong(const panda::Joints& a, const panda::Joints& b, double resolution, Predicate ok) {
+  const int n = std::max(1, static_cast<int>(std::ceil(jointDistance(a, b) / resolution)));
+  for (int k = 0; k <= n; ++k) {
+    const double t = static_cast<double>(k) / n;
+    panda::Joints q;
+    for (int j = 0; j < panda::kDof; ++j) q[j] = a[j] + t * (b[j] - a[j]);
+    if (!ok(q)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 double jointPathLength(const JointPath& path) {
@@ -82,21 +96,12 @@ bool TransitPlanner::isFree(const panda::Joints& q) {
   for (int j = 0; j < panda::kDof; ++j)
     if (q[j] < panda::kJointLower[j] || q[j] > panda::kJointUpper[j]) return false;
   setArm(world_, data_.get(), q);
-  mj_collision(world_.model(), data_.get());
-  checkSimulationWarnings(data_.get());
-  const ContactSummary s = world_.summarizeContacts(data_.get());
+  const ContactSummary s = world_.collide(data_.get());
   return s.validity == Validity::Valid && !s.robot_touches_object;
 }
 
 bool TransitPlanner::segmentFree(const panda::Joints& a, const panda::Joints& b, double resolution) {
-  const int n = std::max(1, static_cast<int>(std::ceil(jointDistance(a, b) / resolution)));
-  for (int k = 0; k <= n; ++k) {
-    const double t = static_cast<double>(k) / n;
-    panda::Joints q;
-    for (int j = 0; j < panda::kDof; ++j) q[j] = a[j] + t * (b[j] - a[j]);
-    if (!isFree(q)) return false;
-  }
-  return true;
+  return holdsAlong(a, b, resolution, [this](const panda::Joints& q) { return isFree(q); });
 }
 
 // After a push the fingers usually still touch an object, so `from` is rarely in Q^R_free. The arm
@@ -111,18 +116,13 @@ std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
   const auto up = solvePlanarIk(world_, data_.get(), {tcp.position.x(), tcp.position.y(), tcp.yaw()},
                                 tcp.position.z() + params_.retreat_height, from, rng_, ik);
   if (!up || !isFree(*up)) return std::nullopt;
-  const double resolution = params_.final_check_resolution;
-  const int n = std::max(1, static_cast<int>(std::ceil(jointDistance(from, *up) / resolution)));
-  for (int k = 0; k <= n; ++k) {
-    const double t = static_cast<double>(k) / n;
-    panda::Joints q;
-    for (int j = 0; j < panda::kDof; ++j) q[j] = from[j] + t * ((*up)[j] - from[j]);
+  // Touching objects is allowed on the way up; the table, obstacles and the arm itself are not.
+  const bool valid = holdsAlong(from, *up, params_.final_check_resolution, [this](const panda::Joints& q) {
     ++checks_;
     setArm(world_, data_.get(), q);
-    mj_collision(world_.model(), data_.get());
-    checkSimulationWarnings(data_.get());
-    if (world_.summarizeContacts(data_.get()).validity != Validity::Valid) return std::nullopt;
-  }
+    return world_.collide(data_.get()).validity == Validity::Valid;
+  });
+  if (!valid) return std::nullopt;
   return JointPath{from, *up};
 }
 

@@ -140,9 +140,7 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
 
   // The final configuration has not been collided yet.
   mj_kinematics(m, d);
-  mj_collision(m, d);
-  checkSimulationWarnings(d);
-  const ContactSummary last = world_.summarizeContacts(d);
+  const ContactSummary last = world_.collide(d);
   for (int i : last.touched_objects) result.touched_objects.push_back(i);
   std::sort(result.touched_objects.begin(), result.touched_objects.end());
   result.touched_objects.erase(std::unique(result.touched_objects.begin(), result.touched_objects.end()),

@@ -169,17 +169,19 @@ Validity World::validity(const State& q, mjData* scratch) const {
   loadState(q, scratch);
   const Validity positions = checkPositions(scratch);
   if (positions != Validity::Valid) return positions;
-  mj_collision(model_.get(), scratch);
-  checkSimulationWarnings(scratch);
-  return summarizeContacts(scratch).validity;
+  return collide(scratch).validity;
 }
 
 bool World::robotInCollision(const State& q, mjData* scratch) const {
   loadState(q, scratch);
-  mj_collision(model_.get(), scratch);
-  checkSimulationWarnings(scratch);
-  const ContactSummary s = summarizeContacts(scratch);
+  const ContactSummary s = collide(scratch);
   return s.validity != Validity::Valid || s.robot_touches_object;
+}
+
+ContactSummary World::collide(mjData* d) const {
+  mj_collision(model_.get(), d);
+  checkSimulationWarnings(d);
+  return summarizeContacts(d);
 }
 
 }  // namespace kdrrf

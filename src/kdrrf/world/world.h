@@ -49,6 +49,8 @@ class World {
 
   // Q_valid for the contacts and positions currently in d (after mj_collision or mj_step).
   ContactSummary summarizeContacts(const mjData* d) const;
+  // Collides d's current kinematics (mj_collision), treats a full buffer as an error, summarizes.
+  ContactSummary collide(mjData* d) const;
   Validity checkPositions(const mjData* d) const;  // joint limits, objects on the table
   // Q_valid of a state: loads it into scratch, runs mj_kinematics + mj_collision, checks.
   Validity validity(const State& q, mjData* scratch) const;
