@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -163,6 +164,27 @@ TEST(Planner, SameSeedSameResult) {
     EXPECT_EQ(a.result.cycles[k].controls, b.result.cycles[k].controls);
     EXPECT_EQ(a.result.cycles[k].transit_path, b.result.cycles[k].transit_path);
   }
+}
+
+// Steered controls head for q_rand's tool at the speed bound when it is far, and never beyond it:
+// with every control steered, the run still solves the task, every executed twist is inside the
+// bounds, and some sit exactly on the linear bound, which uniform sampling would never give.
+TEST(Planner, SteeredControlsStayInsideTheSpeedBounds) {
+  const Scene scene = relocatingScene();
+  const PlannedRun run =
+      runOn(scene, "kdrrf", 6, 120, {"controls=3", "steered_controls=3", "max_linear_speed=0.05"});
+  ASSERT_TRUE(run.result.success) << toString(run.result.outcome);
+  int on_bound = 0, total = 0;
+  for (const CycleRecord& c : run.result.cycles)
+    for (const Twist2& v : c.controls) {
+      ++total;
+      EXPECT_LE(std::abs(v.vx), 0.05);
+      EXPECT_LE(std::abs(v.vy), 0.05);
+      EXPECT_LE(std::abs(v.omega), 1.0);
+      if (std::max(std::abs(v.vx), std::abs(v.vy)) > 0.05 - 1e-12) ++on_bound;
+    }
+  EXPECT_GT(total, 0);
+  EXPECT_GT(on_bound, 0);
 }
 
 // With N_tree = 1 and no transit motions the kdRRF engine is dhRRT.

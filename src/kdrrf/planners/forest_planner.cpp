@@ -28,6 +28,8 @@ ParamSet forestPlannerParams() {
   p.declareInt("max_forest_size", 200, 2, 10000000, "S_max: forest size that ends a cycle (dynamic horizon)");
   p.declareBool("replan", true, "observe and replan after executing (false: open loop)");
   p.declareInt("controls", 5, 1, 1000, "C: controls sampled per expansion");
+  p.declareInt("steered_controls", 0, 0, 1000,
+               "of the C controls, how many steer the tool straight at q_rand's tool (the rest are uniform)");
   p.declareReal("control_duration", 0.2, 1e-3, 10.0, "s, duration of one control (a multiple of the timestep)");
   p.declareReal("max_linear_speed", 0.2, 1e-3, 1.0, "m/s, bound on |vx| and |vy|");
   p.declareReal("max_angular_speed", 1.0, 1e-3, 10.0, "rad/s, bound on |omega|");
@@ -230,8 +232,10 @@ bool ForestPlanner::expandForest() {
   Twist2 best_control;
   double best_distance = std::numeric_limits<double>::infinity();
   const long controls = params_.integer("controls");
+  const long steered = std::min(params_.integer("steered_controls"), controls);
   for (long c = 0; c < controls; ++c) {
-    const Twist2 v{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
+    const Twist2 v = c < steered ? steerTowards(forest_.node(near).tcp, rand_tcp_, duration, c)
+                                 : Twist2{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
     ++stats_.rollouts;
     TransitionResult r = gamma_(data_.get(), forest_.node(near).state, v, duration);
     stats_.max_contacts = std::max(stats_.max_contacts, r.max_contacts);
@@ -248,6 +252,22 @@ bool ForestPlanner::expandForest() {
   stats_.heuristic_best = std::min(stats_.heuristic_best, h);
   forest_.addNode(near, std::move(best->state), best->tcp, best_control, h);
   return true;
+}
+
+// The twist that would carry the tool from `from` to `to` in one control, scaled down as a whole
+// into the speed bounds so that its direction is kept. Steered controls after the first add a
+// little random spread so that they are not all the same rollout.
+Twist2 ForestPlanner::steerTowards(const Pose2& from, const Pose2& to, double duration, long index) {
+  const double vmax = params_.real("max_linear_speed"), wmax = params_.real("max_angular_speed");
+  Twist2 v{(to.x - from.x) / duration, (to.y - from.y) / duration, wrapAngle(to.yaw - from.yaw) / duration};
+  if (index > 0) {
+    v.vx += uniform(rng_, -vmax, vmax) * 0.3, v.vy += uniform(rng_, -vmax, vmax) * 0.3;
+  }
+  const double scale = std::max({1.0, std::abs(v.vx) / vmax, std::abs(v.vy) / vmax});
+  // Clamped after scaling too: the division can land one ulp past the bound.
+  v.vx = std::clamp(v.vx / scale, -vmax, vmax), v.vy = std::clamp(v.vy / scale, -vmax, vmax);
+  v.omega = std::clamp(v.omega, -wmax, wmax);
+  return v;
 }
 
 // Alg. 4.

@@ -21,6 +21,12 @@ ParamSet plannerParams(const std::string& planner, const std::string& task_type)
   if (task_type == "relocating") p.set("progress", "0.04");
   if (task_type == "sorting") p.set("progress", "0.01");
   if (task_type == "sorting-goals") p.set("progress", "0.01");
+  // Sorting with goals pushes each object a long way to its region; one of the C controls steered
+  // at q_rand's tool cut kdRRF's actions from 154 to 119 and its time from 29 s to 19 s, every one
+  // of six seeds better (sim, seeds 1-6), and dhRRT's actions from 299 to 209. It did not help
+  // sorting without goals (40 -> 51 actions) nor, beyond the seed-to-seed spread, grasping and
+  // relocating, so they keep the paper's uniform controls.
+  if (task_type == "sorting-goals") p.set("steered_controls", "1");
   // Task-oriented stretch: with one target only the target's gradient is non-zero, and x^k puts
   // every root at the target (measured on relocating N = 36, seeds 101-104: mean 40 s vs 84 s with
   // e^x, one e^x failure at 120 s); with every gradient non-zero (sorting), e^x keeps some mass
