@@ -122,5 +122,24 @@ TEST(SimulatedExecutor, RefusesAControlThatLeavesQValid) {
   EXPECT_NEAR(exec.time(), 0.4 * r.executed_controls, 1e-9);
 }
 
+// A transit that sweeps an object off the table fails the execution (the object is gone; a
+// planner would only ever fail from there), and says so: it does not hand back an observed state
+// outside Q_valid for the next cycle to plan from.
+TEST(SimulatedExecutor, TransitThatPushesAnObjectOffTheTableFails) {
+  Scene scene = testing::smallScene("sorting-goals", {testing::cube("a", 0.5, 0.44)});
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  const panda::Joints from = testing::armAt(world, d.get(), {0.5, 0.36, 0.0});
+  const panda::Joints to = testing::armAt(world, d.get(), {0.5, 0.56, 0.0});
+  State start = world.initialState();
+  start.setRobot(from);
+  ASSERT_EQ(world.validity(start, d.get()), Validity::Valid);
+  SimulatedExecutor exec(scene, start, {}, {}, 1);
+  const ExecutionReport r = exec.follow({from, to});
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.reason.find("off the table"), std::string::npos) << r.reason;
+  EXPECT_EQ(world.validity(exec.trueState(), d.get()), Validity::ObjectOffTable);
+}
+
 }  // namespace
 }  // namespace kdrrf
