@@ -210,6 +210,25 @@ TEST(Planner, BudgetIsRespected) {
   EXPECT_LT(run.result.planning_time_s, 1.5 + 0.5);
 }
 
+// An observed state outside Q_valid ends the run at once, saying why, instead of letting the
+// planner spin on rollouts that all fail until the budget is gone.
+TEST(Planner, ObservedStateOutsideQValidEndsTheRun) {
+  const Scene scene = relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  State start = world.initialState();
+  start.setObject(1, {0.6, 0.62, 0.0});  // centre beyond the table's edge at y = 0.5
+  ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 3);
+  SimulatedExecutor executor(scene, start, planner.transition().params(), {}, 4);
+  RunOptions options;
+  options.budget_s = 30;
+  const RunResult r = runClosedLoop(planner, *task, executor, options);
+  EXPECT_EQ(r.outcome, RunOutcome::ExecutionFailed);
+  EXPECT_NE(r.message.find("off the table"), std::string::npos) << r.message;
+  EXPECT_LT(r.planning_time_s, 1.0);
+  EXPECT_EQ(r.num_actions, 0);
+}
+
 TEST(Planner, KdrrtExecutesOneOpenLoopPlan) {
   const Scene scene = relocatingScene();
   const PlannedRun run = runOn(scene, "kdrrt", 4, 60);

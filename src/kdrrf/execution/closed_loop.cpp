@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "kdrrf/model/scene_io.h"
 
 namespace kdrrf {
@@ -46,9 +48,17 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   const Pose2 start_tcp = planner.toolPose(q);
   result.heuristic_start = task.heuristic(q, start_tcp);
   bool goal = task.goal(q, start_tcp);
+  MjDataPtr scratch = planner.world().makeData();
   for (int cycle = 0; !goal; ++cycle) {
     if (options.cancel && options.cancel->load()) {
       result.outcome = RunOutcome::Cancelled;
+      break;
+    }
+    // From an observed state outside Q_valid (an object off the table, say) every rollout fails at
+    // once, and the planner would spin until the budget ends: the run has failed, so say why.
+    if (const Validity v = planner.world().validity(q, scratch.get()); v != Validity::Valid) {
+      result.outcome = RunOutcome::ExecutionFailed;
+      result.message = fmt::format("observed state is outside Q_valid: {}", toString(v));
       break;
     }
     if (clock.elapsed() >= options.budget_s) {
