@@ -113,16 +113,12 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
       mj_step(m, data_.get());
       checkSimulationWarnings(data_.get());
       time_ += dt;
-      const ContactSummary c = world_->summarizeContacts(data_.get());
-      if (c.robot_touches_object) ++report.robot_object_contacts;
       // Positions too: the retreat may slide along objects, and one swept off the table is gone.
-      // Left unchecked, the next cycle would plan from a state outside Q_valid in which every
-      // rollout fails at once, and spend the whole budget there.
-      Validity validity = c.validity;
-      if (validity == Validity::Valid) validity = world_->checkPositions(data_.get());
-      if (validity != Validity::Valid && report.ok) {
+      const ContactSummary c = world_->summarizeStep(data_.get());
+      if (c.robot_touches_object) ++report.robot_object_contacts;
+      if (c.validity != Validity::Valid && report.ok) {
         report.ok = false;
-        report.reason = fmt::format("transit: {}", toString(validity));
+        report.reason = fmt::format("transit: {}", toString(c.validity));
       }
       if (time_ - last_record_ >= record_period_ - 1e-9) record(TrajectoryFrame::Phase::Transit);
     }

@@ -234,7 +234,7 @@ bool ForestPlanner::expandForest() {
   const long controls = params_.integer("controls");
   const long steered = std::min(params_.integer("steered_controls"), controls);
   for (long c = 0; c < controls; ++c) {
-    const Twist2 v = c < steered ? steerTowards(forest_.node(near).tcp, rand_tcp_, duration, c)
+    const Twist2 v = c < steered ? steerTowards(forest_.node(near).tcp, rand_tcp_, duration, vmax, wmax, c > 0)
                                  : Twist2{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
     ++stats_.rollouts;
     TransitionResult r = gamma_(data_.get(), forest_.node(near).state, v, duration);
@@ -257,10 +257,10 @@ bool ForestPlanner::expandForest() {
 // The twist that would carry the tool from `from` to `to` in one control, scaled down as a whole
 // into the speed bounds so that its direction is kept. Steered controls after the first add a
 // little random spread so that they are not all the same rollout.
-Twist2 ForestPlanner::steerTowards(const Pose2& from, const Pose2& to, double duration, long index) {
-  const double vmax = params_.real("max_linear_speed"), wmax = params_.real("max_angular_speed");
+Twist2 ForestPlanner::steerTowards(const Pose2& from, const Pose2& to, double duration, double vmax, double wmax,
+                                   bool spread) {
   Twist2 v{(to.x - from.x) / duration, (to.y - from.y) / duration, wrapAngle(to.yaw - from.yaw) / duration};
-  if (index > 0) {
+  if (spread) {
     v.vx += uniform(rng_, -vmax, vmax) * 0.3, v.vy += uniform(rng_, -vmax, vmax) * 0.3;
   }
   const double scale = std::max({1.0, std::abs(v.vx) / vmax, std::abs(v.vy) / vmax});

@@ -61,7 +61,7 @@ class ForestPlanner {
   const TransitionFunction& transition() const { return gamma_; }
   // Whether the closed loop replans after executing a segment (false for kdRRT).
   bool replans() const { return params_.boolean("replan"); }
-  Twist2 steerTowards(const Pose2& from, const Pose2& to, double duration, long index);
+  Twist2 steerTowards(const Pose2& from, const Pose2& to, double duration, double vmax, double wmax, bool spread);
   double controlDuration() const { return params_.real("control_duration"); }
 
   // The tool's planar pose at the arm joints of q (forward kinematics in the planner's model).

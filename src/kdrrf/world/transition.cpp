@@ -128,13 +128,11 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     if (observer) observer(step, d);
 
     // mj_step collided the configuration it started from; positions are checked after the step.
-    const ContactSummary contacts = world_.summarizeContacts(d);
+    const ContactSummary contacts = world_.summarizeStep(d);
     for (int i : contacts.touched_objects) result.touched_objects.push_back(i);
-    Validity validity = contacts.validity;
-    if (validity == Validity::Valid) validity = world_.checkPositions(d);
-    if (validity != Validity::Valid) {
-      result.validity = validity;
-      return finish(TransitionStatus::Invalid, toString(validity));
+    if (contacts.validity != Validity::Valid) {
+      result.validity = contacts.validity;
+      return finish(TransitionStatus::Invalid, toString(contacts.validity));
     }
   }
 

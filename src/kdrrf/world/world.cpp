@@ -153,6 +153,12 @@ ContactSummary World::summarizeContacts(const mjData* d) const {
   return s;
 }
 
+ContactSummary World::summarizeStep(const mjData* d) const {
+  ContactSummary s = summarizeContacts(d);
+  if (s.validity == Validity::Valid) s.validity = checkPositions(d);
+  return s;
+}
+
 Validity World::checkPositions(const mjData* d) const {
   for (int j = 0; j < panda::kDof; ++j) {
     const double qj = d->qpos[robot_qpos_[j]];

@@ -47,8 +47,10 @@ class World {
   // initial joints (tasks/scene_generator computes them).
   State initialState() const;
 
-  // Q_valid for the contacts and positions currently in d (after mj_collision or mj_step).
+  // Q_valid for the contacts currently in d (after mj_collision or mj_step); positions unchecked.
   ContactSummary summarizeContacts(const mjData* d) const;
+  // Q_valid after an mj_step: the contacts it found, then the positions it reached.
+  ContactSummary summarizeStep(const mjData* d) const;
   // Collides d's current kinematics (mj_collision), treats a full buffer as an error, summarizes.
   ContactSummary collide(mjData* d) const;
   Validity checkPositions(const mjData* d) const;  // joint limits, objects on the table
