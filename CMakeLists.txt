@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(kdrrf VERSION 0.1.0 LANGUAGES CXX)
+project(kdrrf VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -75,6 +75,15 @@ target_include_directories(kdrrf_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_link_libraries(kdrrf_core PUBLIC mujoco::mujoco ${OMPL_LIBRARIES} Eigen3::Eigen yaml-cpp
                       nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::CAIRO)
 target_compile_options(kdrrf_core PRIVATE -Wall -Wextra)
+# Results lines carry the commit the build was configured from (bench/version.h), so that a report
+# can say which code produced its figures.
+execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty --abbrev=10
+                OUTPUT_VARIABLE KDRRF_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT KDRRF_GIT_COMMIT)
+  set(KDRRF_GIT_COMMIT unknown)
+endif()
+set_source_files_properties(src/kdrrf/bench/result_line.cpp PROPERTIES
+                            COMPILE_DEFINITIONS KDRRF_GIT_COMMIT="${KDRRF_GIT_COMMIT}")
 
 file(GLOB KDRRF_CLI_SOURCES CONFIGURE_DEPENDS src/kdrrf/cli/*.cpp)
 add_executable(kdrrf ${KDRRF_CLI_SOURCES})

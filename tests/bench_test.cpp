@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "kdrrf/bench/merge.h"
@@ -27,6 +29,7 @@
 #include "kdrrf/bench/trial.h"
 #include "kdrrf/bench/version.h"
 #include "kdrrf/planners/params.h"
+#include "kdrrf/planners/planner_registry.h"
 
 namespace kdrrf::bench {
 namespace {
@@ -296,7 +299,7 @@ TEST(Trials, RequestSelectsAndOverrides) {
 
 TEST(Trials, RealSuiteEmulatesTheRobot) {
   const std::vector<Trial> trials = planTrials(findSuite("real"), {});
-  ASSERT_EQ(trials.size(), 4u * 10u * 3u);
+  ASSERT_EQ(trials.size(), 4u * 10u * 5u);  // kdrrf, kdrrf-uniform, dhrrt and the two guided presets
   for (const Trial& t : trials) {
     EXPECT_DOUBLE_EQ(t.params.real("max_linear_speed"), 0.1);
     EXPECT_TRUE(t.perturbation.any());
@@ -304,7 +307,7 @@ TEST(Trials, RealSuiteEmulatesTheRobot) {
     EXPECT_DOUBLE_EQ(t.budget_s, t.task == "sorting-goals" ? 180 : 60);
   }
   const std::vector<Trial> sim = planTrials(findSuite("sim"), {});
-  EXPECT_EQ(sim.size(), 4u * 100u * 3u);
+  EXPECT_EQ(sim.size(), 4u * 100u * 5u);
   EXPECT_FALSE(sim.front().perturbation.any());
 }
 
@@ -431,7 +434,8 @@ std::vector<TrialRecord> fakeRecords() {
 }
 
 TEST(Report, PaperLayoutWithThePaperBeside) {
-  const std::vector<GroupSummary> groups = summarizeGroups(fakeRecords());
+  const std::vector<TrialRecord> records = fakeRecords();
+  const std::vector<GroupSummary> groups = summarizeGroups(records);
   ASSERT_EQ(groups.size(), 8u);  // 4 tasks x 2 planners
   EXPECT_EQ(groups[0].task, "grasping");
   EXPECT_EQ(groups[0].trials, 4);
@@ -440,18 +444,112 @@ TEST(Report, PaperLayoutWithThePaperBeside) {
   EXPECT_EQ(groups[4].scene, "sim, N = 4, L = 2");
   const std::string md = markdownReport(groups);
   EXPECT_NE(md.find("| Success |"), std::string::npos);
-  EXPECT_NE(md.find(" / 4 |"), std::string::npos);
+  // Each row's k / n and mean ± std, computed here from the records themselves.
+  for (const GroupSummary& g : groups) {
+    int n = 0, k = 0;
+    std::vector<double> times;
+    for (const TrialRecord& r : records) {
+      if (r.task != g.task || r.planner != g.planner) continue;
+      ++n;
+      if (r.success) ++k, times.push_back(r.planning_time_s);
+    }
+    double mean = 0, var = 0;
+    for (double t : times) mean += t / times.size();
+    for (double t : times) var += (t - mean) * (t - mean) / times.size();
+    EXPECT_EQ(g.trials, n);
+    EXPECT_EQ(g.successes, k);
+    const std::string row = fmt::format("| {} | {} | {} | ", g.task, g.planner, g.scene);
+    const size_t at = md.find(row);
+    ASSERT_NE(at, std::string::npos) << row;
+    const std::string line = md.substr(at, md.find('\n', at) - at);
+    EXPECT_NE(line.find(fmt::format("| {} / {} (", k, n)), std::string::npos) << line;
+    EXPECT_NE(line.find(fmt::format("| {:.1f} ± {:.1f} [", mean, std::sqrt(var))), std::string::npos) << line;
+  }
   EXPECT_NE(md.find("96 / 100"), std::string::npos);      // Table I, kdRRF grasping
   EXPECT_NE(md.find("215.3 ± 52.4"), std::string::npos);  // Table I, dhRRT sorting with goals
+  // What the trials were, and kdRRF against dhRRT on every task.
+  EXPECT_NE(md.find("Trials: 32 in all, 4 per cell; scene seeds 1–4"), std::string::npos);
+  EXPECT_NE(md.find("cpu model (host), 1 job"), std::string::npos);
+  EXPECT_NE(md.find(std::string("kdrrf ") + kVersion), std::string::npos);
+  for (const char* task : {"grasping", "relocating", "sorting", "sorting-goals"})
+    EXPECT_NE(md.find(fmt::format("| {} | kdrrf vs dhrrt |", task)), std::string::npos) << task;
   const std::string csv = csvReport(groups);
   EXPECT_EQ(splitLines(csv).size(), 1u + groups.size());
   EXPECT_EQ(csv.rfind("suite,task,planner,", 0), 0u);
+  // Fields of a CSV line; a quoted field may hold commas.
+  const auto columns = [](const std::string& line) {
+    int n = 1;
+    bool quoted = false;
+    for (char c : line) {
+      if (c == '"') quoted = !quoted;
+      if (c == ',' && !quoted) ++n;
+    }
+    return n;
+  };
+  for (const std::string& line : splitLines(csv)) EXPECT_EQ(columns(line), columns(splitLines(csv)[0])) << line;
 
   const PaperFigures* t2 = paperFigures("II", "sorting-goals", "dhrrt");
   ASSERT_NE(t2, nullptr);
   EXPECT_EQ(t2->successes, 0);
   EXPECT_FALSE(t2->time_s.has_value());
   EXPECT_EQ(paperFigures("I", "grasping", "kdrrf-uniform"), nullptr);
+}
+
+// The ablation suite: kdrrf-guided and one variant per ingredient, each a change of the full
+// configuration's parameters; a variant that changes nothing on a task is not run there.
+TEST(Ablation, OneIngredientOffPerRow) {
+  const Suite& suite = findSuite("ablation");
+  TrialRequest request;
+  request.trials = 1;
+  const std::vector<Trial> trials = planTrials(suite, request);
+  std::map<std::string, std::map<std::string, const Trial*>> by_task;  // task -> label -> trial
+  for (const Trial& t : trials) {
+    EXPECT_EQ(t.planner, "kdrrf-guided");
+    by_task[t.task][t.variant.empty() ? t.planner : t.variant] = &t;
+  }
+  ASSERT_EQ(by_task.size(), 4u);
+  for (const auto& [task, rows] : by_task) {
+    const json full = rows.at("kdrrf-guided")->params.toJson();
+    const json faithful = plannerParams("kdrrf", task).toJson();
+    EXPECT_EQ(rows.at("no-transit")->params.toJson()["transit"], false);
+    EXPECT_EQ(rows.at("no-transit")->params.toJson()["trees"], 1);
+    EXPECT_EQ(rows.at("two-trees")->params.toJson()["trees"], 2);
+    EXPECT_EQ(rows.at("uniform-roots")->params.toJson()["root_selection"], "uniform");
+    // The paper's stretch differs from ours on every task: e^x against x^2, and the reverse.
+    EXPECT_EQ(rows.at("paper-stretch")->params.toJson()["stretch"], faithful["stretch"]) << task;
+    EXPECT_NE(full["stretch"], faithful["stretch"]) << task;
+    EXPECT_EQ(rows.at("plain-q_rand")->params.toJson()["rand_object_selection"], "uniform");
+    // Steering is on for sorting with goals only, so its row exists there only.
+    EXPECT_EQ(rows.count("no-steering"), task == "sorting-goals" ? 1u : 0u) << task;
+    for (const auto& [label, trial] : rows) {
+      // Each variant differs from the full configuration in its own parameters only.
+      const json p = trial->params.toJson();
+      const SuiteVariant* v = findVariant(suite, label);
+      for (const auto& [name, value] : p.items()) {
+        if (value == full[name]) continue;
+        ASSERT_NE(v, nullptr) << label;
+        const bool own = std::any_of(v->params.begin(), v->params.end(), [&](const std::string& a) {
+                           return a.rfind(name + "=", 0) == 0;
+                         }) || std::count(v->reference_params.begin(), v->reference_params.end(), name) > 0;
+        EXPECT_TRUE(own) << label << " changes " << name;
+      }
+      EXPECT_EQ(trial->key(), trialKey("ablation", task, label, 1));
+    }
+  }
+  EXPECT_THROW(planTrials(findSuite("sim"), TrialRequest{.planners = {"no-transit"}}), std::invalid_argument);
+
+  // The report's ablation table: a row per ingredient and task, the skipped ones said to be so.
+  std::vector<TrialRecord> records;
+  for (const Trial& t : trials) {
+    const bool off = !t.variant.empty();
+    records.push_back(parseRecord(fakeLine(t, true, off ? 6.0 : 4.0, off ? 30 : 20)));
+  }
+  const std::string md = markdownReport(summarizeGroups(records));
+  EXPECT_NE(md.find("| Switched off |"), std::string::npos);
+  EXPECT_NE(md.find("| relocating | gradient-guided q_rand | 1 / 1 → 1 / 1 | 4.0 → 6.0 | +2.0 |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| grasping | steered controls | same configuration as kdrrf-guided on this task"),
+            std::string::npos);
 }
 
 TEST(SuccessPlot, CurveIsTheFractionSolvedWithinT) {

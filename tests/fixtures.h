@@ -59,4 +59,30 @@ inline ObjectSpec classed(const std::string& id, double x, double y, int class_i
   return o;
 }
 
+// The planner tests' small scenes, one per task: each solvable in seconds by every planner.
+inline Scene relocatingScene() {
+  ObjectSpec target = cube("target", 0.5, -0.05);
+  target.target = true;
+  Scene s = smallScene("relocating", {target, cube("a", 0.6, 0.1), cube("b", 0.45, 0.2)});
+  s.task.params = {{"goal_x", 0.55}, {"goal_y", -0.22}, {"goal_radius", 0.1}};
+  return s;
+}
+
+inline Scene graspingScene() {
+  ObjectSpec target = cube("target", 0.55, 0.1, 0.5);
+  target.target = true;
+  return smallScene("grasping", {target, cube("a", 0.62, 0.1), cube("b", 0.5, -0.15)});
+}
+
+inline Scene sortingScene() {
+  return smallScene("sorting", {classed("a0", 0.5, 0.0, 0), classed("b0", 0.56, 0.0, 1), classed("a1", 0.62, 0.0, 0),
+                                classed("b1", 0.5, 0.12, 1)});
+}
+
+inline Scene sortingGoalsScene() {
+  Scene s = smallScene("sorting-goals", {classed("a0", 0.5, 0.05, 0), classed("b0", 0.5, -0.05, 1)});
+  s.goal_regions = {{0, 0.5, -0.17, 0.12, 0.12}, {1, 0.5, 0.17, 0.12, 0.12}};
+  return s;
+}
+
 }  // namespace kdrrf::testing

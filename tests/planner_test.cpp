@@ -13,34 +13,10 @@
 namespace kdrrf {
 namespace {
 
-using testing::classed;
-using testing::cube;
-using testing::smallScene;
-
-Scene relocatingScene() {
-  ObjectSpec target = cube("target", 0.5, -0.05);
-  target.target = true;
-  Scene s = smallScene("relocating", {target, cube("a", 0.6, 0.1), cube("b", 0.45, 0.2)});
-  s.task.params = {{"goal_x", 0.55}, {"goal_y", -0.22}, {"goal_radius", 0.1}};
-  return s;
-}
-
-Scene graspingScene() {
-  ObjectSpec target = cube("target", 0.55, 0.1, 0.5);
-  target.target = true;
-  return smallScene("grasping", {target, cube("a", 0.62, 0.1), cube("b", 0.5, -0.15)});
-}
-
-Scene sortingScene() {
-  return smallScene("sorting", {classed("a0", 0.5, 0.0, 0), classed("b0", 0.56, 0.0, 1), classed("a1", 0.62, 0.0, 0),
-                                classed("b1", 0.5, 0.12, 1)});
-}
-
-Scene sortingGoalsScene() {
-  Scene s = smallScene("sorting-goals", {classed("a0", 0.5, 0.05, 0), classed("b0", 0.5, -0.05, 1)});
-  s.goal_regions = {{0, 0.5, -0.17, 0.12, 0.12}, {1, 0.5, 0.17, 0.12, 0.12}};
-  return s;
-}
+using testing::graspingScene;
+using testing::relocatingScene;
+using testing::sortingGoalsScene;
+using testing::sortingScene;
 
 struct PlannedRun {
   RunResult result;
@@ -241,7 +217,7 @@ TEST(Planner, RejectsBadParameters) {
   ParamSet p = plannerParams("kdrrf", "relocating");
   EXPECT_THROW(p.setAssignment("trees=0"), ParamError);
   EXPECT_THROW(p.setAssignment("controls=2.5"), ParamError);
-  EXPECT_THROW(p.setAssignment("root_sampling=random"), ParamError);
+  EXPECT_THROW(p.setAssignment("root_selection=random"), ParamError);
   EXPECT_THROW(p.setAssignment("no_such=1"), ParamError);
   EXPECT_THROW(p.setAssignment("progress"), ParamError);
   EXPECT_THROW(plannerParams("rrt-star", "relocating"), ParamError);
@@ -263,7 +239,7 @@ TEST(RootSampling, TaskOrientedFrequenciesMatchTheDistribution) {
   for (const char* stretch : {"exp", "power"}) {
     RootSamplingParams params;
     params.stretch = stretch;
-    const std::vector<double> p = objectSelectionProbabilities(*task, q, {0.3, 0.0, 0.0}, params);
+    const std::vector<double> p = objectSelectionProbabilities(task->objectGradients(q, {0.3, 0.0, 0.0}), params);
     ASSERT_EQ(p.size(), 2u);
     EXPECT_NE(p[0], p[1]);
     Rng rng(77);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <tuple>
 
@@ -9,6 +10,7 @@
 
 #include "kdrrf/bench/paper_tables.h"
 #include "kdrrf/bench/suite.h"
+#include "kdrrf/model/random.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/task_registry.h"
 
@@ -17,6 +19,27 @@ namespace {
 
 size_t rank(const std::vector<std::string>& known, const std::string& name) {
   return static_cast<size_t>(std::find(known.begin(), known.end(), name) - known.begin());
+}
+
+// A row's place: the suite's own order of planners and variants, then the registry's.
+size_t labelRank(const std::string& suite, const std::string& label) {
+  for (const std::string& name : suiteNames())
+    if (name == suite) {
+      const std::vector<std::string>& order = findSuite(name).planners;
+      const size_t r = rank(order, label);
+      if (r < order.size()) return r;
+    }
+  return 1000 + rank(plannerNames(), label);
+}
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
+  return h;
+}
+
+void addDistinct(std::vector<std::string>& list, const std::string& value) {
+  if (!value.empty() && std::find(list.begin(), list.end(), value) == list.end()) list.push_back(value);
 }
 
 // "sim, N = 36" or "real, N = 6, L = 3" from a generated scene, else from the generator options.
@@ -47,8 +70,23 @@ std::string budget(const GroupSummary& g) {
                                           : fmt::format("{:g}–{:g}", g.budget_min_s, g.budget_max_s);
 }
 
+// "[lo, hi]" or "" when undefined.
+std::string interval(const Interval& i, int digits = 1) {
+  if (!std::isfinite(i.lo) || !std::isfinite(i.hi)) return "";
+  return fmt::format("[{:.{}f}, {:.{}f}]", i.lo, digits, i.hi, digits);
+}
+
+// "12.4 [10.1, 15.0]" or "--".
+std::string withInterval(double v, const Interval& i) {
+  if (!std::isfinite(v)) return "--";
+  const std::string ci = interval(i);
+  return ci.empty() ? number(v) : number(v) + " " + ci;
+}
+
 std::string successCell(const GroupSummary& g) {
   std::string out = fmt::format("{} / {}", g.successes, g.trials);
+  if (std::isfinite(g.success_ci.lo))
+    out += fmt::format(" ({:.0f}–{:.0f} %)", 100 * g.success_ci.lo, 100 * g.success_ci.hi);
   if (g.errors > 0) out += fmt::format(" ({} error{})", g.errors, g.errors == 1 ? "" : "s");
   return out;
 }
@@ -62,12 +100,16 @@ std::string meanStd(double mean, double std) {
   return fmt::format("{:.1f} ± {:.1f}", mean, std);
 }
 
+std::uint64_t bootstrapSeed(const std::string& suite, const std::string& task, const std::string& label) {
+  return fnv1a(suite + "/" + task + "/" + label);
+}
+
 std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& records) {
   using Key = std::tuple<size_t, std::string, size_t, std::string, size_t, std::string>;
   std::map<Key, std::vector<const TrialRecord*>> groups;
   for (const TrialRecord& r : records)
-    groups[{rank(suiteNames(), r.suite), r.suite, rank(taskTypes(), r.task), r.task, rank(plannerNames(), r.planner),
-            r.planner}]
+    groups[{rank(suiteNames(), r.suite), r.suite, rank(taskTypes(), r.task), r.task, labelRank(r.suite, r.label()),
+            r.label()}]
         .push_back(&r);
   std::vector<GroupSummary> out;
   for (const auto& [key, members] : groups) {
@@ -75,13 +117,28 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
     g.suite = std::get<1>(key);
     g.task = std::get<3>(key);
     g.planner = std::get<5>(key);
+    g.base_planner = members.front()->planner;
     g.trials = static_cast<int>(members.size());
     g.scene = sceneLabel(*members.front());
     g.budget_min_s = g.budget_max_s = members.front()->budget_s;
+    g.seed_min = g.seed_max = members.front()->scene_seed;
+    g.first_finished = g.last_finished = members.front()->finished_at;
+    g.max_transit_displacement_m = std::numeric_limits<double>::quiet_NaN();
     std::vector<double> times, actions;
     for (const TrialRecord* r : members) {
       g.budget_min_s = std::min(g.budget_min_s, r->budget_s);
       g.budget_max_s = std::max(g.budget_max_s, r->budget_s);
+      g.seed_min = std::min(g.seed_min, r->scene_seed);
+      g.seed_max = std::max(g.seed_max, r->scene_seed);
+      g.first_finished = std::min(g.first_finished, r->finished_at);
+      g.last_finished = std::max(g.last_finished, r->finished_at);
+      addDistinct(g.machines, fmt::format("{} ({}), {} job{}", r->cpu, r->host, r->jobs, r->jobs == 1 ? "" : "s"));
+      addDistinct(g.versions, r->version);
+      g.refused_controls += r->num_refused_controls;
+      if (std::isfinite(r->max_transit_displacement_m))
+        g.max_transit_displacement_m = std::isfinite(g.max_transit_displacement_m)
+                                           ? std::max(g.max_transit_displacement_m, r->max_transit_displacement_m)
+                                           : r->max_transit_displacement_m;
       if (r->scene_objects > 0 && g.scene.find("N =") == std::string::npos) g.scene = sceneLabel(*r);
       if (r->outcome == kErrorOutcome) ++g.errors;
       if (std::isfinite(r->wall_time_s) && std::isfinite(r->cpu_time_s)) {
@@ -95,10 +152,127 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
     }
     g.time_s = summarize(times);
     g.actions = summarize(actions);
+    g.success_ci = wilsonInterval(g.successes, g.trials);
+    const std::uint64_t seed = bootstrapSeed(g.suite, g.task, g.planner);
+    g.time_mean_ci = bootstrapInterval(times, Statistic::Mean, deriveSeed(seed, 0));
+    g.time_median_ci = bootstrapInterval(times, Statistic::Median, deriveSeed(seed, 1));
+    g.actions_mean_ci = bootstrapInterval(actions, Statistic::Mean, deriveSeed(seed, 2));
+    g.actions_median_ci = bootstrapInterval(actions, Statistic::Median, deriveSeed(seed, 3));
+    g.success_times_s = std::move(times);
+    g.success_actions = std::move(actions);
     out.push_back(std::move(g));
   }
   return out;
 }
+
+namespace {
+
+// Trials, seeds, budgets, machines, code versions and dates of one suite's groups.
+std::string provenance(const std::vector<const GroupSummary*>& groups) {
+  int trials = 0;
+  std::uint64_t seed_min = groups.front()->seed_min, seed_max = groups.front()->seed_max;
+  double budget_min = groups.front()->budget_min_s, budget_max = groups.front()->budget_max_s;
+  std::vector<std::string> machines, versions;
+  std::string first = groups.front()->first_finished, last = groups.front()->last_finished;
+  int per_min = groups.front()->trials, per_max = per_min;
+  for (const GroupSummary* g : groups) {
+    trials += g->trials;
+    per_min = std::min(per_min, g->trials), per_max = std::max(per_max, g->trials);
+    seed_min = std::min(seed_min, g->seed_min), seed_max = std::max(seed_max, g->seed_max);
+    budget_min = std::min(budget_min, g->budget_min_s), budget_max = std::max(budget_max, g->budget_max_s);
+    for (const std::string& m : g->machines) addDistinct(machines, m);
+    for (const std::string& v : g->versions) addDistinct(versions, v);
+    first = std::min(first, g->first_finished), last = std::max(last, g->last_finished);
+  }
+  const std::string per = per_min == per_max ? fmt::format("{}", per_min) : fmt::format("{}–{}", per_min, per_max);
+  return fmt::format(
+      "Trials: {} in all, {} per cell; scene seeds {}–{} (the same scenes for every planner); budgets {:g}–{:g} s of "
+      "planning; machine: {}; kdrrf {}; finished {} to {}.",
+      trials, per, seed_min, seed_max, budget_min, budget_max, machines.empty() ? "unknown" : fmt::format("{}", fmt::join(machines, "; ")),
+      versions.empty() ? "version unknown" : fmt::format("{}", fmt::join(versions, ", ")), first, last);
+}
+
+const GroupSummary* findGroup(const std::vector<const GroupSummary*>& groups, const std::string& task,
+                              const std::string& label) {
+  for (const GroupSummary* g : groups)
+    if (g->task == task && g->planner == label) return g;
+  return nullptr;
+}
+
+std::string pValue(const RankTest& t) {
+  if (!std::isfinite(t.p)) return "--";
+  return t.p < 0.001 ? "< 0.001" : fmt::format("{:.3f}", t.p);
+}
+
+// The pairs of planners the paper compares (and ours against theirs), where both were run.
+std::string rankTests(const std::vector<const GroupSummary*>& groups) {
+  static const std::vector<std::pair<std::string, std::string>> pairs = {
+      {"kdrrf", "dhrrt"}, {"kdrrf", "kdrrf-uniform"}, {"kdrrf-guided", "dhrrt-guided"}, {"kdrrf-guided", "kdrrf"}};
+  std::string rows;
+  for (const std::string& task : taskTypes())
+    for (const auto& [a, b] : pairs) {
+      const GroupSummary* ga = findGroup(groups, task, a);
+      const GroupSummary* gb = findGroup(groups, task, b);
+      if (!ga || !gb) continue;
+      const RankTest time = mannWhitneyU(ga->success_times_s, gb->success_times_s);
+      const RankTest actions = mannWhitneyU(ga->success_actions, gb->success_actions);
+      rows += fmt::format("| {} | {} vs {} | {} / {} | {} / {} | {} | {} / {} | {} |\n", task, a, b, ga->successes,
+                          gb->successes, number(ga->time_s.median), number(gb->time_s.median), pValue(time),
+                          number(ga->actions.median), number(gb->actions.median), pValue(actions));
+    }
+  if (rows.empty()) return "";
+  return "| Task | Comparison | Successes | Median time (s) | p (time) | Median actions | p (actions) |\n"
+         "|---|---|--:|--:|--:|--:|--:|\n" +
+         rows +
+         "\nTwo-sided Mann–Whitney U tests over the successful trials (exact without ties, else the normal "
+         "approximation with tie correction).\n\n";
+}
+
+std::string executionTable(const std::vector<const GroupSummary*>& groups) {
+  std::string out =
+      "| Task | Planner | Refused controls | Largest transit displacement (mm) |\n|---|---|--:|--:|\n";
+  for (const GroupSummary* g : groups)
+    out += fmt::format("| {} | {} | {} | {} |\n", g->task, g->planner, g->refused_controls,
+                       std::isfinite(g->max_transit_displacement_m) ? number(1000 * g->max_transit_displacement_m) : "--");
+  return out + "\nRefused controls: summed over the trials (the executor refused a control that would leave Q_valid "
+               "and the loop replanned). Transit displacement: the largest displacement of any object over one "
+               "transit, over all trials.\n\n";
+}
+
+std::string signedNumber(double v) { return std::isfinite(v) ? fmt::format("{:+.1f}", v) : "--"; }
+
+// Each variant against the suite's full configuration (its first planner), task by task.
+std::string ablationTable(const Suite& suite, const std::vector<const GroupSummary*>& groups) {
+  const std::string& full = suite.planners.front();
+  std::string out =
+      "| Task | Switched off | Success (full → off) | Median time (s, full → off) | Δ time | p (time) | Median "
+      "actions (full → off) | Δ actions | p (actions) |\n|---|---|--:|--:|--:|--:|--:|--:|--:|\n";
+  for (const std::string& task : taskTypes()) {
+    const GroupSummary* f = findGroup(groups, task, full);
+    if (!f) continue;
+    for (const SuiteVariant& v : suite.variants) {
+      const GroupSummary* g = findGroup(groups, task, v.name);
+      if (!g) {
+        out += fmt::format("| {} | {} | same configuration as {} on this task, not run | | | | | | |\n", task,
+                           v.ingredient, full);
+        continue;
+      }
+      const RankTest time = mannWhitneyU(f->success_times_s, g->success_times_s);
+      const RankTest actions = mannWhitneyU(f->success_actions, g->success_actions);
+      out += fmt::format("| {} | {} | {} / {} → {} / {} | {} → {} | {} | {} | {} → {} | {} | {} |\n", task, v.ingredient,
+                         f->successes, f->trials, g->successes, g->trials, number(f->time_s.median),
+                         number(g->time_s.median), signedNumber(g->time_s.median - f->time_s.median), pValue(time),
+                         number(f->actions.median), number(g->actions.median),
+                         signedNumber(g->actions.median - f->actions.median), pValue(actions));
+    }
+  }
+  return out + fmt::format(
+                   "\nEvery row against {} on the same scenes and seeds; Δ is the variant's median minus the full "
+                   "configuration's, over the successful trials; p from a two-sided Mann–Whitney U test.\n\n",
+                   full);
+}
+
+}  // namespace
 
 std::string markdownReport(const std::vector<GroupSummary>& groups) {
   std::string out;
@@ -106,19 +280,23 @@ std::string markdownReport(const std::vector<GroupSummary>& groups) {
     const std::string suite = groups[i].suite;
     double wall = 0, cpu = 0;
     const std::string table = paperTableOf(suite);
-    const std::string title = table.empty() ? "" : findSuite(suite).title;
+    const bool known = std::find(suiteNames().begin(), suiteNames().end(), suite) != suiteNames().end();
+    const std::string title = known ? findSuite(suite).title : "";
     out += fmt::format("### Suite {}{}\n\n", suite, title.empty() ? "" : ": " + title);
-    out += "| Task | Planner | Scene | Budget (s) | Success | Time (s) | Num. actions | Median time (s) |";
+    out += "| Task | Planner | Scene | Budget (s) | Success | Time (s) | Median time (s) | Num. actions | Median actions |";
     if (!table.empty()) out += " Paper success | Paper time (s) | Paper num. actions |";
-    out += "\n|---|---|---|--:|--:|--:|--:|--:|";
+    out += "\n|---|---|---|--:|--:|--:|--:|--:|--:|";
     if (!table.empty()) out += "--:|--:|--:|";
     out += "\n";
+    std::vector<const GroupSummary*> members;
     for (; i < groups.size() && groups[i].suite == suite; ++i) {
       const GroupSummary& g = groups[i];
+      members.push_back(&g);
       wall += g.wall_s, cpu += g.cpu_s;
-      out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |", g.task, g.planner, g.scene, budget(g),
-                         successCell(g), meanStd(g.time_s.mean, g.time_s.std), meanStd(g.actions.mean, g.actions.std),
-                         std::isfinite(g.time_s.median) ? number(g.time_s.median) : "--");
+      out += fmt::format("| {} | {} | {} | {} | {} | {} {} | {} | {} {} | {} |", g.task, g.planner, g.scene, budget(g),
+                         successCell(g), meanStd(g.time_s.mean, g.time_s.std), interval(g.time_mean_ci),
+                         withInterval(g.time_s.median, g.time_median_ci), meanStd(g.actions.mean, g.actions.std),
+                         interval(g.actions_mean_ci), withInterval(g.actions.median, g.actions_median_ci));
       if (!table.empty()) {
         const PaperFigures* p = paperFigures(table, g.task, g.planner);
         if (p)
@@ -129,8 +307,10 @@ std::string markdownReport(const std::vector<GroupSummary>& groups) {
       }
       out += "\n";
     }
-    out += "\nTime and Num. actions: mean ± standard deviation (population) over the successful trials; the "
-           "median time is over the successful trials too; `--`: no successful trial.";
+    out += "\nSuccess: k / n with its Wilson 95 % interval. Time and Num. actions: mean ± standard deviation "
+           "(population) over the successful trials, then the bootstrap 95 % interval of the mean; medians over the "
+           "successful trials with their bootstrap 95 % interval (percentile, 2000 resamples, seeded per row); `--`: "
+           "no successful trial.";
     if (!table.empty())
       out += fmt::format(" Paper: Ren et al., ICRA 2023, Table {} (dhRRT and kdRRF only).", table);
     if (suite == "quick")
@@ -140,7 +320,10 @@ std::string markdownReport(const std::vector<GroupSummary>& groups) {
       out += fmt::format(" Planning time is wall time; each trial's thread got {:.0f} % of a core on average", share);
       out += share < 90 ? " (the machine was oversubscribed: times are inflated)." : ".";
     }
-    out += "\n\n";
+    out += "\n\n" + provenance(members) + "\n\n";
+    out += rankTests(members);
+    out += executionTable(members);
+    if (known && !findSuite(suite).variants.empty()) out += ablationTable(findSuite(suite), members);
   }
   return out;
 }
@@ -149,7 +332,9 @@ std::string csvReport(const std::vector<GroupSummary>& groups) {
   std::string out =
       "suite,task,planner,scene,trials,successes,errors,success_rate,budget_min_s,budget_max_s,time_mean_s,"
       "time_std_s,time_median_s,actions_mean,actions_std,actions_median,paper_table,paper_successes,paper_trials,"
-      "paper_time_mean_s,paper_time_std_s,paper_actions_mean,paper_actions_std\n";
+      "paper_time_mean_s,paper_time_std_s,paper_actions_mean,paper_actions_std,success_ci_lo,success_ci_hi,"
+      "time_mean_ci_lo_s,time_mean_ci_hi_s,time_median_ci_lo_s,time_median_ci_hi_s,actions_mean_ci_lo,"
+      "actions_mean_ci_hi,actions_median_ci_lo,actions_median_ci_hi,refused_controls,max_transit_displacement_m\n";
   for (const GroupSummary& g : groups) {
     const std::string table = paperTableOf(g.suite);
     const PaperFigures* p = table.empty() ? nullptr : paperFigures(table, g.task, g.planner);
@@ -164,6 +349,11 @@ std::string csvReport(const std::vector<GroupSummary>& groups) {
                        p ? table : "", p ? fmt::format("{}", p->successes) : "",
                        p ? fmt::format("{}", p->trials) : "", p ? opt(p->time_s, false) : "",
                        p ? opt(p->time_s, true) : "", p ? opt(p->actions, false) : "", p ? opt(p->actions, true) : "");
+    out.pop_back();  // the row goes on with the intervals and the execution figures
+    const auto ends = [](const Interval& i, int digits) { return number(i.lo, digits) + "," + number(i.hi, digits); };
+    out += fmt::format(",{},{},{},{},{},{},{}\n", ends(g.success_ci, 4), ends(g.time_mean_ci, 3),
+                       ends(g.time_median_ci, 3), ends(g.actions_mean_ci, 3), ends(g.actions_median_ci, 3),
+                       g.refused_controls, number(g.max_transit_displacement_m, 4));
   }
   return out;
 }

@@ -1,6 +1,10 @@
 // The benchmark's tables in the paper's layout (Table I / II): per task and planner the success
-// rate k / n, planning time and number of rearranging actions as mean +- std over the successful
-// trials, the median planning time, and the paper's figures beside ours.
+// rate k / n with its Wilson 95 % interval, planning time and number of rearranging actions as
+// mean +- std and median over the successful trials, each with a seeded bootstrap 95 % interval,
+// and the paper's figures beside ours. Then what the trials were (counts, seeds, budgets, machine,
+// code version), a two-sided Mann-Whitney test of each planner pair the paper compares, the
+// execution figures (refused controls, transit displacement), and for a suite with variants the
+// ablation table: what switching each ingredient off changes.
 #pragma once
 
 #include <string>
@@ -12,13 +16,26 @@
 namespace kdrrf::bench {
 
 struct GroupSummary {
-  std::string suite, task, planner;
+  std::string suite, task, planner;  // planner: the row's label (a variant's name, else the planner's)
+  std::string base_planner;          // the registered planner
   int trials = 0, successes = 0, errors = 0;
-  Summary time_s, actions;  // over the successful trials
+  Interval success_ci;               // Wilson 95 %
+  Summary time_s, actions;           // over the successful trials
+  Interval time_mean_ci, time_median_ci, actions_mean_ci, actions_median_ci;  // bootstrap 95 %
+  std::vector<double> success_times_s, success_actions;                       // the samples themselves
+  std::uint64_t seed_min = 0, seed_max = 0;
+  int refused_controls = 0;            // summed over the trials
+  double max_transit_displacement_m = 0;  // over the trials that recorded it (NaN: none did)
   double budget_min_s = 0, budget_max_s = 0;
   std::string scene;        // "sim, N = 36", "real, N = 6, L = 3", ...
   double wall_s = 0, cpu_s = 0;  // summed over the trials: their ratio shows an oversubscribed machine
+  std::vector<std::string> machines, versions;  // distinct "cpu (host), J jobs" and code versions
+  std::string first_finished, last_finished;
 };
+
+// The seed of a group's bootstrap resampler: a function of (suite, task, label) only, so that a
+// report is the same every time it is made.
+std::uint64_t bootstrapSeed(const std::string& suite, const std::string& task, const std::string& label);
 
 // One group per (suite, task, planner), in suite, task registry and planner registry order.
 std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& records);

@@ -10,6 +10,11 @@
 
 namespace kdrrf::bench {
 
+#ifndef KDRRF_GIT_COMMIT
+#define KDRRF_GIT_COMMIT "unknown"
+#endif
+const char* gitCommit() { return KDRRF_GIT_COMMIT; }
+
 using nlohmann::json;
 
 namespace {
@@ -22,6 +27,7 @@ json lineHead(const Trial& trial, const TrialCost& cost, const Provenance& where
           {"suite", trial.suite},
           {"task", trial.task},
           {"planner", trial.planner},
+          {"variant", trial.variant},
           {"trial", trial.index},
           {"scene_seed", trial.scene_seed},
           {"planner_seed", trial.plannerSeed()},
@@ -36,7 +42,8 @@ json lineHead(const Trial& trial, const TrialCost& cost, const Provenance& where
           {"cpu", where.cpu},
           {"jobs", where.jobs},
           {"finished_at", utcTimestamp()},
-          {"kdrrf_version", kVersion}};
+          {"kdrrf_version", kVersion},
+          {"kdrrf_commit", gitCommit()}};
 }
 
 }  // namespace
@@ -57,6 +64,8 @@ json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, co
   line["execution_time_s"] = run.execution_time_s;
   line["num_actions"] = run.num_actions;
   line["num_transit_motions"] = run.num_transit_motions;
+  line["num_refused_controls"] = run.num_refused_controls;
+  line["max_transit_displacement_m"] = run.max_transit_displacement_m;
   line["num_cycles"] = run.cycles.size();
   line["ee_path_length_m"] = {{"transit", run.transit_path_length_m}, {"rearrange", run.rearrange_path_length_m}};
   line["transit_joint_length_rad"] = run.transit_joint_length_rad;
@@ -77,6 +86,8 @@ json errorLine(const Trial& trial, const std::string& message, const TrialCost& 
   line["execution_time_s"] = 0.0;
   line["num_actions"] = 0;
   line["num_transit_motions"] = 0;
+  line["num_refused_controls"] = 0;
+  line["max_transit_displacement_m"] = nullptr;
   line["num_cycles"] = 0;
   line["ee_path_length_m"] = {{"transit", 0.0}, {"rearrange", 0.0}};
   line["transit_joint_length_rad"] = 0.0;
@@ -126,6 +137,7 @@ TrialRecord parseRecord(const json& line) {
   r.suite = text(line, "suite");
   r.task = text(line, "task");
   r.planner = text(line, "planner");
+  r.variant = line.contains("variant") ? text(line, "variant") : "";
   r.outcome = text(line, "outcome");
   r.message = text(line, "message");
   r.trial = integer<int>(line, "trial");
@@ -141,6 +153,10 @@ TrialRecord parseRecord(const json& line) {
   r.num_actions = integer<int>(line, "num_actions");
   r.num_transit_motions = integer<int>(line, "num_transit_motions");
   r.num_cycles = integer<int>(line, "num_cycles");
+  r.num_refused_controls = line.contains("num_refused_controls") ? integer<int>(line, "num_refused_controls") : 0;
+  r.max_transit_displacement_m = line.contains("max_transit_displacement_m")
+                                     ? number(line, "max_transit_displacement_m")
+                                     : std::numeric_limits<double>::quiet_NaN();
   r.scene_objects = line.contains("scene_objects") ? integer<int>(line, "scene_objects") : 0;
   r.scene_classes = line.contains("scene_classes") ? integer<int>(line, "scene_classes") : 0;
   const json& ee = field(line, "ee_path_length_m");
@@ -155,6 +171,9 @@ TrialRecord parseRecord(const json& line) {
   r.host = text(line, "host");
   r.cpu = text(line, "cpu");
   r.finished_at = text(line, "finished_at");
+  r.version = line.contains("kdrrf_version") ? text(line, "kdrrf_version") : "";
+  if (line.contains("kdrrf_commit")) r.version += " (" + text(line, "kdrrf_commit") + ")";
+  r.jobs = line.contains("jobs") ? integer<int>(line, "jobs") : 1;
   return r;
 }
 

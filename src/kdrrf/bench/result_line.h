@@ -44,16 +44,23 @@ class RecordError : public std::invalid_argument {
 // A results line, read back.
 struct TrialRecord {
   std::string key, config, suite, task, planner, outcome, message;
+  std::string variant;  // the suite's variant of `planner` (ablation rows), "" for the planner as registered
   int trial = 0;
   std::uint64_t scene_seed = 0;
   bool success = false;
   double budget_s = 0, planning_time_s = 0, execution_time_s = 0, wall_time_s = 0, cpu_time_s = 0;
   int num_actions = 0, num_transit_motions = 0, num_cycles = 0;
+  int num_refused_controls = 0;           // 0 in lines written before it was recorded
+  double max_transit_displacement_m = 0;  // NaN in lines written before it was recorded
   int scene_objects = 0, scene_classes = 0;  // of the generated scene; 0 when unknown (an error line)
   double transit_path_m = 0, rearrange_path_m = 0, transit_joint_rad = 0;
   double heuristic_start = 0, heuristic_final = 0;
   nlohmann::json params, scene, perturbation;
-  std::string host, cpu, finished_at;
+  std::string host, cpu, finished_at, version;
+  int jobs = 1;
+
+  // The row a report gives the trial: the variant's name, else the planner's.
+  const std::string& label() const { return variant.empty() ? planner : variant; }
 };
 
 // Throws RecordError naming the missing or mistyped field.

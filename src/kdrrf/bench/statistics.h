@@ -3,6 +3,8 @@
 // what gives the paper's "54.8 +- 0.0" for a single successful trial (Table II).
 #pragma once
 
+#include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace kdrrf::bench {
@@ -18,5 +20,48 @@ double populationStd(const std::vector<double>& x);
 // The middle value; the mean of the two middle values when n is even.
 double median(std::vector<double> x);
 Summary summarize(const std::vector<double>& x);
+
+// A two-sided confidence interval [lo, hi]; both NaN when it is undefined (no data).
+struct Interval {
+  double lo = std::numeric_limits<double>::quiet_NaN();
+  double hi = std::numeric_limits<double>::quiet_NaN();
+};
+
+// Wilson score interval for a success rate of `successes` out of `trials` (95 % for the default
+// z). Unlike the normal (Wald) interval it stays inside [0, 1] and is not degenerate at 0 or n
+// successes, which the small trial counts of the benchmark hit often. trials == 0 gives a NaN
+// interval; successes outside [0, trials] or trials < 0 throw std::invalid_argument.
+Interval wilsonInterval(int successes, int trials, double z = 1.959963984540054);
+
+// The statistic a bootstrap interval is taken of.
+enum class Statistic { Mean, Median };
+
+// Percentile bootstrap interval of `statistic` at confidence `level`: `resamples` resamples with
+// replacement drawn from an Rng seeded with `seed` (the same seed gives the same interval on every
+// standard library), and the (1-level)/2 and (1+level)/2 quantiles of their statistics, by linear
+// interpolation between order statistics (Hyndman-Fan type 7, numpy's and R's default). It makes
+// no normality assumption, for planning times that are skewed. Empty sample: NaN interval; a
+// constant sample (one element included): [c, c]. Throws std::invalid_argument for resamples < 1,
+// level outside (0, 1), or a NaN in the sample.
+Interval bootstrapInterval(const std::vector<double>& sample, Statistic statistic, std::uint64_t seed,
+                           int resamples = 2000, double level = 0.95);
+
+// Result of a two-sided Mann-Whitney U test. u is U of the first sample (pairs a_i > b_j plus half
+// the ties); z is its continuity-corrected normal score (positive when a tends to be larger; also
+// filled in for the exact test; 0 when all values are equal); exact tells whether p is exact.
+struct RankTest {
+  double u = std::numeric_limits<double>::quiet_NaN();
+  double z = std::numeric_limits<double>::quiet_NaN();
+  double p = std::numeric_limits<double>::quiet_NaN();
+  bool exact = false;
+  int n1 = 0, n2 = 0;
+};
+
+// Two-sided Mann-Whitney U test of samples a and b (average ranks for ties), to compare planners
+// without assuming normal run times. Without ties and with n1 + n2 <= 50 the p-value is exact,
+// from the null distribution of U counted over all rank arrangements; otherwise it is the normal
+// approximation with tie-corrected variance and a 0.5 continuity correction. Either sample empty:
+// NaN u, z and p. All values equal: p = 1. Throws std::invalid_argument for a NaN value.
+RankTest mannWhitneyU(const std::vector<double>& a, const std::vector<double>& b);
 
 }  // namespace kdrrf::bench

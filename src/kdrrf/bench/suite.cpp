@@ -25,7 +25,8 @@ Suite simSuite() {
           .paper_table = "I",
           .tasks = {task("grasping", "sim", 180), task("relocating", "sim", 180), task("sorting", "sim", 300),
                     task("sorting-goals", "sim", 300)},
-          .planners = {"kdrrf", "kdrrf-uniform", "dhrrt"},
+          .planners = {"kdrrf", "kdrrf-uniform", "dhrrt", "kdrrf-guided", "dhrrt-guided"},
+          .variants = {},
           .trials = 100,
           .perturbation = {},
           .params = {}};
@@ -52,7 +53,8 @@ Suite realSuite() {
           .paper_table = "II",
           .tasks = {task("grasping", "real", 60), task("relocating", "real", 60), task("sorting", "real", 60),
                     task("sorting-goals", "real", 180)},
-          .planners = {"kdrrf", "kdrrf-uniform", "dhrrt"},
+          .planners = {"kdrrf", "kdrrf-uniform", "dhrrt", "kdrrf-guided", "dhrrt-guided"},
+          .variants = {},
           .trials = 10,
           .perturbation = realRobotMismatch(),
           .params = {"max_linear_speed=0.1"}};
@@ -67,13 +69,38 @@ Suite quickSuite() {
           .tasks = {task("grasping", "sim", 20, 4), task("relocating", "sim", 20, 4), task("sorting", "sim", 20, 4, 2),
                     task("sorting-goals", "sim", 20, 4, 2)},
           .planners = {"kdrrf", "dhrrt"},
+          .variants = {},
           .trials = 2,
           .perturbation = {},
           .params = {}};
 }
 
+// Our best configuration, kdrrf-guided, on the sim scenes and budgets of Table I, with one
+// ingredient switched off per row. With one tree rooted at the current state there is nothing to
+// transit to, so "trees 5 -> 1" is the same run as "no transit motions"; the forest's own effect
+// is measured with 2 trees instead (the smallest forest with a transit).
+Suite ablationSuite() {
+  const std::string full = "kdrrf-guided";
+  Suite s = simSuite();
+  s.name = "ablation";
+  s.title = "ablation of kdrrf-guided, one ingredient off per row (sim scenes, Table I budgets)";
+  s.paper_table = "";
+  s.trials = 10;
+  s.variants = {
+      {"no-transit", full, {"transit=false", "trees=1"}, "", {}, "transit motions (one tree at the current state)"},
+      {"two-trees", full, {"trees=2"}, "", {}, "trees 5 -> 2"},
+      {"uniform-roots", full, {"root_selection=uniform"}, "", {}, "task-oriented root selection -> uniform"},
+      {"paper-stretch", full, {}, "kdrrf", {"stretch"}, "our stretch rule -> the paper's"},
+      {"plain-q_rand", full, {"rand_object_selection=uniform", "descent_bias=0"}, "", {}, "gradient-guided q_rand"},
+      {"no-steering", full, {"steered_controls=0"}, "", {}, "steered controls"},
+  };
+  s.planners = {full};
+  for (const SuiteVariant& v : s.variants) s.planners.push_back(v.name);
+  return s;
+}
+
 const std::vector<Suite>& suites() {
-  static const std::vector<Suite> all = {simSuite(), realSuite(), quickSuite()};
+  static const std::vector<Suite> all = {simSuite(), realSuite(), ablationSuite(), quickSuite()};
   return all;
 }
 
@@ -103,6 +130,12 @@ const SuiteTask& suiteTask(const Suite& suite, const std::string& task) {
       fmt::format("suite '{}' has no task '{}' (it has: {})", suite.name, task, fmt::join(known, ", ")));
 }
 
+const SuiteVariant* findVariant(const Suite& suite, const std::string& name) {
+  for (const SuiteVariant& v : suite.variants)
+    if (v.name == name) return &v;
+  return nullptr;
+}
+
 std::string describeSuite(const Suite& suite) {
   std::string out = fmt::format("suite {}: {}\n", suite.name, suite.title);
   for (const SuiteTask& t : suite.tasks) {
@@ -117,6 +150,12 @@ std::string describeSuite(const Suite& suite) {
       "  executor: friction_spread {}, mass_spread {}, size_spread {}, position_noise {} m, yaw_noise {} rad, "
       "disturbance_period {} s\n",
       p.friction_spread, p.mass_spread, p.size_spread, p.position_noise, p.yaw_noise, p.disturbance_period);
+  for (const SuiteVariant& v : suite.variants)
+    out += fmt::format("  variant {}: {} without {} ({}{}{})\n", v.name, v.planner, v.ingredient, fmt::join(v.params, " "),
+                       v.params.empty() || v.reference_params.empty() ? "" : " ",
+                       v.reference_params.empty() ? ""
+                                                  : fmt::format("{} as {}", fmt::join(v.reference_params, " "),
+                                                                v.reference_planner));
   out += fmt::format("  planner parameters: {}\n", suite.params.empty() ? "defaults" : fmt::format("{}", fmt::join(suite.params, " ")));
   return out;
 }

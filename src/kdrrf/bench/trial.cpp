@@ -29,7 +29,7 @@ std::string trialKey(const std::string& suite, const std::string& task, const st
   return fmt::format("{}/{}/{}/seed-{}", suite, task, planner, scene_seed);
 }
 
-std::string Trial::key() const { return trialKey(suite, task, planner, scene_seed); }
+std::string Trial::key() const { return trialKey(suite, task, variant.empty() ? planner : variant, scene_seed); }
 
 std::uint64_t Trial::plannerSeed() const { return deriveSeed(trialSeed(task, scene_seed), 0); }
 
@@ -55,6 +55,7 @@ nlohmann::json Trial::settings() const {
   return {{"suite", suite},
           {"task", task},
           {"planner", planner},
+          {"variant", variant},
           {"scene_seed", scene_seed},
           {"scene", toJson(scene)},
           {"budget_s", budget_s},
@@ -85,22 +86,47 @@ std::vector<Trial> planTrials(const Suite& suite, const TrialRequest& request) {
     if (std::find(planners.begin(), planners.end(), p) == planners.end()) planners.push_back(p);
   const int trials = request.trials > 0 ? request.trials : suite.trials;
 
+  for (const std::string& name : planners)
+    if (!findVariant(suite, name) && std::find(plannerNames().begin(), plannerNames().end(), name) == plannerNames().end())
+      throw std::invalid_argument(fmt::format("unknown planner '{}' (known: {}{}{})", name, fmt::join(plannerNames(), ", "),
+                                              suite.variants.empty() ? "" : "; variants of this suite: ",
+                                              fmt::join(suite.planners, ", ")));
+
+  // The parameters of a planner or variant on a task, the suite's and the user's overrides applied.
+  const auto paramsOf = [&](const std::string& planner, const SuiteVariant* variant, const std::string& task) {
+    ParamSet p = plannerParams(planner, task);
+    if (variant) {
+      for (const std::string& a : variant->params) p.setAssignment(a);
+      const ParamSet reference = variant->reference_planner.empty() ? p : plannerParams(variant->reference_planner, task);
+      for (const std::string& name : variant->reference_params) p.set(name, reference.text(name));
+    }
+    for (const std::string& a : suite.params) p.setAssignment(a);
+    for (const std::string& a : request.params) p.setAssignment(a);
+    return p;
+  };
+
   std::vector<Trial> out;
   for (const SuiteTask* t : tasks) {
     // Parameters once per planner and task: errors surface before anything runs.
     std::vector<ParamSet> params;
-    for (const std::string& planner : planners) {
-      ParamSet p = plannerParams(planner, t->task);
-      for (const std::string& a : suite.params) p.setAssignment(a);
-      for (const std::string& a : request.params) p.setAssignment(a);
-      params.push_back(std::move(p));
+    std::vector<std::string> bases, variants;
+    for (const std::string& name : planners) {
+      const SuiteVariant* v = findVariant(suite, name);
+      bases.push_back(v ? v->planner : name);
+      variants.push_back(v ? name : "");
+      params.push_back(paramsOf(bases.back(), v, t->task));
+      // A variant that changes nothing on this task would repeat its planner's trials.
+      if (v && params.back().toJson() == paramsOf(v->planner, nullptr, t->task).toJson()) {
+        params.pop_back(), bases.pop_back(), variants.pop_back();
+      }
     }
     for (int i = 0; i < trials; ++i) {
-      for (size_t k = 0; k < planners.size(); ++k) {
+      for (size_t k = 0; k < params.size(); ++k) {
         Trial trial;
         trial.suite = suite.name;
         trial.task = t->task;
-        trial.planner = planners[k];
+        trial.planner = bases[k];
+        trial.variant = variants[k];
         trial.index = i;
         trial.scene_seed = request.first_seed + static_cast<std::uint64_t>(i);
         trial.scene = t->scene;

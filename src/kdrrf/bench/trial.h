@@ -18,6 +18,7 @@ namespace kdrrf::bench {
 
 struct Trial {
   std::string suite, task, planner;
+  std::string variant;           // the suite's variant of `planner` (suite.h), "" for none
   int index = 0;                 // t: scene seed = first seed + t
   std::uint64_t scene_seed = 0;
   GeneratorOptions scene;
@@ -25,6 +26,7 @@ struct Trial {
   ParamSet params;               // the planner's parameters with the suite's and the user's overrides
   ExecutorPerturbation perturbation;
 
+  // "suite/task/L/seed-S" with L the variant's name, else the planner's.
   std::string key() const;
   // Seeds of the planner and of the executor: functions of (task, scene seed) only, so every
   // planner sees the same executor noise on a trial and a trial replays whatever the scheduling.
@@ -50,8 +52,10 @@ struct TrialRequest {
 };
 
 // The trials in a fixed order: task (suite order), then trial index, then planner (request
-// order). Throws std::invalid_argument for a task the suite lacks, an unknown planner, a bad
-// budget scale, and ParamError for a bad parameter.
+// order). A name is a registered planner or one of the suite's variants; a variant whose
+// parameters equal its planner's on a task is not run there (the report says so). Throws
+// std::invalid_argument for a task the suite lacks, an unknown planner, a bad budget scale, and
+// ParamError for a bad parameter.
 std::vector<Trial> planTrials(const Suite& suite, const TrialRequest& request);
 
 nlohmann::json toJson(const GeneratorOptions& options);

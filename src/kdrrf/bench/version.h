@@ -4,6 +4,9 @@
 
 namespace kdrrf::bench {
 
-inline constexpr const char* kVersion = "0.1.0";
+inline constexpr const char* kVersion = "0.2.0";
+// The git commit the build was configured from ("abc1234", "-dirty" when the tree had changes;
+// "unknown" outside a git checkout). CMakeLists.txt defines it for the one file that uses it.
+const char* gitCommit();
 
 }  // namespace kdrrf::bench

@@ -179,9 +179,10 @@ void addRunCommand(CLI::App& bench) {
   run->add_option("--tasks", args->request.tasks, "tasks to run (comma-separated; default: the suite's)")
       ->delimiter(',')
       ->check(CLI::IsMember(taskTypes()));
-  run->add_option("--planners", args->request.planners, "planners to run (comma-separated; default: the suite's)")
-      ->delimiter(',')
-      ->check(CLI::IsMember(plannerNames()));
+  // Checked against the registry and the suite's variants when the trials are planned.
+  run->add_option("--planners", args->request.planners,
+                  "planners or the suite's variants to run (comma-separated; default: the suite's)")
+      ->delimiter(',');
   run->add_option("--trials", args->request.trials, "trials per task and planner (default: the suite's)")
       ->check(CLI::PositiveNumber);
   run->add_option("--budget-scale", args->request.budget_scale, "multiply every planning-time budget")

@@ -34,7 +34,8 @@ void registerPlanCommand(CLI::App& app) {
       ->check(CLI::IsMember(taskTypes()))
       ->capture_default_str();
   list->callback([planner, task] {
-    fmt::print("{} on {}:\n{}", *planner, *task, plannerParams(*planner, *task).describe());
+    const PlannerPreset preset = plannerPreset(*planner, *task);
+    fmt::print("{} on {}:\n{}\n{}", *planner, *task, toParams(preset).describe(), describePreset(preset));
   });
 
   auto opts = std::make_shared<PlanOptions>();

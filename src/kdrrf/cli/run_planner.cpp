@@ -11,7 +11,7 @@
 namespace kdrrf::cli {
 
 void addPlanOptions(CLI::App& cmd, PlanOptions& opts) {
-  cmd.add_option("--planner", opts.planner, "kdrrf | kdrrf-uniform | dhrrt | kdrrt | r-kdrrt")
+  cmd.add_option("--planner", opts.planner, "kdrrf | kdrrf-uniform | dhrrt | kdrrt | r-kdrrt | kdrrf-guided | dhrrt-guided")
       ->check(CLI::IsMember(plannerNames()))
       ->capture_default_str();
   cmd.add_option("--seed", opts.seed, "seed of every random choice")->capture_default_str();

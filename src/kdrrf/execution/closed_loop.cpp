@@ -1,5 +1,6 @@
 #include "kdrrf/execution/closed_loop.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -33,6 +34,22 @@ void measurePaths(RunResult& r) {
   }
 }
 
+// The largest object displacement over any one transit: frames of a transit run from the frame
+// before its first transit frame (where it starts) to its last transit frame.
+void measureTransitDisplacement(RunResult& r) {
+  const auto& frames = r.trajectory;
+  for (size_t k = 1; k < frames.size(); ++k) {
+    if (frames[k].phase != TrajectoryFrame::Phase::Transit || frames[k - 1].phase == TrajectoryFrame::Phase::Transit)
+      continue;
+    size_t end = k;
+    while (end + 1 < frames.size() && frames[end + 1].phase == TrajectoryFrame::Phase::Transit) ++end;
+    const std::vector<Pose2>& a = frames[k - 1].objects;
+    const std::vector<Pose2>& b = frames[end].objects;
+    for (size_t i = 0; i < a.size() && i < b.size(); ++i)
+      r.max_transit_displacement_m = std::max(r.max_transit_displacement_m, std::hypot(b[i].x - a[i].x, b[i].y - a[i].y));
+  }
+}
+
 }  // namespace
 
 RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& executor, const RunOptions& options) {
@@ -41,7 +58,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   result.scene = planner.world().scene().name;
   result.scene_yaml = sceneToYaml(planner.world().scene());
   result.budget_s = options.budget_s;
-  PlanningClock clock;
+  PlanningClock clock(options.clock);
   const TerminationCondition ptc = planningBudget(clock, options.budget_s, options.cancel);
 
   State q = executor.observe();
@@ -126,6 +143,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   result.trajectory = executor.trajectory();
   if (!result.trajectory.empty()) result.execution_time_s = result.trajectory.back().time;
   measurePaths(result);
+  measureTransitDisplacement(result);
   return result;
 }
 

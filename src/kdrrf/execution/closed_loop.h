@@ -51,6 +51,9 @@ struct RunResult {
   double transit_path_length_m = 0;    // tool centre point path length in transit
   double rearrange_path_length_m = 0;  // tool centre point path length while rearranging
   double transit_joint_length_rad = 0;
+  // The largest displacement of any object between the first and the last frame of one transit:
+  // a transit lies in Q^R_free and should move nothing.
+  double max_transit_displacement_m = 0;
   double heuristic_start = 0, heuristic_final = 0;
   State final_state;
   std::vector<CycleRecord> cycles;
@@ -64,6 +67,7 @@ struct RunOptions {
   double budget_s = 180;
   const std::atomic<bool>* cancel = nullptr;
   CycleCallback on_cycle;
+  TimeSource clock;  // what planning time is measured with; empty: the steady wall clock
 };
 
 RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& executor, const RunOptions& options);

@@ -92,6 +92,7 @@ json toJson(const RunResult& r) {
           {"num_cycles", r.cycles.size()},
           {"ee_path_length_m", {{"transit", r.transit_path_length_m}, {"rearrange", r.rearrange_path_length_m}}},
           {"transit_joint_length_rad", r.transit_joint_length_rad},
+          {"max_transit_displacement_m", r.max_transit_displacement_m},
           {"heuristic_start", r.heuristic_start},
           {"heuristic_final", r.heuristic_final},
           {"final_state", toJson(r.final_state)},

@@ -44,6 +44,7 @@ class Forest {
   const JointPath& transit(int tree) const { return transits_[tree]; }
   int latest() const { return size() - 1; }
   int treeSize(int tree) const { return tree_sizes_[tree]; }
+  const StateMetric& metric() const { return metric_; }
 
   // The node nearest (state, tcp) under the metric, over every tree.
   int nearest(const State& state, const Pose2& tcp) const;

@@ -34,8 +34,9 @@ ParamSet forestPlannerParams() {
   p.declareReal("max_linear_speed", 0.2, 1e-3, 1.0, "m/s, bound on |vx| and |vy|");
   p.declareReal("max_angular_speed", 1.0, 1e-3, 10.0, "rad/s, bound on |omega|");
   p.declareReal("min_manipulability", 0.01, 0.0, 1.0, "Jacobian projection fails below sqrt(det(J J^T))");
-  p.declareChoice("root_sampling", "task", {"uniform", "task"}, "object selection for roots: uniform or task-oriented");
-  p.declareChoice("stretch", "exp", {"exp", "power"}, "f of task-oriented sampling: e^x or x^k");
+  p.declareChoice("root_selection", "task", {"uniform", "task"},
+                  "which object a root is sampled near: uniform P(i) = 1/N or task-oriented (Sec. IV-A)");
+  p.declareChoice("stretch", "exp", {"exp", "power"}, "f of task-oriented selection: e^x or x^k");
   p.declareReal("stretch_power", 2.0, 0.0, 100.0, "k of the power stretch");
   p.declareReal("root_min_distance", 0.05, 0.0, 1.0, "m, nearest a sampled root's tool is to its object");
   p.declareReal("root_max_distance", 0.12, 0.0, 1.0, "m, farthest a sampled root's tool is from its object");
@@ -44,7 +45,9 @@ ParamSet forestPlannerParams() {
   p.declareInt("transit_iterations", 2000, 1, 10000000, "RRT-Connect iterations per ExistsPath query");
   p.declareReal("transit_time_limit", 2.0, 1e-3, 600.0, "s, safety net per ExistsPath query");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
-  p.declareReal("descent_bias", 0.5, 0.0, 1.0, "probability that q_rand moves its object along -grad h");
+  p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
+                  "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");
+  p.declareReal("descent_bias", 0.0, 0.0, 1.0, "probability that q_rand moves its object along -grad h (ours)");
   p.declareReal("tool_near_object", 0.8, 0.0, 1.0, "probability that q_rand's tool is near its object");
   p.declareReal("yaw_weight", 0.05, 0.0, 10.0, "m/rad, weight of the tool yaw in the state distance");
   p.declareReal("object_weight", 1.0, 0.0, 100.0, "weight of object positions in the state distance");
@@ -52,12 +55,48 @@ ParamSet forestPlannerParams() {
   return p;
 }
 
+ForestSettings ForestSettings::from(const ParamSet& p) {
+  ForestSettings s;
+  s.trees = static_cast<int>(p.integer("trees"));
+  s.transit = p.boolean("transit");
+  s.goal_horizon = p.choice("horizon") == "goal";
+  s.replan = p.boolean("replan");
+  s.progress = p.real("progress");
+  s.max_forest_size = p.integer("max_forest_size");
+  s.controls = p.integer("controls");
+  s.steered_controls = std::min(p.integer("steered_controls"), s.controls);
+  s.control_duration = p.real("control_duration");
+  s.max_linear_speed = p.real("max_linear_speed");
+  s.max_angular_speed = p.real("max_angular_speed");
+  s.roots.selection = p.choice("root_selection");
+  s.roots.stretch = p.choice("stretch");
+  s.roots.power = p.real("stretch_power");
+  s.roots.min_distance = p.real("root_min_distance");
+  s.roots.max_distance = p.real("root_max_distance");
+  s.root_attempts = p.integer("root_attempts");
+  s.ik_restarts = static_cast<int>(p.integer("ik_restarts"));
+  s.guided_rand_object = p.choice("rand_object_selection") == "task";
+  s.object_sample_radius = p.real("object_sample_radius");
+  s.descent_bias = p.real("descent_bias");
+  s.tool_near_object = p.real("tool_near_object");
+  s.record_forest = p.boolean("record_forest");
+  if (s.roots.min_distance > s.roots.max_distance)
+    throw ParamError("parameter 'root_min_distance' must not exceed 'root_max_distance'");
+  if (!s.goal_horizon && s.max_forest_size <= s.trees) throw ParamError("parameter 'max_forest_size' must exceed 'trees'");
+  return s;
+}
+
+bool ForestSettings::readsGradient() const {
+  const bool roots_read = transit && trees > 1 && roots.selection == "task";
+  return roots_read || guided_rand_object || descent_bias > 0;
+}
+
 namespace {
 
-TransitionParams transitionParams(const ParamSet& p) {
+TransitionParams transitionParams(const ForestSettings& s, const ParamSet& p) {
   TransitionParams t;
-  t.max_linear_speed = p.real("max_linear_speed");
-  t.max_angular_speed = p.real("max_angular_speed");
+  t.max_linear_speed = s.max_linear_speed;
+  t.max_angular_speed = s.max_angular_speed;
   t.min_manipulability = p.real("min_manipulability");
   return t;
 }
@@ -82,20 +121,12 @@ ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet para
     : world_(world),
       task_(task),
       params_(std::move(params)),
+      settings_(ForestSettings::from(params_)),
       rng_(seed),
       data_(world.makeData()),
-      gamma_(world, transitionParams(params_)),
+      gamma_(world, transitionParams(settings_, params_)),
       transit_(world, transitParams(params_), deriveSeed(seed, 1)),
       forest_(metricParams(params_)) {
-  root_params_.selection = params_.choice("root_sampling");
-  root_params_.stretch = params_.choice("stretch");
-  root_params_.power = params_.real("stretch_power");
-  root_params_.min_distance = params_.real("root_min_distance");
-  root_params_.max_distance = params_.real("root_max_distance");
-  if (root_params_.min_distance > root_params_.max_distance)
-    throw ParamError("parameter 'root_min_distance' must not exceed 'root_max_distance'");
-  if (params_.choice("horizon") == "dynamic" && params_.integer("max_forest_size") <= params_.integer("trees"))
-    throw ParamError("parameter 'max_forest_size' must exceed 'trees'");
   gamma_.stepsFor(controlDuration());  // throws if the duration is not a multiple of the timestep
 }
 
@@ -108,7 +139,7 @@ Pose2 ForestPlanner::toolPose(const State& q) {
 std::optional<MotionSegment> ForestPlanner::plan(const State& current, const TerminationCondition& ptc) {
   stats_ = CycleStats{};
   // Without transit motions every node descends from the current state, so it must be on M.
-  if (!params_.boolean("transit")) {
+  if (!settings_.transit) {
     const std::string off = gamma_.manifoldError(data_.get(), current);
     if (!off.empty())
       throw std::invalid_argument("planner without transit motions (transit=false): " + off +
@@ -120,8 +151,15 @@ std::optional<MotionSegment> ForestPlanner::plan(const State& current, const Ter
   stats_.heuristic_start = current_h_;
   stats_.heuristic_best = current_h_;
   rand_state_ = current;
-  gradients_ = task_.objectGradients(current, tcp);
-  object_probabilities_ = objectSelectionProbabilities(task_, current, tcp, root_params_);
+  // The gradient is read only by the choices that use it: a planner whose roots and q_rand ignore
+  // the heuristic's gradient (dhRRT) never evaluates it.
+  const int n = current.numObjects();
+  gradients_.assign(n, Eigen::Vector3d::Zero());
+  if (settings_.readsGradient()) gradients_ = task_.objectGradients(current, tcp);
+  root_probabilities_ = objectSelectionProbabilities(gradients_, settings_.roots);
+  RootSamplingParams rand_choice = settings_.roots;
+  rand_choice.selection = settings_.guided_rand_object ? "task" : "uniform";
+  rand_probabilities_ = objectSelectionProbabilities(gradients_, rand_choice);
 
   spawnForest(current, tcp, ptc);
   std::optional<MotionSegment> segment;
@@ -147,19 +185,17 @@ std::optional<MotionSegment> ForestPlanner::plan(const State& current, const Ter
 void ForestPlanner::spawnForest(const State& current, const Pose2& tcp, const TerminationCondition& ptc) {
   forest_.clear();
   forest_.addRoot(current, tcp, current_h_, {});
-  if (!params_.boolean("transit")) return;
+  if (!settings_.transit) return;
 
   transit_.setObstacles(current);
   PlanarIkOptions ik;
-  ik.random_restarts = static_cast<int>(params_.integer("ik_restarts"));
+  ik.random_restarts = settings_.ik_restarts;
   const double height = world_.scene().robot.push_height;
-  const int trees = static_cast<int>(params_.integer("trees"));
-  const long attempts = params_.integer("root_attempts");
-  for (int t = 1; t < trees; ++t) {
-    for (long a = 0; a < attempts && !ptc(); ++a) {
+  for (int t = 1; t < settings_.trees; ++t) {
+    for (long a = 0; a < settings_.root_attempts && !ptc(); ++a) {
       ++stats_.root_attempts;
-      const int object = sampleIndex(object_probabilities_, rng_);
-      const Pose2 pose = sampleToolPoseNear(current.object(object), root_params_, rng_);
+      const int object = sampleIndex(root_probabilities_, rng_);
+      const Pose2 pose = sampleToolPoseNear(current.object(object), settings_.roots, rng_);
       if (!world_.onTable(pose.x, pose.y)) {
         ++stats_.roots_rejected_ik;
         continue;
@@ -190,8 +226,9 @@ void ForestPlanner::spawnForest(const State& current, const Pose2& tcp, const Te
 }
 
 // SampleState of Alg. 3 (left open by the paper). q_rand keeps the objects where they are now except
-// one, chosen as roots choose theirs (P(i)), which is displaced up to object_sample_radius: with
-// probability descent_bias along -grad_{q_i} h (towards the goal), otherwise in a random direction.
+// one, chosen uniformly (or, guided, as roots choose theirs by P(i)), which is displaced up to
+// object_sample_radius in a random direction (guided: with probability descent_bias along
+// -grad_{q_i} h, towards the goal).
 // The tool is sampled near that object with probability tool_near_object, otherwise anywhere over
 // the table. Sampling every object's pose would make q_rand meaningless in clutter; sampling only
 // the tool would rarely ask the trees to move an object.
@@ -202,16 +239,18 @@ void ForestPlanner::sampleRandomState() {
                uniform(rng_, t.center_y - t.size_y / 2, t.center_y + t.size_y / 2), uniform(rng_, -kPi, kPi)};
   if (current_.numObjects() == 0) return;
 
-  const int i = sampleIndex(object_probabilities_, rng_);
+  const int i = sampleIndex(rand_probabilities_, rng_);
   Pose2 p = current_.object(i);
-  const double r = params_.real("object_sample_radius") * std::sqrt(uniform(rng_, 0, 1));
-  const Eigen::Vector2d g = gradients_[i].head<2>();
+  const double r = settings_.object_sample_radius * std::sqrt(uniform(rng_, 0, 1));
   double a = uniform(rng_, -kPi, kPi);
-  if (g.norm() > 1e-12 && uniform(rng_, 0, 1) < params_.real("descent_bias")) a = std::atan2(-g.y(), -g.x());
+  if (settings_.descent_bias > 0) {
+    const Eigen::Vector2d g = gradients_[i].head<2>();
+    if (g.norm() > 1e-12 && uniform(rng_, 0, 1) < settings_.descent_bias) a = std::atan2(-g.y(), -g.x());
+  }
   p.x += r * std::cos(a), p.y += r * std::sin(a);
   rand_state_.setObject(i, p);
-  if (uniform(rng_, 0, 1) < params_.real("tool_near_object")) {
-    const double rt = params_.real("object_sample_radius") * std::sqrt(uniform(rng_, 0, 1));
+  if (uniform(rng_, 0, 1) < settings_.tool_near_object) {
+    const double rt = settings_.object_sample_radius * std::sqrt(uniform(rng_, 0, 1));
     const double at = uniform(rng_, -kPi, kPi);
     rand_tcp_.x = p.x + rt * std::cos(at), rand_tcp_.y = p.y + rt * std::sin(at);
   }
@@ -224,20 +263,18 @@ bool ForestPlanner::expandForest() {
   ++stats_.expansions;
   sampleRandomState();
   const int near = forest_.nearest(rand_state_, rand_tcp_);
-  const StateMetric metric = metricParams(params_);
-  const double vmax = params_.real("max_linear_speed"), wmax = params_.real("max_angular_speed");
-  const double duration = controlDuration();
+  const StateMetric& metric = forest_.metric();
+  const double vmax = settings_.max_linear_speed, wmax = settings_.max_angular_speed;
 
   std::optional<TransitionResult> best;
   Twist2 best_control;
   double best_distance = std::numeric_limits<double>::infinity();
-  const long controls = params_.integer("controls");
-  const long steered = std::min(params_.integer("steered_controls"), controls);
-  for (long c = 0; c < controls; ++c) {
-    const Twist2 v = c < steered ? steerTowards(forest_.node(near).tcp, rand_tcp_, duration, vmax, wmax, c > 0)
-                                 : Twist2{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
+  for (long c = 0; c < settings_.controls; ++c) {
+    const Twist2 v = c < settings_.steered_controls
+                         ? steerTowards(forest_.node(near).tcp, rand_tcp_, c > 0)
+                         : Twist2{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
     ++stats_.rollouts;
-    TransitionResult r = gamma_(data_.get(), forest_.node(near).state, v, duration);
+    TransitionResult r = gamma_(data_.get(), forest_.node(near).state, v, settings_.control_duration);
     stats_.max_contacts = std::max(stats_.max_contacts, r.max_contacts);
     stats_.max_constraint_rows = std::max(stats_.max_constraint_rows, r.max_constraint_rows);
     if (!r.ok()) continue;
@@ -257,8 +294,9 @@ bool ForestPlanner::expandForest() {
 // The twist that would carry the tool from `from` to `to` in one control, scaled down as a whole
 // into the speed bounds so that its direction is kept. Steered controls after the first add a
 // little random spread so that they are not all the same rollout.
-Twist2 ForestPlanner::steerTowards(const Pose2& from, const Pose2& to, double duration, double vmax, double wmax,
-                                   bool spread) {
+Twist2 ForestPlanner::steerTowards(const Pose2& from, const Pose2& to, bool spread) {
+  const double duration = settings_.control_duration;
+  const double vmax = settings_.max_linear_speed, wmax = settings_.max_angular_speed;
   Twist2 v{(to.x - from.x) / duration, (to.y - from.y) / duration, wrapAngle(to.yaw - from.yaw) / duration};
   if (spread) {
     v.vx += uniform(rng_, -vmax, vmax) * 0.3, v.vy += uniform(rng_, -vmax, vmax) * 0.3;
@@ -277,10 +315,10 @@ std::optional<MotionSegment> ForestPlanner::evaluateProgress(int node) {
   SegmentReason reason = SegmentReason::Progress;
   if (task_.goal(n.state, n.tcp)) {
     chosen = node, reason = SegmentReason::Goal;
-  } else if (params_.choice("horizon") == "dynamic") {
-    if (current_h_ - n.heuristic > params_.real("progress"))
+  } else if (!settings_.goal_horizon) {
+    if (current_h_ - n.heuristic > settings_.progress)
       chosen = node, reason = SegmentReason::Progress;
-    else if (forest_.size() >= params_.integer("max_forest_size"))
+    else if (forest_.size() >= settings_.max_forest_size)
       chosen = forest_.bestLeaf(), reason = SegmentReason::ForestLimit;
   }
   if (chosen < 0) return std::nullopt;
@@ -307,7 +345,7 @@ MotionSegment ForestPlanner::extract(int node, SegmentReason reason) const {
 }
 
 void ForestPlanner::recordSnapshot(int chosen) {
-  if (!params_.boolean("record_forest")) return;
+  if (!settings_.record_forest) return;
   for (int i = 0; i < forest_.size(); ++i) {
     const ForestNode& n = forest_.node(i);
     stats_.node_xy.push_back({static_cast<float>(n.tcp.x), static_cast<float>(n.tcp.y)});

@@ -26,6 +26,29 @@ namespace kdrrf {
 // Every parameter of the engine, with its default and range. See docs/planners.md.
 ParamSet forestPlannerParams();
 
+// The engine's parameters, read once from its ParamSet so that no loop looks a name up.
+struct ForestSettings {
+  int trees = 5;
+  bool transit = true;
+  bool goal_horizon = false;  // horizon "goal" (kdRRT) rather than "dynamic"
+  bool replan = true;
+  double progress = 0.05;
+  long max_forest_size = 200;
+  long controls = 5, steered_controls = 0;
+  double control_duration = 0.2, max_linear_speed = 0.2, max_angular_speed = 1.0;
+  RootSamplingParams roots;
+  long root_attempts = 20;
+  int ik_restarts = 3;
+  bool guided_rand_object = false;  // q_rand's object by the roots' task-oriented P(i)
+  double object_sample_radius = 0.15, descent_bias = 0, tool_near_object = 0.8;
+  bool record_forest = false;
+
+  // Throws ParamError for combinations that no single range can refuse.
+  static ForestSettings from(const ParamSet& params);
+  // Whether any choice reads the task's gradient (task-oriented roots or a guided q_rand).
+  bool readsGradient() const;
+};
+
 // What one planning cycle did (reported per cycle in the run results).
 struct CycleStats {
   int forest_size = 0;
@@ -60,9 +83,10 @@ class ForestPlanner {
   const Forest& forest() const { return forest_; }
   const TransitionFunction& transition() const { return gamma_; }
   // Whether the closed loop replans after executing a segment (false for kdRRT).
-  bool replans() const { return params_.boolean("replan"); }
-  Twist2 steerTowards(const Pose2& from, const Pose2& to, double duration, double vmax, double wmax, bool spread);
-  double controlDuration() const { return params_.real("control_duration"); }
+  bool replans() const { return settings_.replan; }
+  const ForestSettings& settings() const { return settings_; }
+  Twist2 steerTowards(const Pose2& from, const Pose2& to, bool spread);
+  double controlDuration() const { return settings_.control_duration; }
 
   // The tool's planar pose at the arm joints of q (forward kinematics in the planner's model).
   Pose2 toolPose(const State& q);
@@ -78,18 +102,19 @@ class ForestPlanner {
   const World& world_;
   const Task& task_;
   ParamSet params_;
+  ForestSettings settings_;
   Rng rng_;
   MjDataPtr data_;
   TransitionFunction gamma_;
   TransitPlanner transit_;
   Forest forest_;
-  RootSamplingParams root_params_;
   CycleStats stats_;
 
   State current_;
   double current_h_ = 0;
-  std::vector<double> object_probabilities_;  // P(i) of Sec. IV-A at the current state
-  std::vector<Eigen::Vector3d> gradients_;    // grad_{q_i} h at the current state
+  std::vector<double> root_probabilities_;  // P(i) of Sec. IV-A at the current state
+  std::vector<double> rand_probabilities_;  // q_rand's object choice: uniform, or P(i) when guided
+  std::vector<Eigen::Vector3d> gradients_;  // grad_{q_i} h at the current state, when a choice reads it
   State rand_state_;
   Pose2 rand_tcp_;
 };

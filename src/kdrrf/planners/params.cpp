@@ -91,6 +91,19 @@ long ParamSet::integer(const std::string& name) const { return static_cast<long>
 bool ParamSet::boolean(const std::string& name) const { return get(name, Kind::Bool).value != 0; }
 const std::string& ParamSet::choice(const std::string& name) const { return get(name, Kind::Choice).word; }
 
+std::string ParamSet::text(const std::string& name) const {
+  auto it = params_.find(name);
+  if (it == params_.end()) throw std::logic_error("no such parameter: " + name);
+  const Param& p = it->second;
+  switch (p.kind) {
+    case Kind::Real: return fmt::format("{}", p.value);
+    case Kind::Int: return fmt::format("{}", static_cast<long>(p.value));
+    case Kind::Bool: return p.value != 0 ? "true" : "false";
+    case Kind::Choice: return p.word;
+  }
+  return "";
+}
+
 nlohmann::json ParamSet::toJson() const {
   nlohmann::json j = nlohmann::json::object();
   for (const auto& [name, p] : params_) {

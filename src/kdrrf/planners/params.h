@@ -38,6 +38,8 @@ class ParamSet {
   bool boolean(const std::string& name) const;
   const std::string& choice(const std::string& name) const;
   bool has(const std::string& name) const { return params_.count(name) > 0; }
+  // The value as text that set() reads back to the same value.
+  std::string text(const std::string& name) const;
 
   // All parameters with their current values (numbers as numbers, words as strings).
   nlohmann::json toJson() const;

@@ -1,21 +1,27 @@
-// The one place where planners are registered and chosen by name. Each name is a configuration of
-// the single forest engine (planners/forest_planner.h), with task-dependent defaults:
-//   kdrrf          N_tree = 5, transit motions, dynamic horizon, task-oriented roots
+// The one place where planners are registered and chosen by name. Each name is a preset of the
+// single forest engine (planners/forest_planner.h) per task, every choice with its source
+// (planner_preset.h, docs/planners.md):
+//   kdrrf          N_tree = 5, transit motions, dynamic horizon, task-oriented roots (ICRA 2023)
 //   kdrrf-uniform  as kdrrf with uniform root selection
 //   dhrrt          one tree at the current state, no transit, dynamic horizon (IROS 2022)
 //   kdrrt          one tree grown until the goal, executed open loop (King et al. 2015)
 //   r-kdrrt        kdrrt that observes and replans when the goal does not hold
+//   kdrrf-guided   kdrrf with our measured additions (stretch, gradient-guided q_rand, steering)
+//   dhrrt-guided   dhrrt with the same additions to q_rand and the controls
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "kdrrf/planners/params.h"
+#include "kdrrf/planners/planner_preset.h"
 
 namespace kdrrf {
 
 const std::vector<std::string>& plannerNames();
-// The parameters of `planner` on `task_type`; throws ParamError for an unknown planner name.
+// The preset of `planner` on `task_type`; throws ParamError for an unknown planner or task type.
+PlannerPreset plannerPreset(const std::string& planner, const std::string& task_type);
+// toParams(plannerPreset(planner, task_type)).
 ParamSet plannerParams(const std::string& planner, const std::string& task_type);
 
 }  // namespace kdrrf

@@ -5,14 +5,13 @@
 
 namespace kdrrf {
 
-std::vector<double> objectSelectionProbabilities(const Task& task, const State& q, const Pose2& tcp,
+std::vector<double> objectSelectionProbabilities(const std::vector<Eigen::Vector3d>& grad,
                                                  const RootSamplingParams& params) {
-  const int n = q.numObjects();
+  const int n = static_cast<int>(grad.size());
   std::vector<double> p(n, n > 0 ? 1.0 / n : 0.0);
   if (params.selection == "uniform" || n == 0) return p;
   if (params.selection != "task") throw std::invalid_argument("root selection must be uniform or task");
 
-  const std::vector<Eigen::Vector3d> grad = task.objectGradients(q, tcp);
   double z = 0;
   for (int i = 0; i < n; ++i) {
     const double g = grad[i].norm();

@@ -19,9 +19,10 @@ struct RootSamplingParams {
   double max_distance = 0.12;      // m
 };
 
-// P(i) for every object. With the power stretch and every gradient zero, Z = 0: the distribution
-// falls back to uniform rather than being undefined.
-std::vector<double> objectSelectionProbabilities(const Task& task, const State& q, const Pose2& tcp,
+// P(i) for every object from grad_{q_i} h (`gradients`, one per object; unread when the selection is
+// uniform). With the power stretch and every gradient zero, Z = 0: the distribution falls back to
+// uniform rather than being undefined, and so it does when Z is not finite.
+std::vector<double> objectSelectionProbabilities(const std::vector<Eigen::Vector3d>& gradients,
                                                  const RootSamplingParams& params);
 
 // Draws an index from a discrete distribution (probabilities summing to 1) by inverting its CDF.

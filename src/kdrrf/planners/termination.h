@@ -10,21 +10,29 @@ namespace kdrrf {
 
 using TerminationCondition = std::function<bool()>;
 
-// Accumulates the wall time spent planning across the cycles of a run (execution excluded).
+// A monotonic time in seconds. The default is the steady wall clock; tests give a clock of their
+// own (one that advances on every read, say) so that a budget cuts a run at a point that does not
+// depend on the machine's load.
+using TimeSource = std::function<double()>;
+
+inline double steadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Accumulates the time spent planning across the cycles of a run (execution excluded).
 class PlanningClock {
  public:
-  void start() { started_ = Clock::now(), running_ = true; }
+  explicit PlanningClock(TimeSource now = steadySeconds) : now_(now ? std::move(now) : TimeSource(steadySeconds)) {}
+  void start() { started_ = now_(), running_ = true; }
   void stop() {
-    if (running_) total_ += std::chrono::duration<double>(Clock::now() - started_).count();
+    if (running_) total_ += now_() - started_;
     running_ = false;
   }
-  double elapsed() const {
-    return total_ + (running_ ? std::chrono::duration<double>(Clock::now() - started_).count() : 0.0);
-  }
+  double elapsed() const { return total_ + (running_ ? now_() - started_ : 0.0); }
 
  private:
-  using Clock = std::chrono::steady_clock;
-  Clock::time_point started_{};
+  TimeSource now_;
+  double started_ = 0;
   double total_ = 0;
   bool running_ = false;
 };

@@ -1,0 +1,195 @@
+// Planner presets: the named planners do what their papers say (dhRRT never reads the heuristic's
+// gradient, kdRRF's roots follow the paper's stretch rule per task), our additions are the only
+// difference between a planner and its guided twin, and the planning budget only cuts a run.
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+#include "kdrrf/execution/closed_loop.h"
+#include "kdrrf/execution/simulated_executor.h"
+#include "kdrrf/execution/simulated_run.h"
+#include "kdrrf/planners/planner_registry.h"
+#include "kdrrf/tasks/task_registry.h"
+
+namespace kdrrf {
+namespace {
+
+using testing::relocatingScene;
+using testing::sortingGoalsScene;
+
+// A task whose gradient is poisoned: every component NaN, and every call counted. Goal and
+// heuristic are the real task's.
+class PoisonedGradientTask : public Task {
+ public:
+  explicit PoisonedGradientTask(const Task& real) : real_(real) {}
+  std::string name() const override { return real_.name(); }
+  bool goal(const State& q, const Pose2& tcp) const override { return real_.goal(q, tcp); }
+  double heuristic(const State& q, const Pose2& tcp) const override { return real_.heuristic(q, tcp); }
+  std::vector<Eigen::Vector3d> objectGradients(const State& q, const Pose2&) const override {
+    ++calls;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return std::vector<Eigen::Vector3d>(q.numObjects(), Eigen::Vector3d(nan, nan, nan));
+  }
+  mutable std::atomic<int> calls{0};
+
+ private:
+  const Task& real_;
+};
+
+RunOptions budget(double seconds) {
+  RunOptions o;
+  o.budget_s = seconds;
+  return o;
+}
+
+// A closed-loop run against the exact executor with `task` standing for the scene's task.
+RunResult runWith(const Scene& scene, const Task& task, const std::string& planner_name, std::uint64_t seed,
+                  const RunOptions& options = budget(120)) {
+  World world(scene);
+  ForestPlanner planner(world, task, plannerParams(planner_name, scene.task.type), seed);
+  SimulatedExecutor executor(scene, world.initialState(), planner.transition().params(), {}, seed + 1);
+  return runClosedLoop(planner, task, executor, options);
+}
+
+void expectSameRun(const RunResult& a, const RunResult& b) {
+  EXPECT_EQ(a.outcome, b.outcome);
+  EXPECT_EQ(a.num_actions, b.num_actions);
+  EXPECT_EQ(a.final_state, b.final_state);
+  ASSERT_EQ(a.cycles.size(), b.cycles.size());
+  for (size_t k = 0; k < a.cycles.size(); ++k) {
+    EXPECT_EQ(a.cycles[k].controls, b.cycles[k].controls) << "cycle " << k;
+    EXPECT_EQ(a.cycles[k].transit_path, b.cycles[k].transit_path) << "cycle " << k;
+  }
+}
+
+// dhRRT's SampleState and controls never look at grad h: a poisoned gradient changes nothing, and
+// the gradient is not even evaluated. dhrrt-guided, which does read it, is the control.
+TEST(PresetFidelity, DhrrtNeverReadsTheGradient) {
+  for (const Scene& scene : {relocatingScene(), sortingGoalsScene()}) {
+    const auto real = makeTask(scene);
+    const PoisonedGradientTask poisoned(*real);
+    for (std::uint64_t seed : {3u, 8u}) {
+      const RunResult clean = runWith(scene, *real, "dhrrt", seed);
+      const RunResult dirty = runWith(scene, poisoned, "dhrrt", seed);
+      ASSERT_TRUE(clean.success) << scene.task.type << " seed " << seed;
+      const Pose2 tcp{dirty.trajectory.back().tcp[0], dirty.trajectory.back().tcp[1], dirty.trajectory.back().tcp[3]};
+      EXPECT_TRUE(real->goal(dirty.final_state, tcp)) << scene.task.type;
+      expectSameRun(clean, dirty);
+    }
+    EXPECT_EQ(poisoned.calls.load(), 0) << scene.task.type;
+    runWith(scene, poisoned, "dhrrt-guided", 3);
+    EXPECT_GT(poisoned.calls.load(), 0) << "dhrrt-guided reads the gradient, so the probe above can see a read";
+  }
+}
+
+// Sec. IV-A: f = e^x where the gradient vanishes for most objects (one target: grasping,
+// relocating), f = x^k where it is non-zero for all (sorting). Checked on the probabilities the
+// planner's own settings give for a gradient that is 1 on object 0 and 0 elsewhere.
+TEST(PresetFidelity, KdrrfRootsFollowThePaperStretchRule) {
+  const std::vector<Eigen::Vector3d> grad = {{1, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  const double e = std::exp(1.0);
+  for (const std::string& task : taskTypes()) {
+    const ForestSettings kd = ForestSettings::from(plannerParams("kdrrf", task));
+    EXPECT_EQ(kd.roots.selection, "task");
+    const std::vector<double> p = objectSelectionProbabilities(grad, kd.roots);
+    const bool single_target = task == "grasping" || task == "relocating";
+    // e^x: e / (e + 3) on the object with the gradient; x^2: all of it.
+    EXPECT_NEAR(p[0], single_target ? e / (e + 3) : 1.0, 1e-12) << task;
+    EXPECT_NEAR(p[1], single_target ? 1 / (e + 3) : 0.0, 1e-12) << task;
+    // Ours is the reverse, in kdrrf-guided only.
+    const ForestSettings guided = ForestSettings::from(plannerParams("kdrrf-guided", task));
+    EXPECT_NEAR(objectSelectionProbabilities(grad, guided.roots)[0], single_target ? 1.0 : e / (e + 3), 1e-12) << task;
+    // kdrrf-uniform picks every object alike.
+    const ForestSettings uniform = ForestSettings::from(plannerParams("kdrrf-uniform", task));
+    for (double pi : objectSelectionProbabilities(grad, uniform.roots)) EXPECT_DOUBLE_EQ(pi, 0.25);
+  }
+}
+
+// The faithful planners use the plain choices where the papers are silent, and a guided preset
+// differs from its faithful twin in our additions only.
+TEST(PresetFidelity, GuidedPresetsDifferInOurAdditionsOnly) {
+  const std::set<std::string> ours = {"stretch", "rand_object_selection", "descent_bias", "steered_controls"};
+  for (const std::string& task : taskTypes()) {
+    for (const std::string planner : {"kdrrf", "kdrrf-uniform", "dhrrt", "kdrrt", "r-kdrrt"}) {
+      const ForestSettings s = ForestSettings::from(plannerParams(planner, task));
+      EXPECT_FALSE(s.guided_rand_object) << planner << " on " << task;
+      EXPECT_EQ(s.descent_bias, 0.0) << planner << " on " << task;
+      EXPECT_EQ(s.steered_controls, 0) << planner << " on " << task;
+    }
+    for (const auto& [faithful, guided] : {std::pair{"kdrrf", "kdrrf-guided"}, std::pair{"dhrrt", "dhrrt-guided"}}) {
+      const nlohmann::json a = plannerParams(faithful, task).toJson(), b = plannerParams(guided, task).toJson();
+      std::set<std::string> changed;
+      for (const auto& [name, value] : a.items())
+        if (b.at(name) != value) changed.insert(name);
+      for (const std::string& name : changed) EXPECT_TRUE(ours.count(name)) << name << " on " << task;
+      EXPECT_TRUE(changed.count("rand_object_selection") && changed.count("descent_bias")) << task;
+      EXPECT_EQ(changed.count("steered_controls"), task == "sorting-goals" ? 1u : 0u) << task;
+    }
+  }
+}
+
+// Every choice of every preset says where it comes from, and the preset is what the engine gets.
+TEST(PresetFidelity, EveryChoiceNamesItsSource) {
+  for (const std::string& task : taskTypes())
+    for (const std::string& planner : plannerNames()) {
+      const PlannerPreset preset = plannerPreset(planner, task);
+      const ParamSet params = toParams(preset);
+      int choices = 0;
+      forEachChoice(preset, [&](const std::string& name, const std::string& value, const std::string& source) {
+        ++choices;
+        EXPECT_FALSE(source.empty()) << planner << " on " << task << ": " << name;
+        EXPECT_EQ(params.text(name), value) << planner << " on " << task << ": " << name;
+      });
+      EXPECT_GE(choices, 14);
+    }
+  EXPECT_THROW(plannerPreset("kdrrf", "stacking"), ParamError);
+  EXPECT_THROW(plannerPreset("rrt-star", "relocating"), ParamError);
+}
+
+// A clock that advances by a fixed step at every read: planning "time" is a count of the loop's
+// polls, the same on a busy machine as on an idle one.
+TimeSource steppingClock(double step) {
+  auto t = std::make_shared<double>(0.0);
+  return [t, step] { return *t += step; };
+}
+
+// Runs are deterministic and the budget only cuts them: a run that succeeded after T seconds of
+// planning succeeds, identically, with a budget of T, and fails with a budget of T / 2. So the
+// anytime curve "solved with planning_time_s <= b" is what a benchmark at budget b would report.
+TEST(Anytime, TheBudgetOnlyCutsARun) {
+  const Scene scene = relocatingScene();
+  const auto task = makeTask(scene);
+  for (std::uint64_t seed : {2u, 5u, 9u}) {
+    RunOptions full;
+    full.budget_s = 1e9;
+    full.clock = steppingClock(1e-3);
+    const RunResult a = runWith(scene, *task, "kdrrf", seed, full);
+    ASSERT_TRUE(a.success) << "seed " << seed;
+    const double t = a.planning_time_s;
+
+    RunOptions at_t = full;
+    at_t.budget_s = t;
+    at_t.clock = steppingClock(1e-3);
+    const RunResult b = runWith(scene, *task, "kdrrf", seed, at_t);
+    EXPECT_TRUE(b.success) << "seed " << seed;
+    EXPECT_DOUBLE_EQ(b.planning_time_s, t);
+    expectSameRun(a, b);
+
+    RunOptions half = full;
+    half.budget_s = t / 2;
+    half.clock = steppingClock(1e-3);
+    const RunResult c = runWith(scene, *task, "kdrrf", seed, half);
+    EXPECT_FALSE(c.success) << "seed " << seed;
+    EXPECT_EQ(c.outcome, RunOutcome::Budget);
+    // What it did execute is the start of the full run.
+    ASSERT_LE(c.cycles.size(), a.cycles.size());
+    for (size_t k = 0; k + 1 < c.cycles.size(); ++k) EXPECT_EQ(c.cycles[k].controls, a.cycles[k].controls);
+  }
+}
+
+}  // namespace
+}  // namespace kdrrf
