@@ -66,11 +66,3 @@ BENCHMARK(BM_GammaIntoClutter)->Arg(9)->Arg(20)->Arg(36)->Unit(benchmark::kMilli
 BENCHMARK(BM_GammaFreeMotion)->Arg(9)->Arg(20)->Arg(36)->Unit(benchmark::kMillisecond);
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  installMujocoHandlers();
-  benchmark::Initialize(&argc, argv);
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

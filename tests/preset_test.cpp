@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -188,6 +189,31 @@ TEST(Anytime, TheBudgetOnlyCutsARun) {
     // What it did execute is the start of the full run.
     ASSERT_LE(c.cycles.size(), a.cycles.size());
     for (size_t k = 0; k + 1 < c.cycles.size(); ++k) EXPECT_EQ(c.cycles[k].controls, a.cycles[k].controls);
+  }
+}
+
+// No clock but the planning budget enters a run: the same run, whole, with both cores idle and with
+// three threads spinning beside it (transit queries end on iterations, not on a time limit).
+TEST(Determinism, TheSameRunUnderLoad) {
+  const Scene scene = sortingGoalsScene();
+  const auto task = makeTask(scene);
+  const RunResult idle = runWith(scene, *task, "kdrrf", 4);
+  ASSERT_TRUE(idle.success);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> load;
+  for (int k = 0; k < 3; ++k)
+    load.emplace_back([&stop] {
+      volatile double x = 1;
+      while (!stop.load()) x = x * 1.0000001 + 1e-9;
+    });
+  const RunResult busy = runWith(scene, *task, "kdrrf", 4);
+  stop = true;
+  for (std::thread& t : load) t.join();
+  expectSameRun(idle, busy);
+  ASSERT_EQ(idle.trajectory.size(), busy.trajectory.size());
+  for (size_t k = 0; k < idle.trajectory.size(); ++k) {
+    EXPECT_EQ(idle.trajectory[k].robot, busy.trajectory[k].robot) << "frame " << k;
+    EXPECT_EQ(idle.trajectory[k].objects, busy.trajectory[k].objects) << "frame " << k;
   }
 }
 

@@ -135,6 +135,7 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
       addDistinct(g.machines, fmt::format("{} ({}), {} job{}", r->cpu, r->host, r->jobs, r->jobs == 1 ? "" : "s"));
       addDistinct(g.versions, r->version);
       g.refused_controls += r->num_refused_controls;
+      g.phases += r->phases;
       if (std::isfinite(r->max_transit_displacement_m))
         g.max_transit_displacement_m = std::isfinite(g.max_transit_displacement_m)
                                            ? std::max(g.max_transit_displacement_m, r->max_transit_displacement_m)
@@ -324,6 +325,26 @@ std::string markdownReport(const std::vector<GroupSummary>& groups) {
     out += rankTests(members);
     out += executionTable(members);
     if (known && !findSuite(suite).variants.empty()) out += ablationTable(findSuite(suite), members);
+  }
+  return out;
+}
+
+std::string phaseReport(const std::vector<GroupSummary>& groups) {
+  std::string out;
+  for (size_t i = 0; i < groups.size();) {
+    const std::string suite = groups[i].suite;
+    out += fmt::format("### Planning time by phase, suite {}\n\n", suite);
+    out += "| Task | Planner | Transit | IK | Rollouts | Nearest | Rest | Planning, all trials (s) |\n"
+           "|---|---|--:|--:|--:|--:|--:|--:|\n";
+    for (; i < groups.size() && groups[i].suite == suite; ++i) {
+      const GroupSummary& g = groups[i];
+      const PhaseTimes& p = g.phases;
+      const auto share = [&p](double v) { return p.total_s > 0 ? fmt::format("{:.1f} %", 100 * v / p.total_s) : "--"; };
+      out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.1f} |\n", g.task, g.planner, share(p.transit_s),
+                         share(p.ik_s), share(p.rollout_s), share(p.nearest_s), share(p.rest_s()), p.total_s);
+    }
+    out += "\nShares of the planners' own wall time (ForestPlanner::plan), summed over every trial; lines written "
+           "before phases were recorded count as zero.\n\n";
   }
   return out;
 }

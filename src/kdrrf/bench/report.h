@@ -31,6 +31,7 @@ struct GroupSummary {
   double wall_s = 0, cpu_s = 0;  // summed over the trials: their ratio shows an oversubscribed machine
   std::vector<std::string> machines, versions;  // distinct "cpu (host), J jobs" and code versions
   std::string first_finished, last_finished;
+  PhaseTimes phases;  // summed over the trials
 };
 
 // The seed of a group's bootstrap resampler: a function of (suite, task, label) only, so that a
@@ -42,6 +43,9 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
 
 // Markdown: one table per suite, with a heading and a note on the statistics.
 std::string markdownReport(const std::vector<GroupSummary>& groups);
+// Markdown: per suite, task and planner, the share of planning time in each phase (transit
+// queries, IK, rollouts, nearest neighbours, the rest) and the planning time they add up to.
+std::string phaseReport(const std::vector<GroupSummary>& groups);
 // CSV with a header row: plain numbers (empty when undefined), one row per group.
 std::string csvReport(const std::vector<GroupSummary>& groups);
 

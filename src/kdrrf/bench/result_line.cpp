@@ -7,6 +7,7 @@
 
 #include "kdrrf/bench/host_info.h"
 #include "kdrrf/bench/version.h"
+#include "kdrrf/execution/run_json.h"
 
 namespace kdrrf::bench {
 
@@ -66,6 +67,7 @@ json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, co
   line["num_transit_motions"] = run.num_transit_motions;
   line["num_refused_controls"] = run.num_refused_controls;
   line["max_transit_displacement_m"] = run.max_transit_displacement_m;
+  line["phases_s"] = toJson(run.phases);
   line["num_cycles"] = run.cycles.size();
   line["ee_path_length_m"] = {{"transit", run.transit_path_length_m}, {"rearrange", run.rearrange_path_length_m}};
   line["transit_joint_length_rad"] = run.transit_joint_length_rad;
@@ -88,6 +90,7 @@ json errorLine(const Trial& trial, const std::string& message, const TrialCost& 
   line["num_transit_motions"] = 0;
   line["num_refused_controls"] = 0;
   line["max_transit_displacement_m"] = nullptr;
+  line["phases_s"] = toJson(PhaseTimes{});
   line["num_cycles"] = 0;
   line["ee_path_length_m"] = {{"transit", 0.0}, {"rearrange", 0.0}};
   line["transit_joint_length_rad"] = 0.0;
@@ -171,6 +174,14 @@ TrialRecord parseRecord(const json& line) {
   r.host = text(line, "host");
   r.cpu = text(line, "cpu");
   r.finished_at = text(line, "finished_at");
+  if (line.contains("phases_s")) {
+    const json& p = field(line, "phases_s");
+    r.phases.transit_s = number(p, "transit");
+    r.phases.ik_s = number(p, "ik");
+    r.phases.rollout_s = number(p, "rollout");
+    r.phases.nearest_s = number(p, "nearest");
+    r.phases.total_s = number(p, "total");
+  }
   r.version = line.contains("kdrrf_version") ? text(line, "kdrrf_version") : "";
   if (line.contains("kdrrf_commit")) r.version += " (" + text(line, "kdrrf_commit") + ")";
   r.jobs = line.contains("jobs") ? integer<int>(line, "jobs") : 1;

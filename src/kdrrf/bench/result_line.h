@@ -52,6 +52,7 @@ struct TrialRecord {
   int num_actions = 0, num_transit_motions = 0, num_cycles = 0;
   int num_refused_controls = 0;           // 0 in lines written before it was recorded
   double max_transit_displacement_m = 0;  // NaN in lines written before it was recorded
+  PhaseTimes phases;                      // all zero in lines written before they were recorded
   int scene_objects = 0, scene_classes = 0;  // of the generated scene; 0 when unknown (an error line)
   double transit_path_m = 0, rearrange_path_m = 0, transit_joint_rad = 0;
   double heuristic_start = 0, heuristic_final = 0;

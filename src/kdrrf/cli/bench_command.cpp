@@ -228,15 +228,18 @@ void addReportCommand(CLI::App& bench) {
   auto format = std::make_shared<std::string>("md");
   auto output = std::make_shared<std::string>();
   auto plot = std::make_shared<std::string>();
+  auto phases = std::make_shared<bool>(false);
   CLI::App* report = bench.add_subcommand("report", "Print the paper's tables for results, with its figures beside");
   report->add_option("files", *files, "results files (several are merged)")->required();
   report->add_option("--format", *format, "md or csv")->check(CLI::IsMember({"md", "csv"}))->capture_default_str();
   report->add_option("-o,--output", *output, "write the table here instead of printing it");
   report->add_option("--plot", *plot, "also write an SVG of success rate against planning-time budget");
-  report->callback([files, format, output, plot] {
+  report->add_flag("--phases", *phases, "also give the share of planning time per phase (markdown)");
+  report->callback([files, format, output, plot, phases] {
     const std::vector<TrialRecord> records = loadRecords(*files);
     const std::vector<GroupSummary> groups = summarizeGroups(records);
-    const std::string table = *format == "csv" ? csvReport(groups) : markdownReport(groups);
+    std::string table = *format == "csv" ? csvReport(groups) : markdownReport(groups);
+    if (*phases) table += phaseReport(groups);
     if (output->empty()) {
       fmt::print("{}", table);
     } else {

@@ -90,6 +90,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
     clock.stop();
     rec.planning_time_s = clock.elapsed() - before;
     rec.stats = planner.stats();
+    result.phases += rec.stats.phases;
     if (!segment) {
       result.cycles.push_back(std::move(rec));
       if (options.on_cycle) options.on_cycle(result.cycles.back(), clock.elapsed());

@@ -54,6 +54,7 @@ struct RunResult {
   // The largest displacement of any object between the first and the last frame of one transit:
   // a transit lies in Q^R_free and should move nothing.
   double max_transit_displacement_m = 0;
+  PhaseTimes phases;  // summed over the cycles
   double heuristic_start = 0, heuristic_final = 0;
   State final_state;
   std::vector<CycleRecord> cycles;

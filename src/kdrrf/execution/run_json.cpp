@@ -13,6 +13,11 @@ json toJson(const State& q) {
   return {{"robot", q.robot()}, {"objects", objects}};
 }
 
+json toJson(const PhaseTimes& p) {
+  return {{"transit", p.transit_s}, {"ik", p.ik_s},   {"rollout", p.rollout_s},
+          {"nearest", p.nearest_s}, {"rest", p.rest_s()}, {"total", p.total_s}};
+}
+
 namespace {
 
 json toJson(const CycleRecord& c) {
@@ -31,7 +36,8 @@ json toJson(const CycleRecord& c) {
                 {"forest_bytes", c.stats.forest_bytes},
                 {"max_contacts", c.stats.max_contacts},
                 {"max_constraint_rows", c.stats.max_constraint_rows},
-                {"timed_out", c.stats.timed_out}};
+                {"timed_out", c.stats.timed_out},
+                {"phases_s", toJson(c.stats.phases)}};
   json out = {{"cycle", c.cycle},
               {"planning_time_s", c.planning_time_s},
               {"planned", c.planned},
@@ -93,6 +99,7 @@ json toJson(const RunResult& r) {
           {"ee_path_length_m", {{"transit", r.transit_path_length_m}, {"rearrange", r.rearrange_path_length_m}}},
           {"transit_joint_length_rad", r.transit_joint_length_rad},
           {"max_transit_displacement_m", r.max_transit_displacement_m},
+          {"phases_s", toJson(r.phases)},
           {"heuristic_start", r.heuristic_start},
           {"heuristic_final", r.heuristic_final},
           {"final_state", toJson(r.final_state)},

@@ -11,5 +11,7 @@ namespace kdrrf {
 
 nlohmann::json toJson(const RunResult& r);
 nlohmann::json toJson(const State& q);
+// {transit, ik, rollout, nearest, rest, total} in seconds.
+nlohmann::json toJson(const PhaseTimes& p);
 
 }  // namespace kdrrf

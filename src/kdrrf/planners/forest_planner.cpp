@@ -1,6 +1,7 @@
 #include "kdrrf/planners/forest_planner.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -43,7 +44,6 @@ ParamSet forestPlannerParams() {
   p.declareInt("root_attempts", 20, 1, 100000, "samples tried per root before giving up on it");
   p.declareInt("ik_restarts", 3, 0, 1000, "random restarts of the IK solver per root sample");
   p.declareInt("transit_iterations", 2000, 1, 10000000, "RRT-Connect iterations per ExistsPath query");
-  p.declareReal("transit_time_limit", 2.0, 1e-3, 600.0, "s, safety net per ExistsPath query");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
   p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
                   "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");
@@ -93,6 +93,19 @@ bool ForestSettings::readsGradient() const {
 
 namespace {
 
+// Adds the wall time of its scope to a phase's total.
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~PhaseTimer() { total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
+};
+
 TransitionParams transitionParams(const ForestSettings& s, const ParamSet& p) {
   TransitionParams t;
   t.max_linear_speed = s.max_linear_speed;
@@ -104,7 +117,6 @@ TransitionParams transitionParams(const ForestSettings& s, const ParamSet& p) {
 TransitParams transitParams(const ParamSet& p) {
   TransitParams t;
   t.max_iterations = p.integer("transit_iterations");
-  t.time_limit = p.real("transit_time_limit");
   return t;
 }
 
@@ -138,6 +150,7 @@ Pose2 ForestPlanner::toolPose(const State& q) {
 
 std::optional<MotionSegment> ForestPlanner::plan(const State& current, const TerminationCondition& ptc) {
   stats_ = CycleStats{};
+  const PhaseTimer whole(stats_.phases.total_s);
   // Without transit motions every node descends from the current state, so it must be on M.
   if (!settings_.transit) {
     const std::string off = gamma_.manifoldError(data_.get(), current);
@@ -200,16 +213,21 @@ void ForestPlanner::spawnForest(const State& current, const Pose2& tcp, const Te
         ++stats_.roots_rejected_ik;
         continue;
       }
-      const auto joints = solvePlanarIk(world_, data_.get(), pose, height, current.robot(), rng_, ik);
+      std::optional<panda::Joints> joints;
+      {
+        const PhaseTimer timer(stats_.phases.ik_s);
+        joints = solvePlanarIk(world_, data_.get(), pose, height, current.robot(), rng_, ik);
+      }
       if (!joints) {
         ++stats_.roots_rejected_ik;
         continue;
       }
+      PhaseTimer transit_timer(stats_.phases.transit_s);
       if (!transit_.isFree(*joints)) {
         ++stats_.roots_rejected_collision;
         continue;
       }
-      auto path = transit_.plan(current.robot(), *joints);
+      auto path = transit_.plan(current.robot(), *joints, ptc);
       if (!path) {
         ++stats_.roots_rejected_path;
         continue;
@@ -262,7 +280,11 @@ void ForestPlanner::sampleRandomState() {
 bool ForestPlanner::expandForest() {
   ++stats_.expansions;
   sampleRandomState();
-  const int near = forest_.nearest(rand_state_, rand_tcp_);
+  int near = -1;
+  {
+    const PhaseTimer timer(stats_.phases.nearest_s);
+    near = forest_.nearest(rand_state_, rand_tcp_);
+  }
   const StateMetric& metric = forest_.metric();
   const double vmax = settings_.max_linear_speed, wmax = settings_.max_angular_speed;
 
@@ -274,7 +296,12 @@ bool ForestPlanner::expandForest() {
                          ? steerTowards(forest_.node(near).tcp, rand_tcp_, c > 0)
                          : Twist2{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
     ++stats_.rollouts;
-    TransitionResult r = gamma_(data_.get(), forest_.node(near).state, v, settings_.control_duration);
+    std::optional<TransitionResult> rollout;
+    {
+      const PhaseTimer timer(stats_.phases.rollout_s);
+      rollout = gamma_(data_.get(), forest_.node(near).state, v, settings_.control_duration);
+    }
+    TransitionResult& r = *rollout;
     stats_.max_contacts = std::max(stats_.max_contacts, r.max_contacts);
     stats_.max_constraint_rows = std::max(stats_.max_constraint_rows, r.max_constraint_rows);
     if (!r.ok()) continue;
@@ -287,6 +314,7 @@ bool ForestPlanner::expandForest() {
   }
   const double h = task_.heuristic(best->state, best->tcp);
   stats_.heuristic_best = std::min(stats_.heuristic_best, h);
+  const PhaseTimer timer(stats_.phases.nearest_s);  // the insertion into the index
   forest_.addNode(near, std::move(best->state), best->tcp, best_control, h);
   return true;
 }

@@ -49,6 +49,19 @@ struct ForestSettings {
   bool readsGradient() const;
 };
 
+// Wall time of one planning cycle by phase, in seconds: transit queries (Q^R_free checks and
+// ExistsPath), IK of sampled roots, rollouts of Gamma, nearest-neighbour search and insertion, and
+// the cycle as a whole (the rest is total minus the parts). Measured only: no outcome reads them.
+struct PhaseTimes {
+  double transit_s = 0, ik_s = 0, rollout_s = 0, nearest_s = 0, total_s = 0;
+  double rest_s() const { return total_s - transit_s - ik_s - rollout_s - nearest_s; }
+  PhaseTimes& operator+=(const PhaseTimes& o) {
+    transit_s += o.transit_s, ik_s += o.ik_s, rollout_s += o.rollout_s, nearest_s += o.nearest_s,
+        total_s += o.total_s;
+    return *this;
+  }
+};
+
 // What one planning cycle did (reported per cycle in the run results).
 struct CycleStats {
   int forest_size = 0;
@@ -64,6 +77,7 @@ struct CycleStats {
   int chosen_tree = -1;
   size_t forest_bytes = 0;
   int max_contacts = 0, max_constraint_rows = 0;  // peak use of MuJoCo's buffers in the rollouts
+  PhaseTimes phases;
   // Forest snapshot for pictures (only when record_forest is on): tool x, y per node, parents.
   std::vector<std::array<float, 2>> node_xy;
   std::vector<int> node_parent, node_tree, chosen_branch;

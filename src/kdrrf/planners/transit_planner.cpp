@@ -1,6 +1,5 @@
 #include "kdrrf/planners/transit_planner.h"
 
-#include <chrono>
 #include <cmath>
 
 #include <ompl/base/ProblemDefinition.h>
@@ -35,15 +34,31 @@ double jointDistance(const panda::Joints& a, const panda::Joints& b) {
 }
 
 // Whether `ok` holds at every point of the straight joint-space segment a -> b, both ends included,
-// sampled at most `resolution` rad apart.
+// sampled at most `resolution` rad apart: the n + 1 points k / n, visited in bisection order (the
+// ends, then the middle of every interval still unvisited, level by level), so that an obstacle
+// in the middle of a long segment is met after a few checks rather than half of them. The set of
+// points, and so the answer, is that of a sweep from a to b.
 template <typename Predicate>
 bool holdsAlong(const panda::Joints& a, const panda::Joints& b, double resolution, Predicate ok) {
   const int n = std::max(1, static_cast<int>(std::ceil(jointDistance(a, b) / resolution)));
-  for (int k = 0; k <= n; ++k) {
+  const auto at = [&](int k) {
     const double t = static_cast<double>(k) / n;
     panda::Joints q;
     for (int j = 0; j < panda::kDof; ++j) q[j] = a[j] + t * (b[j] - a[j]);
-    if (!ok(q)) return false;
+    return ok(q);
+  };
+  if (!at(0) || !at(n)) return false;
+  // Intervals (lo, hi) whose ends are checked and whose inside is not, broadest first.
+  std::vector<std::pair<int, int>> level = {{0, n}}, next;
+  while (!level.empty()) {
+    next.clear();
+    for (const auto& [lo, hi] : level) {
+      if (hi - lo < 2) continue;
+      const int mid = lo + (hi - lo) / 2;
+      if (!at(mid)) return false;
+      next.push_back({lo, mid}), next.push_back({mid, hi});
+    }
+    level.swap(next);
   }
   return true;
 }
@@ -63,7 +78,12 @@ struct TransitPlanner::Ompl {
 };
 
 TransitPlanner::TransitPlanner(const World& world, TransitParams params, std::uint64_t seed)
-    : world_(world), params_(params), rng_(seed), data_(world.makeData()), ompl_(std::make_unique<Ompl>()) {
+    : world_(world),
+      params_(params),
+      rng_(seed),
+      data_(world.makeData()),
+      free_(world),
+      ompl_(std::make_unique<Ompl>()) {
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   ompl_->space = std::make_shared<ob::RealVectorStateSpace>(panda::kDof);
   ob::RealVectorBounds bounds(panda::kDof);
@@ -89,16 +109,13 @@ TransitPlanner::TransitPlanner(const World& world, TransitParams params, std::ui
 
 TransitPlanner::~TransitPlanner() = default;
 
-void TransitPlanner::setObstacles(const State& q) { world_.loadState(q, data_.get()); }
-
-bool TransitPlanner::isFree(const panda::Joints& q) {
-  ++checks_;
-  for (int j = 0; j < panda::kDof; ++j)
-    if (q[j] < panda::kJointLower[j] || q[j] > panda::kJointUpper[j]) return false;
-  setArm(world_, data_.get(), q);
-  const ContactSummary s = world_.collide(data_.get());
-  return s.validity == Validity::Valid && !s.robot_touches_object;
+void TransitPlanner::setObstacles(const State& q) {
+  world_.loadState(q, data_.get());
+  free_.setObstacles(q);
+  start_cached_ = false;
 }
+
+bool TransitPlanner::isFree(const panda::Joints& q) { return free_.isFree(q); }
 
 bool TransitPlanner::segmentFree(const panda::Joints& a, const panda::Joints& b, double resolution) {
   return holdsAlong(a, b, resolution, [this](const panda::Joints& q) { return isFree(q); });
@@ -117,26 +134,42 @@ std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
                                 tcp.position.z() + params_.retreat_height, from, rng_, ik);
   if (!up || !isFree(*up)) return std::nullopt;
   // Touching objects is allowed on the way up; the table, obstacles and the arm itself are not.
-  const bool valid = holdsAlong(from, *up, params_.final_check_resolution, [this](const panda::Joints& q) {
-    ++checks_;
-    setArm(world_, data_.get(), q);
-    return world_.collide(data_.get()).validity == Validity::Valid;
-  });
+  const bool valid = holdsAlong(from, *up, params_.final_check_resolution,
+                                [this](const panda::Joints& q) { return free_.isValidTouchingObjects(q); });
   if (!valid) return std::nullopt;
   return JointPath{from, *up};
 }
 
-std::optional<JointPath> TransitPlanner::plan(const panda::Joints& from, const panda::Joints& to) {
+const JointPath& TransitPlanner::startOf(const panda::Joints& from) {
+  if (start_cached_ && cached_from_ == from) return cached_start_;
+  cached_from_ = from;
+  start_cached_ = true;
+  if (isFree(from)) {
+    cached_start_ = {from};
+  } else {
+    // The retreat draws from rng_ (IK restarts): once per start, so a cycle's later queries see
+    // the same stream whatever the order of the earlier ones' outcomes.
+    auto lifted = retreat(from);
+    cached_start_ = lifted ? *lifted : JointPath{};
+  }
+  return cached_start_;
+}
+
+std::optional<JointPath> TransitPlanner::plan(const panda::Joints& from, const panda::Joints& to,
+                                              const std::function<bool()>& stop) {
   ++queries_;
   if (!isFree(to)) return std::nullopt;
-  if (!isFree(from)) {
-    auto lifted = retreat(from);
-    if (!lifted) return std::nullopt;
-    auto rest = plan(lifted->back(), to);
-    if (!rest) return std::nullopt;
-    lifted->insert(lifted->end(), rest->begin() + 1, rest->end());
-    return lifted;
-  }
+  const JointPath& start = startOf(from);
+  if (start.empty()) return std::nullopt;
+  auto rest = connect(start.back(), to, stop);
+  if (!rest || start.size() == 1) return rest;
+  JointPath path = start;
+  path.insert(path.end(), rest->begin() + 1, rest->end());
+  return path;
+}
+
+std::optional<JointPath> TransitPlanner::connect(const panda::Joints& from, const panda::Joints& to,
+                                                 const std::function<bool()>& stop) {
   // The straight line is the common case between nearby roots: no tree needed.
   if (segmentFree(from, to, params_.final_check_resolution)) return JointPath{from, to};
 
@@ -148,13 +181,11 @@ std::optional<JointPath> TransitPlanner::plan(const panda::Joints& from, const p
   auto rrt = std::make_shared<og::RRTConnect>(ompl_->si);
   rrt->setProblemDefinition(pdef);
   rrt->setup();
-  // The iteration bound is what ends a query in practice, so that a result does not depend on the
-  // machine's speed; the time limit is a safety net.
+  // The iteration bound ends a query, so that its answer does not depend on the machine's speed;
+  // only the planning budget (or a cancel) may end it sooner.
   long iterations = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(params_.time_limit);
-  const ob::PlannerTerminationCondition ptc([&] {
-    return ++iterations > params_.max_iterations || std::chrono::steady_clock::now() > deadline;
-  });
+  const ob::PlannerTerminationCondition ptc(
+      [&] { return ++iterations > params_.max_iterations || (stop && stop()); });
   const ob::PlannerStatus status = rrt->solve(ptc);
   if (status != ob::PlannerStatus::EXACT_SOLUTION) return std::nullopt;
 

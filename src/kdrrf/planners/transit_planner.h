@@ -4,11 +4,13 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
 
 #include "kdrrf/model/random.h"
+#include "kdrrf/world/free_space_check.h"
 #include "kdrrf/world/world.h"
 
 namespace kdrrf {
@@ -17,7 +19,6 @@ using JointPath = std::vector<panda::Joints>;  // waypoints, linear interpolatio
 
 struct TransitParams {
   long max_iterations = 2000;          // RRT-Connect iterations per ExistsPath query
-  double time_limit = 2.0;             // s, per query: a safety net behind max_iterations
   double check_resolution = 0.02;      // rad (joint-space L2) between checked states while planning
   double final_check_resolution = 0.005;  // rad, dense re-check of the returned path
   int shortcut_attempts = 40;          // random shortcuts tried on a found path
@@ -39,29 +40,46 @@ class TransitPlanner {
   void setObstacles(const State& q);
   // Whether the arm at joints q touches nothing, with the objects set by setObstacles.
   bool isFree(const panda::Joints& q);
-  // Whether the straight joint-space segment a -> b is free, checked every `resolution` rad.
+  // Whether the straight joint-space segment a -> b is free, checked every `resolution` rad, in
+  // bisection order (ends, middle, quarters, ...) so that a blocked segment fails early.
   bool segmentFree(const panda::Joints& a, const panda::Joints& b, double resolution);
   // ExistsPath(q_a, q_b) of Alg. 2: a simplified, densely re-checked path, or nullopt when none was
   // found within the limits or `to` is not free. A `from` that touches objects (as after a push)
-  // starts with a straight-up retreat; every other point of the path touches nothing.
-  std::optional<JointPath> plan(const panda::Joints& from, const panda::Joints& to);
+  // starts with a straight-up retreat; every other point of the path touches nothing. The start's
+  // check and its retreat are computed once per setObstacles and start, not once per query.
+  // A query ends after max_iterations RRT-Connect iterations, or early when `stop` (the planning
+  // budget, a cancel) fires: never on a clock of its own, so that its answer does not depend on
+  // the machine's load.
+  std::optional<JointPath> plan(const panda::Joints& from, const panda::Joints& to,
+                                const std::function<bool()>& stop = {});
 
   const TransitParams& params() const { return params_; }
   long queries() const { return queries_; }
-  long collisionChecks() const { return checks_; }
+  long collisionChecks() const { return free_.checks(); }
+  long fullCollisionChecks() const { return free_.fullChecks(); }
 
  private:
   struct Ompl;
   void shortcut(JointPath& path);
   std::optional<JointPath> retreat(const panda::Joints& from);
+  // The start as a path's first waypoints: {from} when it is free, {from, lifted} after a retreat,
+  // empty when neither works. Cached for the current obstacles.
+  const JointPath& startOf(const panda::Joints& from);
+  // A path between two free configurations: the straight line, else RRT-Connect, shortcut and
+  // densely re-checked.
+  std::optional<JointPath> connect(const panda::Joints& from, const panda::Joints& to,
+                                   const std::function<bool()>& stop);
 
   const World& world_;
   TransitParams params_;
   Rng rng_;
-  MjDataPtr data_;
+  MjDataPtr data_;  // for the retreat's IK
+  FreeSpaceCheck free_;
   std::unique_ptr<Ompl> ompl_;
   long queries_ = 0;
-  long checks_ = 0;
+  bool start_cached_ = false;
+  panda::Joints cached_from_{};
+  JointPath cached_start_;
 };
 
 }  // namespace kdrrf

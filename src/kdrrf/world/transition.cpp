@@ -64,21 +64,68 @@ TransitionResult TransitionFunction::operator()(mjData* d, const State& q, const
   return rollout(d, v, duration, observer);
 }
 
+// The arm's joint velocities that realize the planar twist v at the current configuration (Sec.
+// IV-C: u = J^+ v), with feedback onto the manifold M (zero vz, roll and pitch rates) and a
+// null-space pull towards mid-range joints; nullopt with the reason when J is near-singular or a
+// joint would exceed its velocity limit. d's position stage must be current.
+std::optional<JointVector> TransitionFunction::project(const mjData* d, const TcpPose& pose, const Twist2& v,
+                                                       TransitionResult& result, std::string& failure) const {
+  const Jacobian jac = tcpJacobian(world_, d);
+  const double w = manipulability(jac);
+  result.min_manipulability = std::min(result.min_manipulability, w);
+  if (w < params_.min_manipulability) {
+    failure = fmt::format("manipulability {:.4g} below threshold", w);
+    return std::nullopt;
+  }
+  const double height = world_.scene().robot.push_height;
+  const Eigen::Vector3d tilt_rate = params_.tilt_gain * pose.rotation.col(2).cross(Eigen::Vector3d(0, 0, -1));
+  Eigen::Matrix<double, 6, 1> twist;
+  twist << v.vx, v.vy, params_.height_gain * (height - pose.position.z()), tilt_rate.x(), tilt_rate.y(), v.omega;
+
+  // J^+ = J^T (J J^T)^-1; the null-space term is z minus its projection onto the row space of J.
+  const JointVector q = toVector(readArm(world_, d));
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> solver(jac * jac.transpose());
+  JointVector u = jac.transpose() * solver.solve(twist);
+  const JointVector z = params_.nullspace_gain * (joint_middle_ - q);
+  u += z - jac.transpose() * solver.solve(jac * z);
+  for (int j = 0; j < panda::kDof; ++j)
+    if (std::abs(u[j]) > panda::kJointVelocityLimit[j]) {
+      failure = fmt::format("joint {} velocity {:.3f} rad/s exceeds its limit", j + 1, u[j]);
+      return std::nullopt;
+    }
+  return u;
+}
+
+namespace {
+
+// mj_step for the Euler integrator, split at the position stage: mj_checkPos and mj_fwdPosition
+// (kinematics, com positions, contacts) have run for this step already, the caller has read J from
+// them and set the arm's velocities; this runs the rest (mj_checkVel, the velocity, actuation and
+// acceleration stages, mj_checkAcc, mj_Euler). The position stage is run once per step instead of
+// once for J and once more inside mj_step, with the same numbers.
+void finishStep(const mjModel* m, mjData* d) {
+  mj_checkVel(m, d);
+  mj_forwardSkip(m, d, mjSTAGE_POS, 0);
+  mj_checkAcc(m, d);
+  mj_Euler(m, d);
+}
+
+}  // namespace
+
 TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double duration,
                                              const StepObserver& observer) const {
   checkTwist(v);
   const int steps = stepsFor(duration);
   const mjModel* m = world_.model();
-  const double height = world_.scene().robot.push_height;
-  const Eigen::Vector3d down(0, 0, -1);
+  if (m->opt.integrator != mjINT_EULER) throw std::logic_error("the rollout's step is written for the Euler integrator");
 
   TransitionResult result;
   result.min_manipulability = std::numeric_limits<double>::infinity();
+  // d's kinematics are current whenever this is called.
   auto finish = [&](TransitionStatus status, std::string reason) {
     result.status = status;
     result.reason = std::move(reason);
     result.state = world_.readState(d);
-    mj_kinematics(world_.model(), d);
     const TcpPose p = tcpPose(world_, d);
     result.tcp = {p.position.x(), p.position.y(), p.yaw()};
     return result;
@@ -86,52 +133,32 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
 
   mju_zero(d->qacc_warmstart, m->nv);
   for (int step = 0; step < steps; ++step) {
-    // Kinematics at the current configuration: J and the manifold error.
-    mj_kinematics(m, d);
-    mj_comPos(m, d);
+    // The position stage at the current configuration: J, the manifold error, the contacts.
+    mj_checkPos(m, d);
+    mj_fwdPosition(m, d);
     const TcpPose pose = tcpPose(world_, d);
     if (step == 0) {
-      std::string off = manifoldErrorAt(pose, height, params_);
+      std::string off = manifoldErrorAt(pose, world_.scene().robot.push_height, params_);
       if (!off.empty()) return finish(TransitionStatus::ProjectionFailed, std::move(off));
     }
-    const Jacobian jac = tcpJacobian(world_, d);
-    const double w = manipulability(jac);
-    result.min_manipulability = std::min(result.min_manipulability, w);
-    if (w < params_.min_manipulability)
-      return finish(TransitionStatus::ProjectionFailed, fmt::format("manipulability {:.4g} below threshold", w));
+    std::string failure;
+    const std::optional<JointVector> u = project(d, pose, v, result, failure);
+    if (!u) return finish(TransitionStatus::ProjectionFailed, std::move(failure));
+    for (int j = 0; j < panda::kDof; ++j) d->qvel[world_.robotDof(j)] = (*u)[j];
 
-    // The 6-D twist: the sampled planar twist plus feedback onto M (zero vz, roll and pitch rates).
-    Eigen::Matrix<double, 6, 1> twist;
-    const Eigen::Vector3d tilt_rate = params_.tilt_gain * pose.rotation.col(2).cross(down);
-    twist << v.vx, v.vy, params_.height_gain * (height - pose.position.z()), tilt_rate.x(), tilt_rate.y(), v.omega;
-
-    // u = J^+ v with J^+ = J^T (J J^T)^-1, plus a null-space term towards mid-range joints.
-    const JointVector q = toVector(readArm(world_, d));
-    const Eigen::Matrix<double, 6, 6> jjt = jac * jac.transpose();
-    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> solver(jjt);
-    JointVector u = jac.transpose() * solver.solve(twist);
-    const JointVector z = params_.nullspace_gain * (joint_middle_ - q);
-    u += z - jac.transpose() * solver.solve(jac * z);
-
-    for (int j = 0; j < panda::kDof; ++j) {
-      if (std::abs(u[j]) > panda::kJointVelocityLimit[j])
-        return finish(TransitionStatus::ProjectionFailed,
-                      fmt::format("joint {} velocity {:.3f} rad/s exceeds its limit", j + 1, u[j]));
-      d->qvel[world_.robotDof(j)] = u[j];
-    }
-
-    mj_step(m, d);
+    finishStep(m, d);
     checkSimulationWarnings(d);
     ++result.steps;
     result.max_contacts = std::max(result.max_contacts, d->ncon);
     result.max_constraint_rows = std::max(result.max_constraint_rows, d->nefc);
     if (observer) observer(step, d);
 
-    // mj_step collided the configuration it started from; positions are checked after the step.
+    // The step collided the configuration it started from; positions are checked after the step.
     const ContactSummary contacts = world_.summarizeStep(d);
     for (int i : contacts.touched_objects) result.touched_objects.push_back(i);
     if (contacts.validity != Validity::Valid) {
       result.validity = contacts.validity;
+      mj_kinematics(m, d);
       return finish(TransitionStatus::Invalid, toString(contacts.validity));
     }
   }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -76,6 +77,10 @@ class TransitionFunction {
 
  private:
   void checkTwist(const Twist2& v) const;
+  // The joint velocities u = J^+ v (with the manifold feedback and null-space pull) at d's current
+  // position stage, or nullopt with `failure` set; records the manipulability in `result`.
+  std::optional<JointVector> project(const mjData* d, const TcpPose& pose, const Twist2& v, TransitionResult& result,
+                                     std::string& failure) const;
 
   const World& world_;
   TransitionParams params_;

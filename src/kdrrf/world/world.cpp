@@ -67,6 +67,38 @@ World::World(Scene scene) : scene_(std::move(scene)) {
     while (b > 0 && b != robot_root) b = m->body_parentid[b];
     if (b == robot_root) geom_role_[g] = GeomRole::Robot;
   }
+
+  // The arm alone: the scene without objects, obstacles or goal markers. Its first geoms and bodies
+  // are the arm's, in the same order as in the full model.
+  Scene arm = scene_;
+  arm.objects.clear(), arm.obstacles.clear(), arm.goal_regions.clear();
+  arm_model_ = loadModelFromXml(buildSceneMjcf(arm), "arm of scene '" + scene_.name + "'");
+  for (int j = 0; j < panda::kDof; ++j)
+    arm_qpos_.push_back(arm_model_->jnt_qposadr[requireId(arm_model_.get(), mjOBJ_JOINT, fmt::format("joint{}", j + 1))]);
+  // World geoms (table, obstacles, markers) come first, so arm geom ids differ: match by name.
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (geom_role_[g] != GeomRole::Robot) continue;
+    const char* name = mj_id2name(m, mjOBJ_GEOM, g);
+    if (!name) throw MujocoError(fmt::format("arm geom {} has no name", g));
+    arm_geoms_.push_back(requireId(arm_model_.get(), mjOBJ_GEOM, name));
+  }
+
+  // The robot-pairs model: a geom pair collides when (contype_a & conaffinity_b) or (contype_b &
+  // conaffinity_a). Robot geoms keep their bits; every other geom gets contype 0 and, if it could
+  // collide with some robot geom, conaffinity = that robot geom's contype bits: pairs of non-robot
+  // geoms then never collide, and robot pairs collide exactly as before. The kinematic tree, sizes
+  // and margins are the same, so an mjData of model_ serves both.
+  robot_pairs_model_.reset(mj_copyModel(nullptr, m));
+  if (!robot_pairs_model_) throw MujocoError("mj_copyModel failed");
+  int robot_contype = 0, robot_conaffinity = 0;
+  for (int g = 0; g < m->ngeom; ++g)
+    if (geom_role_[g] == GeomRole::Robot) robot_contype |= m->geom_contype[g], robot_conaffinity |= m->geom_conaffinity[g];
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (geom_role_[g] == GeomRole::Robot) continue;
+    const bool meets_robot = (m->geom_contype[g] & robot_conaffinity) || (robot_contype & m->geom_conaffinity[g]);
+    robot_pairs_model_->geom_contype[g] = 0;
+    robot_pairs_model_->geom_conaffinity[g] = meets_robot ? robot_contype : 0;
+  }
 }
 
 MjDataPtr World::makeData() const {
@@ -186,6 +218,12 @@ bool World::robotInCollision(const State& q, mjData* scratch) const {
 
 ContactSummary World::collide(mjData* d) const {
   mj_collision(model_.get(), d);
+  checkSimulationWarnings(d);
+  return summarizeContacts(d);
+}
+
+ContactSummary World::collideRobot(mjData* d) const {
+  mj_collision(robot_pairs_model_.get(), d);
   checkSimulationWarnings(d);
   return summarizeContacts(d);
 }

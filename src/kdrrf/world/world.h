@@ -53,11 +53,26 @@ class World {
   ContactSummary summarizeStep(const mjData* d) const;
   // Collides d's current kinematics (mj_collision), treats a full buffer as an error, summarizes.
   ContactSummary collide(mjData* d) const;
+  // As collide(), but only the geom pairs that involve the robot are tested (object-object and
+  // object-table pairs are filtered out before the narrow phase): the same robot contacts, so the
+  // same validity and robot_touches_object, at a fraction of the cost. For transit checks.
+  ContactSummary collideRobot(mjData* d) const;
   Validity checkPositions(const mjData* d) const;  // joint limits, objects on the table
   // Q_valid of a state: loads it into scratch, runs mj_kinematics + mj_collision, checks.
   Validity validity(const State& q, mjData* scratch) const;
   // Whether the arm at q touches anything at all (table, obstacle, object or itself): Q^R_free.
   bool robotInCollision(const State& q, mjData* scratch) const;
+
+  // The arm alone (no objects, obstacles or goal markers), for the forward kinematics of transit
+  // checks (free_space_check.h): its joints are at armQpos(j), and armGeoms() are the ids in it of
+  // the arm's geoms.
+  const mjModel* armModel() const { return arm_model_.get(); }
+  int armQpos(int j) const { return arm_qpos_[j]; }
+  const std::vector<int>& armGeoms() const { return arm_geoms_; }
+  bool isRobotGeom(int g) const { return geom_role_[g] == GeomRole::Robot; }
+  bool isObjectGeom(int g) const { return geom_role_[g] == GeomRole::Object; }
+  // A geom that is not the robot's but can collide with some robot geom (table, obstacle, object).
+  bool canTouchRobot(int g) const { return !isRobotGeom(g) && robot_pairs_model_->geom_conaffinity[g] != 0; }
 
   // Ids resolved at construction.
   int tcpSite() const { return tcp_site_; }
@@ -76,6 +91,9 @@ class World {
   Scene scene_;
   std::string mjcf_;
   MjModelPtr model_;
+  MjModelPtr robot_pairs_model_;  // model_ with contype/conaffinity keeping robot pairs only
+  MjModelPtr arm_model_;
+  std::vector<int> arm_qpos_, arm_geoms_;
   int tcp_site_ = -1;
   std::vector<int> robot_qpos_, robot_dof_;
   std::vector<int> object_qpos_, object_dof_, object_body_;
