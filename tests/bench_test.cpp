@@ -554,10 +554,11 @@ TEST(Ablation, OneIngredientOffPerRow) {
 
 TEST(SuccessPlot, CurveIsTheFractionSolvedWithinT) {
   std::vector<TrialRecord> group(4);
-  group[0].success = true, group[0].planning_time_s = 2;
-  group[1].success = true, group[1].planning_time_s = 5;
-  group[2].success = false, group[2].planning_time_s = 10;
-  group[3].success = true, group[3].planning_time_s = 5;
+  // Judged on the true state: trial 2 saw its goal (success) but missed it in truth.
+  group[0].success_true = true, group[0].planning_time_s = 2;
+  group[1].success_true = true, group[1].planning_time_s = 5;
+  group[2].success = true, group[2].success_true = false, group[2].planning_time_s = 10;
+  group[3].success_true = true, group[3].planning_time_s = 5;
   const auto curve = successCurve(group, 10);
   const auto at = [&](double t) {
     double f = 0;

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
+#include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
+#include "kdrrf/planners/planner_registry.h"
+#include "kdrrf/tasks/task_registry.h"
 
 namespace kdrrf {
 namespace {
@@ -139,6 +142,62 @@ TEST(SimulatedExecutor, TransitThatPushesAnObjectOffTheTableFails) {
   EXPECT_FALSE(r.ok);
   EXPECT_NE(r.reason.find("off the table"), std::string::npos) << r.reason;
   EXPECT_EQ(world.validity(exec.trueState(), d.get()), Validity::ObjectOffTable);
+}
+
+// An executor whose perception is off by a fixed offset on one object: what a miscalibrated camera
+// would report.
+class BiasedPerception : public Executor {
+ public:
+  BiasedPerception(SimulatedExecutor& real, int object, double dy) : real_(real), object_(object), dy_(dy) {}
+  State observe() override {
+    State q = real_.observe();
+    Pose2 p = q.object(object_);
+    p.y += dy_;
+    q.setObject(object_, p);
+    return q;
+  }
+  ExecutionReport follow(const JointPath& path) override { return real_.follow(path); }
+  ExecutionReport execute(const std::vector<Twist2>& c, double duration) override { return real_.execute(c, duration); }
+  const std::vector<TrajectoryFrame>& trajectory() const override { return real_.trajectory(); }
+  void setLabels(int cycle, int action) override { real_.setLabels(cycle, action); }
+  std::optional<State> groundTruth() const override { return real_.groundTruth(); }
+
+ private:
+  SimulatedExecutor& real_;
+  int object_;
+  double dy_;
+};
+
+// The loop stops on what it observes, as a real robot must, but a simulated run also says whether
+// the goal holds on the true state: here the target truly lies 0.105 m from the goal's centre
+// (radius 0.1) and is seen 0.095 m from it, so the run stops at once, successful by its
+// observation and not in truth; without the bias the two agree.
+TEST(ClosedLoop, SuccessIsAlsoJudgedOnTheTrueState) {
+  ObjectSpec target = cube("target", 0.5, -0.05);
+  target.target = true;
+  Scene scene = smallScene("relocating", {target, cube("a", 0.6, 0.1)});
+  scene.task.params = {{"goal_x", 0.5}, {"goal_y", -0.155}, {"goal_radius", 0.1}};
+  const auto task = makeTask(scene);
+  World world(scene);
+  for (const double bias : {-0.01, 0.0}) {
+    ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 1);
+    SimulatedExecutor real(scene, world.initialState(), planner.transition().params(), {}, 2);
+    BiasedPerception seen(real, 0, bias);
+    RunOptions options;
+    options.budget_s = 60;
+    const RunResult r = runClosedLoop(planner, *task, seen, options);
+    ASSERT_TRUE(r.success_true.has_value());
+    EXPECT_TRUE(r.success) << "bias " << bias << ": " << toString(r.outcome);
+    const State truth = real.trueState();
+    const bool truly = task->goal(truth, planner.toolPose(truth));
+    EXPECT_EQ(*r.success_true, truly) << "bias " << bias;
+    if (bias != 0) {
+      EXPECT_EQ(r.num_actions, 0);  // it believed the goal held from the start
+      EXPECT_FALSE(*r.success_true);
+    } else {
+      EXPECT_TRUE(*r.success_true);
+    }
+  }
 }
 
 }  // namespace

@@ -30,9 +30,10 @@ TEST(Kinematics, MjcfFlangeMatchesDhParameters) {
     const Eigen::Isometry3d expected = panda::dhFlangePose(q);
     const Eigen::Vector3d p(d->site_xpos + 3 * flange);
     const Eigen::Matrix3d r = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->site_xmat + 9 * flange);
-    EXPECT_LT((p - expected.translation()).norm(), 1e-3);
+    // The MJCF is written from the DH table: the same frames up to rounding.
+    EXPECT_LT((p - expected.translation()).norm(), 1e-6);
     const double angle = Eigen::AngleAxisd(r.transpose() * expected.rotation()).angle();
-    EXPECT_LT(angle, 0.1 * kPi / 180);
+    EXPECT_LT(angle, 1e-6);
   }
 }
 

@@ -83,6 +83,7 @@ TEST(PolygonDistance, SeparatedTouchingOverlappingContained) {
 // The distance agrees with a brute-force sampled boundary distance on random rectangles.
 TEST(PolygonDistance, MatchesSampledBoundaries) {
   Rng rng(11);
+  int overlapping = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const Pose2 pa{uniform(rng, -0.1, 0.1), uniform(rng, -0.1, 0.1), uniform(rng, -kPi, kPi)};
     const Pose2 pb{uniform(rng, -0.1, 0.1), uniform(rng, -0.1, 0.1), uniform(rng, -kPi, kPi)};
@@ -96,15 +97,32 @@ TEST(PolygonDistance, MatchesSampledBoundaries) {
         for (int j = 0; j < 4; ++j) sampled = std::min(sampled, pointSegmentDistance(p, cb[j], cb[(j + 1) % 4]));
       }
     if (d == 0) {
-      // Overlap: the sampled boundaries cross or one rectangle holds the other; both centres'
-      // distance is then below the sum of the half diagonals.
-      EXPECT_LT((Point2(pa.x, pa.y) - Point2(pb.x, pb.y)).norm(),
-                std::hypot(0.05, 0.04) / 2 + std::hypot(0.06, 0.05) / 2);
+      // Overlap: the boundaries cross (the sampled boundary distance is within the sampling step)
+      // or one rectangle holds a corner, and so all, of the other.
+      const Polygon2 a(ca.begin(), ca.end()), b(cb.begin(), cb.end());
+      const bool a_holds_b = convexPolygonDistance(a, {cb[0]}) == 0.0;
+      const bool b_holds_a = convexPolygonDistance(b, {ca[0]}) == 0.0;
+      EXPECT_TRUE(sampled < 2e-4 || a_holds_b || b_holds_a) << "trial " << trial << ": sampled " << sampled;
+      ++overlapping;
     } else {
       EXPECT_NEAR(d, sampled, 2e-4);
       EXPECT_LE(d, sampled + 1e-12);
     }
   }
+  EXPECT_GT(overlapping, 10);  // both branches are exercised
+  EXPECT_LT(overlapping, 190);
+}
+
+// Nearly touching but apart, by a gap known exactly: edge to edge along x, and a corner of a
+// rectangle turned by 45 degrees pointing at a face.
+TEST(PolygonDistance, NearButSeparatedPairsHaveTheirExactGap) {
+  const double gap = 1e-4;
+  // a spans x in [-0.025, 0.025]; b (0.06 wide) starts `gap` beyond.
+  EXPECT_NEAR(rectangleDistance({0, 0, 0}, 0.05, 0.04, {0.025 + gap + 0.03, 0.01, 0}, 0.06, 0.05), gap, 1e-12);
+  // A square of side 0.04 turned by 45 degrees reaches 0.02 * sqrt(2) from its centre along x.
+  const double reach = 0.02 * std::sqrt(2.0);
+  EXPECT_NEAR(rectangleDistance({0, 0, 0}, 0.05, 0.04, {0.025 + gap + reach, 0, kPi / 4}, 0.04, 0.04), gap, 1e-12);
+  EXPECT_GT(rectangleDistance({0, 0, 0}, 0.05, 0.04, {0.025 + gap + reach, 0, kPi / 4}, 0.04, 0.04), 0.0);
 }
 
 TEST(RectangleCorners, RotatedCounterClockwise) {

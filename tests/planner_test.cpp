@@ -1,5 +1,8 @@
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -44,6 +47,13 @@ TEST_P(SolvesEveryTask, WithinAGenerousBudget) {
                                            : sortingGoalsScene();
   const PlannedRun run = runOn(scene, planner, 7, 120);
   EXPECT_TRUE(run.result.success) << task << " / " << planner << ": " << toString(run.result.outcome);
+  // The goal holds on the true final state (the executor's last frame), not only by the flag.
+  ASSERT_FALSE(run.result.trajectory.empty());
+  const TrajectoryFrame& last = run.result.trajectory.back();
+  State truth(run.world->numObjects());
+  truth.setRobot(last.robot);
+  for (int i = 0; i < run.world->numObjects(); ++i) truth.setObject(i, last.objects[i]);
+  EXPECT_TRUE(makeTask(scene)->goal(truth, {last.tcp[0], last.tcp[1], last.tcp[3]})) << task << " / " << planner;
   EXPECT_GT(run.result.num_actions, 0);
   EXPECT_LE(run.result.planning_time_s, 120 + 5);
   if (planner == "dhrrt") {
@@ -83,7 +93,7 @@ TEST(Planner, ExecutionStaysValidAndOnTheManifold) {
 
   TransitPlanner checker(world, {}, 1);
   State q = world.initialState();
-  int checked = 0;
+  int checked = 0, segments = 0, retreats = 0;
   for (const CycleRecord& c : run.result.cycles) {
     if (!c.transit) continue;
     // Objects as they were when the cycle planned: the frame where its transit starts.
@@ -93,13 +103,30 @@ TEST(Planner, ExecutionStaysValidAndOnTheManifold) {
         break;
       }
     checker.setObstacles(q);
-    // The first segment may be the straight-up retreat from contact; the rest touches nothing.
-    for (size_t k = 2; k < c.transit_path.size(); ++k) {
-      EXPECT_TRUE(checker.segmentFree(c.transit_path[k - 1], c.transit_path[k], 0.0005));
+    segments += static_cast<int>(c.transit_path.size()) - 1;
+    for (size_t k = 1; k < c.transit_path.size(); ++k) {
+      const panda::Joints& a = c.transit_path[k - 1];
+      const panda::Joints& b = c.transit_path[k];
+      if (k == 1 && !checker.isFree(a)) {
+        // The straight-up retreat from contact: it may touch objects, nothing else (full check).
+        ++retreats;
+        for (int s = 0; s <= 200; ++s) {
+          State p = q;
+          panda::Joints joints;
+          for (int j = 0; j < panda::kDof; ++j) joints[j] = a[j] + (b[j] - a[j]) * s / 200.0;
+          p.setRobot(joints);
+          EXPECT_EQ(world.validity(p, d.get()), Validity::Valid) << "cycle " << c.cycle << ", retreat at " << s;
+        }
+      } else {
+        EXPECT_TRUE(checker.segmentFree(a, b, 0.0005)) << "cycle " << c.cycle << ", segment " << k;
+      }
       ++checked;
     }
   }
-  SUCCEED() << checked << " transit segments re-checked";
+  // Every executed segment, the retreats included, was re-checked, and there were some.
+  EXPECT_GT(segments, 0);
+  EXPECT_EQ(checked, segments);
+  EXPECT_LE(retreats, run.result.num_transit_motions);
 }
 
 // The controls of an extracted segment, replayed from its root in the planner's model, give the
@@ -169,8 +196,11 @@ TEST(Planner, SingleTreeWithoutTransitIsDhrrt) {
   const PlannedRun kd = runOn(scene, "kdrrf", 9, 120, {"trees=1", "transit=false"});
   const PlannedRun dh = runOn(scene, "dhrrt", 9, 120);
   ASSERT_TRUE(kd.result.success);
+  ASSERT_TRUE(dh.result.success);
   EXPECT_EQ(kd.result.num_actions, dh.result.num_actions);
   EXPECT_EQ(kd.result.final_state, dh.result.final_state);
+  ASSERT_EQ(kd.result.cycles.size(), dh.result.cycles.size());
+  for (size_t k = 0; k < kd.result.cycles.size(); ++k) EXPECT_EQ(kd.result.cycles[k].controls, dh.result.cycles[k].controls);
   EXPECT_EQ(kd.result.num_transit_motions, 0);
 }
 
@@ -252,6 +282,31 @@ TEST(RootSampling, TaskOrientedFrequenciesMatchTheDistribution) {
   }
 }
 
+// Edge cases of P(i): with every gradient zero the power stretch has Z = 0 and falls back to
+// uniform (so does a NaN gradient); uniform selection draws every object alike (chi-square).
+TEST(RootSampling, ZeroGradientsAndUniformSelection) {
+  const std::vector<Eigen::Vector3d> zero(5, Eigen::Vector3d::Zero());
+  RootSamplingParams power;
+  power.stretch = "power";
+  for (double p : objectSelectionProbabilities(zero, power)) EXPECT_DOUBLE_EQ(p, 0.2);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Eigen::Vector3d> poisoned(5, Eigen::Vector3d(nan, 0, 0));
+  for (double p : objectSelectionProbabilities(poisoned, power)) EXPECT_DOUBLE_EQ(p, 0.2);
+  RootSamplingParams uniform_choice;
+  uniform_choice.selection = "uniform";
+  std::vector<Eigen::Vector3d> skewed = zero;
+  skewed[3] = {5, 0, 0};
+  const std::vector<double> p = objectSelectionProbabilities(skewed, uniform_choice);
+  for (double pi : p) EXPECT_DOUBLE_EQ(pi, 0.2);
+  Rng rng(3);
+  const int draws = 50000;
+  std::vector<int> counts(5, 0);
+  for (int k = 0; k < draws; ++k) counts[sampleIndex(p, rng)]++;
+  double chi2 = 0;
+  for (int c : counts) chi2 += std::pow(c - draws / 5.0, 2) / (draws / 5.0);
+  EXPECT_LT(chi2, 18.47);  // 4 degrees of freedom, p = 0.001
+}
+
 TEST(Forest, GnatAndLinearNearestAgree) {
   Forest gnat({}, Forest::Index::Gnat), linear({}, Forest::Index::Linear);
   Rng rng(8);
@@ -280,12 +335,24 @@ TEST(Forest, GnatAndLinearNearestAgree) {
   }
 }
 
+// What a node really costs the heap at N = 36, measured by the allocator (glibc's mallinfo2: bytes
+// in use), the nearest-neighbour index included, over 2000 nodes of distinct states.
 TEST(Forest, NodeIsUnderTwoKibibytesAt36Objects) {
+  Rng rng(4);
+  std::vector<State> states(2000, State(36));
+  for (State& s : states)
+    for (int i = 0; i < 36; ++i) s.setObject(i, {uniform(rng, 0.3, 0.8), uniform(rng, -0.4, 0.4), 0});
   Forest f({});
-  State s(36);
-  f.addRoot(s, {}, 0, {});
-  for (int k = 0; k < 100; ++k) f.addNode(k, s, {}, {}, 0);
-  EXPECT_LE(f.memoryBytes() / f.size(), 2048u);
+  f.addRoot(states[0], {}, 0, {});
+  f.addNode(0, states[1], {}, {}, 0);
+  const size_t before = mallinfo2().uordblks;
+  for (size_t k = 2; k < states.size(); ++k)
+    f.addNode(uniformIndex(rng, f.size()), states[k], {uniform(rng, 0.3, 0.8), 0, 0}, {}, 0);
+  const size_t after = mallinfo2().uordblks;
+  const double per_node = static_cast<double>(after - before) / static_cast<double>(states.size() - 2);
+  std::printf("heap per forest node at N = 36: %.0f bytes\n", per_node);
+  EXPECT_GT(per_node, 36 * 3 * sizeof(double));  // it holds the poses, at least
+  EXPECT_LE(per_node, 2048.0);
 }
 
 }  // namespace

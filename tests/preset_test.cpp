@@ -217,5 +217,29 @@ TEST(Determinism, TheSameRunUnderLoad) {
   }
 }
 
+// The C rollouts of an expansion run on the planner's threads; the run is the same, whole, for 1, 2
+// and 4 threads on every task.
+TEST(Threads, TheSameRunForEveryThreadCount) {
+  for (const Scene& scene : {testing::graspingScene(), relocatingScene(), testing::sortingScene(), sortingGoalsScene()}) {
+    std::vector<RunResult> runs;
+    for (int threads : {1, 2, 4}) {
+      SimulatedRunSpec spec;
+      spec.planner_seed = 12;
+      spec.executor_seed = 13;
+      spec.run.budget_s = 120;
+      spec.threads = threads;
+      runs.push_back(runSimulated(scene, plannerParams("kdrrf", scene.task.type), spec));
+      ASSERT_TRUE(runs.back().success) << scene.task.type << ", " << threads << " threads";
+    }
+    for (size_t k = 1; k < runs.size(); ++k) {
+      expectSameRun(runs[0], runs[k]);
+      ASSERT_EQ(runs[0].trajectory.size(), runs[k].trajectory.size()) << scene.task.type;
+      for (size_t f = 0; f < runs[0].trajectory.size(); ++f)
+        EXPECT_EQ(runs[0].trajectory[f].robot, runs[k].trajectory[f].robot) << scene.task.type << " frame " << f;
+      EXPECT_EQ(runs[0].cycles.back().stats.rollouts, runs[k].cycles.back().stats.rollouts) << scene.task.type;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace kdrrf

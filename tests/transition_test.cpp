@@ -183,5 +183,48 @@ TEST(Transition, StartOffTheManifoldIsAProjectionFailure) {
   EXPECT_EQ(r.steps, 0);
 }
 
+// The Jacobian projection fails, rather than clamps, at the manipulability threshold: with the
+// threshold a hair above the lowest manipulability a rollout meets, the same rollout fails where it
+// meets it; a hair below, it is the same rollout as with the default threshold, bit for bit.
+TEST(Transition, ManipulabilityThresholdFailsTheControl) {
+  World world(Scene{});
+  MjDataPtr d = world.makeData();
+  const State q = stateWithArmAt(world, d.get(), {0.45, 0.1, 0.3});
+  const Twist2 v{0.15, 0.1, 0.8};
+  const TransitionResult free = TransitionFunction(world)(d.get(), q, v, 0.4);
+  ASSERT_TRUE(free.ok()) << free.reason;
+  const double lowest = free.min_manipulability;
+  ASSERT_GT(lowest, 0.01);
+
+  TransitionParams above;
+  above.min_manipulability = lowest * (1 + 1e-9);
+  const TransitionResult failed = TransitionFunction(world, above)(d.get(), q, v, 0.4);
+  EXPECT_EQ(failed.status, TransitionStatus::ProjectionFailed);
+  EXPECT_NE(failed.reason.find("manipulability"), std::string::npos) << failed.reason;
+  EXPECT_LT(failed.steps, free.steps);
+
+  TransitionParams below;
+  below.min_manipulability = lowest * (1 - 1e-9);
+  const TransitionResult same = TransitionFunction(world, below)(d.get(), q, v, 0.4);
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(same.state, free.state);
+}
+
+// A joint velocity beyond the Panda's limit fails the control before any step: the arm does not
+// move at a clamped speed. (A null-space gain of 1000 / s asks the redundant joints for far more
+// than their limits.)
+TEST(Transition, JointVelocityLimitFailsTheControl) {
+  World world(Scene{});
+  MjDataPtr d = world.makeData();
+  const State q = stateWithArmAt(world, d.get(), {0.45, 0.1, 0.3});
+  TransitionParams greedy;
+  greedy.nullspace_gain = 1000;
+  const TransitionResult r = TransitionFunction(world, greedy)(d.get(), q, {0.05, 0.0, 0.0}, 0.2);
+  EXPECT_EQ(r.status, TransitionStatus::ProjectionFailed);
+  EXPECT_NE(r.reason.find("exceeds its limit"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.steps, 0);
+  EXPECT_EQ(r.state.robot(), q.robot());
+}
+
 }  // namespace
 }  // namespace kdrrf

@@ -1,3 +1,5 @@
+#include <malloc.h>
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -31,10 +33,19 @@ TEST(World, StateRoundTripsThroughMjData) {
   EXPECT_EQ(world.model()->nq, panda::kDof + 3 * world.numObjects());
 }
 
+// A state's heap cost at N = 36, measured by the allocator (mallinfo2), over 1000 copies.
 TEST(World, NodeStateIsCompact) {
-  State q(36);
-  // 7 joints + 36 poses + 36 velocities as doubles, plus the vector header.
-  EXPECT_LE(q.memoryBytes(), 2048u);
+  const State q(36);
+  const size_t before = mallinfo2().uordblks;
+  std::vector<State> copies;
+  copies.reserve(1000);
+  const size_t reserved = mallinfo2().uordblks;
+  for (int k = 0; k < 1000; ++k) copies.push_back(q);
+  const double per_state = static_cast<double>(mallinfo2().uordblks - reserved) / 1000 + sizeof(State);
+  EXPECT_GE(reserved - before, 1000 * sizeof(State));
+  // 7 joints + 36 poses + 36 velocities as doubles is 1784 bytes; allocator headers on top.
+  EXPECT_GE(per_state, (7 + 6 * 36) * sizeof(double));
+  EXPECT_LE(per_state, 2048.0);
 }
 
 TEST(World, RestingStateIsValidAndTouchesNothing) {

@@ -132,7 +132,8 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
       g.seed_max = std::max(g.seed_max, r->scene_seed);
       g.first_finished = std::min(g.first_finished, r->finished_at);
       g.last_finished = std::max(g.last_finished, r->finished_at);
-      addDistinct(g.machines, fmt::format("{} ({}), {} job{}", r->cpu, r->host, r->jobs, r->jobs == 1 ? "" : "s"));
+      addDistinct(g.machines, fmt::format("{} ({}), {} job{} x {} thread{}", r->cpu, r->host, r->jobs,
+                                          r->jobs == 1 ? "" : "s", r->threads, r->threads == 1 ? "" : "s"));
       addDistinct(g.versions, r->version);
       g.refused_controls += r->num_refused_controls;
       g.phases += r->phases;
@@ -146,7 +147,7 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
         g.wall_s += r->wall_time_s;
         g.cpu_s += r->cpu_time_s;
       }
-      if (!r->success) continue;
+      if (!r->success_true) continue;  // judged on the true state where the executor knew it
       ++g.successes;
       times.push_back(r->planning_time_s);
       actions.push_back(r->num_actions);

@@ -42,6 +42,7 @@ json lineHead(const Trial& trial, const TrialCost& cost, const Provenance& where
           {"host", where.host},
           {"cpu", where.cpu},
           {"jobs", where.jobs},
+          {"threads", where.threads},
           {"finished_at", utcTimestamp()},
           {"kdrrf_version", kVersion},
           {"kdrrf_commit", gitCommit()}};
@@ -59,6 +60,7 @@ json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, co
   for (const ObjectSpec& o : scene.objects) classes.insert(o.class_id);
   line["scene_classes"] = trial.task.rfind("sorting", 0) == 0 ? classes.size() : 0;
   line["success"] = run.success;
+  line["success_true"] = run.success_true ? json(*run.success_true) : json(nullptr);
   line["outcome"] = toString(run.outcome);
   line["message"] = run.message;
   line["planning_time_s"] = run.planning_time_s;
@@ -148,6 +150,9 @@ TrialRecord parseRecord(const json& line) {
   const json& success = field(line, "success");
   if (!success.is_boolean()) throw RecordError("field 'success' is not true/false");
   r.success = success.get<bool>();
+  // The goal on the true state, where the executor knew it; lines without it count the observed.
+  r.success_true = r.success;
+  if (line.contains("success_true") && line["success_true"].is_boolean()) r.success_true = line["success_true"].get<bool>();
   r.budget_s = number(line, "budget_s");
   r.planning_time_s = number(line, "planning_time_s");
   r.execution_time_s = number(line, "execution_time_s");
@@ -185,6 +190,7 @@ TrialRecord parseRecord(const json& line) {
   r.version = line.contains("kdrrf_version") ? text(line, "kdrrf_version") : "";
   if (line.contains("kdrrf_commit")) r.version += " (" + text(line, "kdrrf_commit") + ")";
   r.jobs = line.contains("jobs") ? integer<int>(line, "jobs") : 1;
+  r.threads = line.contains("threads") ? integer<int>(line, "threads") : 1;
   return r;
 }
 

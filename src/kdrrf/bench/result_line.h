@@ -20,7 +20,8 @@ inline constexpr const char* kErrorOutcome = "error";
 // Where the trial ran.
 struct Provenance {
   std::string host, cpu;
-  int jobs = 1;  // trials run at the same time (planning time is wall time)
+  int jobs = 1;     // trials run at the same time (planning time is wall time)
+  int threads = 1;  // planner threads per trial
 };
 
 // What a trial cost, scene generation and execution included.
@@ -48,6 +49,7 @@ struct TrialRecord {
   int trial = 0;
   std::uint64_t scene_seed = 0;
   bool success = false;
+  bool success_true = false;  // the goal on the executor's true state (= success where unknown)
   double budget_s = 0, planning_time_s = 0, execution_time_s = 0, wall_time_s = 0, cpu_time_s = 0;
   int num_actions = 0, num_transit_motions = 0, num_cycles = 0;
   int num_refused_controls = 0;           // 0 in lines written before it was recorded
@@ -58,7 +60,7 @@ struct TrialRecord {
   double heuristic_start = 0, heuristic_final = 0;
   nlohmann::json params, scene, perturbation;
   std::string host, cpu, finished_at, version;
-  int jobs = 1;
+  int jobs = 1, threads = 1;
 
   // The row a report gives the trial: the variant's name, else the planner's.
   const std::string& label() const { return variant.empty() ? planner : variant; }

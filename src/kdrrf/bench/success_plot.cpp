@@ -56,7 +56,7 @@ constexpr double kLegendH = 34;
 std::vector<std::pair<double, double>> successCurve(const std::vector<TrialRecord>& group, double until) {
   std::vector<double> times;
   for (const TrialRecord& r : group)
-    if (r.success) times.push_back(std::max(0.0, r.planning_time_s));
+    if (r.success_true) times.push_back(std::max(0.0, r.planning_time_s));
   std::sort(times.begin(), times.end());
   const double n = static_cast<double>(group.size());
   std::vector<std::pair<double, double>> out;

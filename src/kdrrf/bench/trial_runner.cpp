@@ -44,6 +44,7 @@ TrialRun runTrial(const Trial& trial, const TrialRunOptions& options) {
     spec.perturbation = trial.perturbation;
     spec.run.budget_s = trial.budget_s;
     spec.run.cancel = options.cancel;
+    spec.threads = options.where.threads;
     RunResult result = runSimulated(scene, trial.params, spec);
     // A run that ended for any other reason finished: its line is kept even if Ctrl-C came just after.
     if (result.outcome == RunOutcome::Cancelled) {

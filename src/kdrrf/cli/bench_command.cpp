@@ -73,6 +73,7 @@ struct RunArgs {
   std::string output;
   TrialRequest request;
   int jobs = defaultJobs();
+  int threads = 1;
   std::string shard = "1/1";
   std::string runs_dir;
   bool dry_run = false;
@@ -132,7 +133,7 @@ void runBench(const RunArgs& args) {
   options.jobs = jobs;
   options.cancel = &g_stop;
   options.runs_dir = args.runs_dir;
-  options.where = {hostName(), cpuModel(), jobs};
+  options.where = {hostName(), cpuModel(), jobs, args.threads};
   const bool tty = isatty(STDERR_FILENO) != 0;
   if (tty) {
     options.on_tick = [](const Progress& p) {
@@ -190,7 +191,10 @@ void addRunCommand(CLI::App& bench) {
       ->capture_default_str();
   run->add_option("--seeds", args->request.first_seed, "scene seed of trial 0 (trial t uses FIRST + t)")
       ->capture_default_str();
-  run->add_option("--jobs", args->jobs, "trials run at the same time, one thread each")
+  run->add_option("--threads", args->threads, "planner threads per trial (the same results for every count)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  run->add_option("--jobs", args->jobs, "trials run at the same time (each with --threads threads)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   run->add_option("--shard", args->shard, "run only the K-th of N slices of the trial list (K/N)")

@@ -16,6 +16,9 @@ void addPlanOptions(CLI::App& cmd, PlanOptions& opts) {
       ->capture_default_str();
   cmd.add_option("--seed", opts.seed, "seed of every random choice")->capture_default_str();
   cmd.add_option("--budget", opts.budget, "planning-time budget (s)")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd.add_option("--threads", opts.threads, "planner threads (the result is the same for every count)")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
   cmd.add_option("--param", opts.params, "planner parameter name=value (repeatable); see docs/planners.md");
   cmd.add_option("--friction-spread", opts.perturbation.friction_spread, "executor: relative friction mismatch")
       ->check(CLI::Range(0.0, 0.9));
@@ -41,6 +44,7 @@ RunResult runPlanner(const Scene& scene, const PlanOptions& opts, bool progress)
   spec.perturbation = opts.perturbation;
   spec.run.budget_s = opts.budget;
   spec.run.cancel = opts.cancel;
+  spec.threads = opts.threads;
   if (progress) {
     spec.run.on_cycle = [](const CycleRecord& c, double elapsed) {
       std::fprintf(stderr, "\r\033[Kcycle %d  forest %d  trees %zu  h %.4f -> %.4f  %s  planning %.1f s", c.cycle,

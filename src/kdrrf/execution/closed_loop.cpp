@@ -140,6 +140,8 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   result.success = goal && result.outcome == RunOutcome::Goal;
   result.planning_time_s = clock.elapsed();
   result.final_state = q;
+  if (const std::optional<State> truth = executor.groundTruth())
+    result.success_true = result.outcome == RunOutcome::Goal && task.goal(*truth, planner.toolPose(*truth));
   result.heuristic_final = task.heuristic(q, planner.toolPose(q));
   result.trajectory = executor.trajectory();
   if (!result.trajectory.empty()) result.execution_time_s = result.trajectory.back().time;

@@ -39,7 +39,10 @@ struct RunResult {
   std::string scene_yaml;              // the planner's scene, so that a run file is self-contained
   std::uint64_t seed = 0;
   nlohmann::json params;
-  bool success = false;
+  bool success = false;  // the goal holds on the last observed state (the loop stops on what it sees)
+  // The goal on the executor's true last state, where the executor knows it (a simulation); it can
+  // differ from `success` under observation noise.
+  std::optional<bool> success_true;
   RunOutcome outcome = RunOutcome::Budget;
   std::string message;
   double budget_s = 0;

@@ -3,6 +3,7 @@
 // implement the same interface.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,9 @@ class Executor {
   // The frames recorded so far, and the labels for the next ones.
   virtual const std::vector<TrajectoryFrame>& trajectory() const = 0;
   virtual void setLabels(int cycle, int action) = 0;
+  // The state as it really is, where the executor can know it (a simulation); nullopt for a real
+  // robot, whose only knowledge is observe().
+  virtual std::optional<State> groundTruth() const { return std::nullopt; }
 };
 
 }  // namespace kdrrf

@@ -90,6 +90,7 @@ json toJson(const RunResult& r) {
           {"seed", r.seed},
           {"params", r.params},
           {"budget_s", r.budget_s},
+          {"success_true", r.success_true ? json(*r.success_true) : json(nullptr)},
           {"planning_time_s", r.planning_time_s},
           {"execution_time_s", r.execution_time_s},
           {"num_actions", r.num_actions},

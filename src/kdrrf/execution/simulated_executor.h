@@ -52,6 +52,7 @@ class SimulatedExecutor : public Executor {
 
   // The true state of the executor's world (no noise).
   State trueState() const;
+  std::optional<State> groundTruth() const override { return trueState(); }
   const World& world() const { return *world_; }
   double time() const { return time_; }
 

@@ -14,6 +14,7 @@ struct SimulatedRunSpec {
   std::uint64_t executor_seed = 1;
   ExecutorPerturbation perturbation;
   RunOptions run;
+  int threads = 1;  // of the planner (the run is the same for every count)
 };
 
 // Throws for a scene the task cannot work on or parameters the planner refuses.

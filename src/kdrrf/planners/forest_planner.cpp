@@ -129,7 +129,7 @@ StateMetric metricParams(const ParamSet& p) {
 
 }  // namespace
 
-ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet params, std::uint64_t seed)
+ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet params, std::uint64_t seed, int threads)
     : world_(world),
       task_(task),
       params_(std::move(params)),
@@ -138,6 +138,7 @@ ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet para
       data_(world.makeData()),
       gamma_(world, transitionParams(settings_, params_)),
       transit_(world, transitParams(params_), deriveSeed(seed, 1)),
+      pool_(world, threads),
       forest_(metricParams(params_)) {
   gamma_.stepsFor(controlDuration());  // throws if the duration is not a multiple of the timestep
 }
@@ -288,25 +289,33 @@ bool ForestPlanner::expandForest() {
   const StateMetric& metric = forest_.metric();
   const double vmax = settings_.max_linear_speed, wmax = settings_.max_angular_speed;
 
+  // The C twists first, on the one stream (steered ones draw for their spread too), then their
+  // rollouts, on as many threads as there are, then the choice in the order they were drawn.
+  const long controls = settings_.controls;
+  controls_.resize(controls);
+  outcomes_.resize(controls);
+  for (long c = 0; c < controls; ++c)
+    controls_[c] = c < settings_.steered_controls
+                       ? steerTowards(forest_.node(near).tcp, rand_tcp_, c > 0)
+                       : Twist2{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
+  {
+    const PhaseTimer timer(stats_.phases.rollout_s);
+    const State& from = forest_.node(near).state;
+    pool_.run(static_cast<int>(controls), [&](int c, mjData* d) {
+      outcomes_[c] = gamma_(d, from, controls_[c], settings_.control_duration);
+    });
+  }
   std::optional<TransitionResult> best;
   Twist2 best_control;
   double best_distance = std::numeric_limits<double>::infinity();
-  for (long c = 0; c < settings_.controls; ++c) {
-    const Twist2 v = c < settings_.steered_controls
-                         ? steerTowards(forest_.node(near).tcp, rand_tcp_, c > 0)
-                         : Twist2{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
+  for (long c = 0; c < controls; ++c) {
+    TransitionResult& r = outcomes_[c];
     ++stats_.rollouts;
-    std::optional<TransitionResult> rollout;
-    {
-      const PhaseTimer timer(stats_.phases.rollout_s);
-      rollout = gamma_(data_.get(), forest_.node(near).state, v, settings_.control_duration);
-    }
-    TransitionResult& r = *rollout;
     stats_.max_contacts = std::max(stats_.max_contacts, r.max_contacts);
     stats_.max_constraint_rows = std::max(stats_.max_constraint_rows, r.max_constraint_rows);
     if (!r.ok()) continue;
     const double dist = metric.distance(r.tcp, r.state, rand_tcp_, rand_state_);
-    if (dist < best_distance) best_distance = dist, best_control = v, best = std::move(r);
+    if (dist < best_distance) best_distance = dist, best_control = controls_[c], best = std::move(r);
   }
   if (!best) {
     ++stats_.failed_expansions;

@@ -18,6 +18,7 @@
 #include "kdrrf/planners/root_sampler.h"
 #include "kdrrf/planners/termination.h"
 #include "kdrrf/planners/transit_planner.h"
+#include "kdrrf/planners/worker_pool.h"
 #include "kdrrf/tasks/task.h"
 #include "kdrrf/world/transition.h"
 
@@ -85,7 +86,9 @@ struct CycleStats {
 
 class ForestPlanner {
  public:
-  ForestPlanner(const World& world, const Task& task, ParamSet params, std::uint64_t seed);
+  // `threads` roll out the C controls of an expansion at once; the result is the same for every
+  // number of threads (the controls are drawn first, on one stream, and compared in order).
+  ForestPlanner(const World& world, const Task& task, ParamSet params, std::uint64_t seed, int threads = 1);
 
   // One cycle: SpawnForest from `current`, then ExpandForest / EvaluateProgress until a segment is
   // chosen (returned) or `ptc` fires (nullopt).
@@ -99,6 +102,7 @@ class ForestPlanner {
   // Whether the closed loop replans after executing a segment (false for kdRRT).
   bool replans() const { return settings_.replan; }
   const ForestSettings& settings() const { return settings_; }
+  int threads() const { return pool_.threads(); }
   Twist2 steerTowards(const Pose2& from, const Pose2& to, bool spread);
   double controlDuration() const { return settings_.control_duration; }
 
@@ -121,6 +125,7 @@ class ForestPlanner {
   MjDataPtr data_;
   TransitionFunction gamma_;
   TransitPlanner transit_;
+  WorkerPool pool_;
   Forest forest_;
   CycleStats stats_;
 
@@ -131,6 +136,8 @@ class ForestPlanner {
   std::vector<Eigen::Vector3d> gradients_;  // grad_{q_i} h at the current state, when a choice reads it
   State rand_state_;
   Pose2 rand_tcp_;
+  std::vector<Twist2> controls_;              // an expansion's C twists
+  std::vector<TransitionResult> outcomes_;    // and their rollouts
 };
 
 }  // namespace kdrrf
