@@ -1,5 +1,6 @@
 // The bench layer: shard slicing, statistics, results lines and files (resume, torn lines), merge,
 // report, the OMPL log writer, and the whole `kdrrf bench` pipeline through the CLI on a tiny run.
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "command_line.h"
 #include "kdrrf/bench/merge.h"
 #include "kdrrf/bench/ompl_log.h"
 #include "kdrrf/bench/paper_tables.h"
@@ -36,6 +38,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using kdrrf::testing::kdrrf;
+using kdrrf::testing::readText;
 
 // ---------------------------------------------------------------------------------------------
 // Helpers
@@ -56,12 +60,6 @@ class TempDir {
   fs::path path_;
 };
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 void writeText(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -73,24 +71,6 @@ std::vector<std::string> splitLines(const std::string& text) {
   std::istringstream in(text);
   for (std::string line; std::getline(in, line);) out.push_back(line);
   return out;
-}
-
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-// Runs the kdrrf binary with `args` (a shell word list), in `dir`.
-CommandResult kdrrf(const std::string& args, const std::string& dir) {
-  const std::string cmd = "cd '" + dir + "' && '" KDRRF_BINARY "' " + args + " 2>&1";
-  CommandResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buf[4096];
-  for (size_t n; (n = fread(buf, 1, sizeof(buf), pipe)) > 0;) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
 }
 
 // Trials of the quick suite, for lines built without running anything.
@@ -726,6 +706,84 @@ TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
     EXPECT_EQ(s.planners, 2);
     EXPECT_EQ(s.runs.count("kdrrf") ? s.runs.at("kdrrf") : 0, 1);
     EXPECT_EQ(s.runs.count("dhrrt") ? s.runs.at("dhrrt") : 0, 1);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Signals: Ctrl-C and SIGTERM stop plan and bench run with the shell's codes (130, 143), leaving
+// whole files; a second Ctrl-C ends the process at once.
+
+// Starts `kdrrf args` in `dir` (stdout and stderr to dir/out.txt); returns its pid.
+pid_t spawnKdrrf(const std::string& args, const std::string& dir) {
+  const std::string cmd = "cd '" + dir + "' && exec '" KDRRF_BINARY "' " + args + " > out.txt 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+// Waits for the process for at most `seconds`; its wait status, or -1 when it is still running.
+int waitFor(pid_t pid, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return status;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return -1;
+}
+
+// Waits until `path` contains `text` (the command has reached its loop), at most 60 s.
+bool waitForText(const std::string& path, const std::string& text) {
+  for (int k = 0; k < 3000; ++k) {
+    if (readText(path).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+TEST(Signals, StopPlanAndBenchRunWithTheShellsCodes) {
+  TempDir dir;
+  ASSERT_EQ(kdrrf("scene generate --task sorting-goals --seed 3 -o hard.yaml", dir / "").exit_code, 0);
+  const std::string plan = "plan hard.yaml --budget 300 --no-pictures -o run.json";
+  for (const auto& [signal, code] : {std::pair{SIGINT, 130}, std::pair{SIGTERM, 143}}) {
+    fs::remove(dir / "run.json");
+    const pid_t pid = spawnKdrrf(plan, dir / "");
+    std::this_thread::sleep_for(std::chrono::seconds(2));  // scene loaded, handlers installed, planning
+    ASSERT_EQ(kill(pid, signal), 0);
+    const int status = waitFor(pid, 60);
+    ASSERT_NE(status, -1) << "plan did not stop";
+    ASSERT_TRUE(WIFEXITED(status)) << readText(dir / "out.txt");
+    EXPECT_EQ(WEXITSTATUS(status), code) << readText(dir / "out.txt");
+    const json run = json::parse(readText(dir / "run.json"));  // whole
+    EXPECT_EQ(run.at("outcome"), "cancelled");
+  }
+  // A second Ctrl-C ends it at once; whatever file is there is whole.
+  {
+    fs::remove(dir / "run.json");
+    const pid_t pid = spawnKdrrf(plan, dir / "");
+    std::this_thread::sleep_for(std::chrono::seconds(2));
+    ASSERT_EQ(kill(pid, SIGINT), 0);
+    ASSERT_EQ(kill(pid, SIGINT), 0);
+    const int status = waitFor(pid, 5);
+    ASSERT_NE(status, -1) << "a second Ctrl-C did not end plan at once";
+    EXPECT_TRUE((WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) || (WIFEXITED(status) && WEXITSTATUS(status) == 130));
+    if (fs::exists(dir / "run.json")) EXPECT_NO_THROW(json::parse(readText(dir / "run.json")));
+  }
+  // bench run: SIGTERM (Slurm's time limit) drops the trials in flight and keeps every line whole.
+  {
+    const pid_t pid = spawnKdrrf("bench run --suite sim --tasks sorting-goals --trials 2 --jobs 2 -o results.jsonl", dir / "");
+    ASSERT_TRUE(waitForText(dir / "out.txt", "to run on")) << readText(dir / "out.txt");
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    ASSERT_EQ(kill(pid, SIGTERM), 0);
+    const int status = waitFor(pid, 60);
+    ASSERT_NE(status, -1) << "bench run did not stop";
+    ASSERT_TRUE(WIFEXITED(status)) << readText(dir / "out.txt");
+    EXPECT_EQ(WEXITSTATUS(status), 143) << readText(dir / "out.txt");
+    EXPECT_NE(readText(dir / "out.txt").find("interrupted after"), std::string::npos);
+    if (fs::exists(dir / "results.jsonl")) linesByKey(dir / "results.jsonl");  // every line parses
   }
 }
 

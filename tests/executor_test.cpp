@@ -69,18 +69,40 @@ TEST(SimulatedExecutor, PhysicsMismatchChangesTheOutcome) {
   EXPECT_NEAR(o.size_x, scene.objects[0].size_x, 0.1 * scene.objects[0].size_x + 1e-12);
 }
 
+// Kicks every 0.2 s: against the same execution without them, nothing moves undisturbed, and the
+// disturbed objects start moving just after each multiple of the period, at the kick's speed
+// (0.4 m/s; frames every physics step of 8 ms).
 TEST(SimulatedExecutor, DisturbancesKickObjects) {
   const Scene scene = pushScene();
   World world(scene);
+  const double dt = world.model()->opt.timestep;
   ExecutorPerturbation kicks;
   kicks.disturbance_period = 0.2;
-  SimulatedExecutor exec(scene, world.initialState(), {}, kicks, 3);
+  const std::vector<Twist2> away = {{0.0, 0.05, 0.0}, {0.0, 0.05, 0.0}, {0.0, 0.05, 0.0}};
+  SimulatedExecutor calm(scene, world.initialState(), {}, {}, 3, dt);
+  SimulatedExecutor kicked(scene, world.initialState(), {}, kicks, 3, dt);
   // The tool moves away from the cubes: only disturbances can move them.
-  const ExecutionReport r = exec.execute({{0.0, 0.05, 0.0}, {0.0, 0.05, 0.0}, {0.0, 0.05, 0.0}}, 0.2);
-  ASSERT_TRUE(r.ok) << r.reason;
-  const State s = exec.trueState();
-  const State start = world.initialState();
-  EXPECT_TRUE(s.object(0) != start.object(0) || s.object(1) != start.object(1));
+  ASSERT_TRUE(calm.execute(away, 0.2).ok);
+  ASSERT_TRUE(kicked.execute(away, 0.2).ok);
+  for (int i = 0; i < world.numObjects(); ++i) EXPECT_EQ(calm.trueState().object(i), world.initialState().object(i));
+
+  // A kick: an object whose speed between two frames jumps to about 0.4 m/s.
+  const auto& f = kicked.trajectory();
+  std::vector<double> kick_times;
+  for (size_t k = 2; k < f.size(); ++k)
+    for (int i = 0; i < world.numObjects(); ++i) {
+      const auto speed = [&](size_t j) {
+        return std::hypot(f[j].objects[i].x - f[j - 1].objects[i].x, f[j].objects[i].y - f[j - 1].objects[i].y) /
+               (f[j].time - f[j - 1].time);
+      };
+      if (speed(k) > 0.3 && speed(k - 1) < 0.3) {
+        kick_times.push_back(f[k - 1].time);
+        EXPECT_NEAR(speed(k), kicks.disturbance_speed, 0.05) << "t = " << f[k].time;
+      }
+    }
+  ASSERT_GE(kick_times.size(), 2u);  // at 0.2 and 0.4 s (0.6 s is the end of the execution)
+  for (size_t k = 0; k < kick_times.size(); ++k)
+    EXPECT_NEAR(kick_times[k], 0.2 * static_cast<double>(k + 1), dt + 1e-9) << "kick " << k;
 }
 
 TEST(SimulatedExecutor, RecordsTheTrajectoryByPhase) {

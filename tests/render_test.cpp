@@ -17,6 +17,8 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <regex>
+
 #include <gtest/gtest.h>
 
 #include "scratch_dir.h"
@@ -252,8 +254,27 @@ TEST_F(RenderFiles, SvgDrawsTransitDashed) {
   const std::string final_svg = read(path("out/final.svg"));
   EXPECT_EQ(final_svg.rfind("<?xml", 0), 0u);
   EXPECT_NE(final_svg.find(fmt::format("width=\"{}px\"", kWidth)), std::string::npos);
-  EXPECT_NE(final_svg.find("stroke-dasharray"), std::string::npos);
   EXPECT_NE(final_svg.find("</svg>"), std::string::npos);
+  // The transit itself is dashed, not only the legend's sample: a dashed path through the tool's
+  // transit points (start (0.35, 0), then (0.40, 0.02), (0.45, 0.05)), in picture coordinates.
+  const RunFile run = parseRunFile(runJson(relocatingScene()).dump(), "run.json");
+  const TopView view(run, {PictureKind::Final, 0}, kWidth);
+  const std::vector<Eigen::Vector2d> expected = {view.view()({0.35, 0.0}), view.view()({0.40, 0.02}),
+                                                 view.view()({0.45, 0.05})};
+  const std::regex dashed_path(R"re(<path style="[^"]*stroke-dasharray[^"]*" d="([^"]*)")re");
+  const std::regex number(R"([-0-9.]+)");
+  int transit_paths = 0;
+  for (std::sregex_iterator it(final_svg.begin(), final_svg.end(), dashed_path), end; it != end; ++it) {
+    const std::string d = (*it)[1];
+    std::vector<double> xy;
+    for (std::sregex_iterator n(d.begin(), d.end(), number), e; n != e; ++n) xy.push_back(std::stod((*n)[0]));
+    if (xy.size() != 2 * expected.size()) continue;
+    bool through = true;
+    for (size_t k = 0; k < expected.size(); ++k)
+      through = through && std::abs(xy[2 * k] - expected[k].x()) < 0.01 && std::abs(xy[2 * k + 1] - expected[k].y()) < 0.01;
+    transit_paths += through;
+  }
+  EXPECT_EQ(transit_paths, 1) << final_svg.substr(0, 4000);
 }
 
 // The sorting task draws each class's convex hull: a spot inside class 0's hull, between its

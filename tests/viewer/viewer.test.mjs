@@ -97,7 +97,14 @@ function canvasStats(page) {
       if (r > 190 && g > 150 && b < 90 && r - b > 120) ++yellow;
       checksum = (checksum * 31 + r + 7 * g + 13 * b) >>> 0;
     }
-    return { w, h, distinct: colours.size, yellow, checksum };
+    // Pixels that differ from the previous call's picture (the same size), for what an overlay drew.
+    const previous = window.kdrrfTestPixels;
+    let changed = 0;
+    if (previous && previous.length === px.length)
+      for (let i = 0; i < px.length; i += 4)
+        if (px[i] !== previous[i] || px[i + 1] !== previous[i + 1] || px[i + 2] !== previous[i + 2]) ++changed;
+    window.kdrrfTestPixels = px;
+    return { w, h, distinct: colours.size, yellow, changed, checksum };
   });
 }
 
@@ -166,10 +173,21 @@ test('the replay page draws the run, scrubs, plays and shows the forest', async 
   assert.match(await text(page, 'forest-info'), new RegExp(`cycle ${cycle}: ${withForest[0].forest_snapshot.node_xy.length} nodes`));
   const withOverlay = await canvasStats(page);
   assert.notEqual(withOverlay.checksum, without.checksum, 'the forest overlay changed nothing on the canvas');
+  // The overlay itself: an edge per non-root node, a ring per root, the chosen branch's tube, and
+  // the pixels it covers on the canvas.
+  const snapshot = withForest[0].forest_snapshot;
+  const roots = snapshot.parent.filter((p) => p < 0).length;
+  const drawn = await page.evaluate(() => window.kdrrfViewer.forestDrawn());
+  assert.equal(drawn.edges, snapshot.parent.length - roots, 'forest edges drawn');
+  assert.equal(drawn.nodes, snapshot.parent.length - roots, 'forest nodes drawn');
+  assert.equal(drawn.roots, roots, 'forest roots drawn');
+  assert.equal(drawn.branch, snapshot.chosen_branch.length >= 2 ? 1 : 0, 'chosen branch drawn');
+  assert.ok(withOverlay.changed > 10 * drawn.edges, `the overlay of ${drawn.edges} edges changed ${withOverlay.changed} pixels`);
   await page.screenshot({ path: path.join(workDir, 'replay-forest.png') });
   await page.click('#forest-toggle');
   assert.equal(await page.getAttribute('body', 'data-forest'), 'off');
   assert.equal((await canvasStats(page)).checksum, without.checksum, 'the forest overlay did not go away');
+  assert.deepEqual(await page.evaluate(() => window.kdrrfViewer.forestDrawn()), { edges: 0, nodes: 0, roots: 0, branch: 0 });
 
   // Playing moves on, pausing stops; at 4x the clock runs 4 s of the run per second of animation
   // frames (it follows their time stamps, however slowly software WebGL draws).

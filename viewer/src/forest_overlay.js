@@ -102,6 +102,21 @@ export class ForestOverlay {
     this.update(this.cycle);
   }
 
+  // What the overlay draws now, counted from its scene objects: edges (parent -> child segments),
+  // node points, root rings and the chosen branch's tube (for tests).
+  drawn() {
+    const counts = { edges: 0, nodes: 0, roots: 0, branch: 0 };
+    const g = this.cycle === null ? undefined : this.built.get(this.cycle);
+    if (!this.enabled || !g || !g.visible) return counts;
+    g.traverse((o) => {
+      if (o.isLineSegments) counts.edges += o.geometry.getAttribute('position').count / 2;
+      else if (o.isPoints) counts.nodes += o.geometry.getAttribute('position').count;
+      else if (o.isMesh && o.geometry.type === 'RingGeometry') counts.roots += 1;
+      else if (o.isMesh && o.geometry.type === 'TubeGeometry') counts.branch += 1;
+    });
+    return counts;
+  }
+
   // Shows the forest of `cycle` (a cycle number) when the overlay is on and that cycle has one;
   // returns the number of nodes shown.
   update(cycle) {

@@ -178,6 +178,8 @@ function start() {
     tcpFromKinematics: () => arm.tcpWorld()?.toArray() ?? null,
     recordedTcp: () => run.tcp(state.frame).slice(0, 3),
     render: () => renderer.render(scene, camera),
+    // What the forest overlay draws now (forest_overlay.js, drawn()).
+    forestDrawn: () => forest.drawn(),
   };
 }
 

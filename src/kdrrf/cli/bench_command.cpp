@@ -26,6 +26,7 @@
 #include "kdrrf/bench/success_plot.h"
 #include "kdrrf/bench/suite.h"
 #include "kdrrf/cli/commands.h"
+#include "kdrrf/cli/stop_signals.h"
 #include "kdrrf/model/atomic_file.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/task_registry.h"
@@ -35,12 +36,6 @@ namespace {
 
 using namespace kdrrf::bench;
 
-// Set by SIGINT / SIGTERM (Ctrl-C, Slurm's time limit). A second signal kills as usual.
-std::atomic<bool> g_stop{false};
-void onStopSignal(int signal) {
-  g_stop.store(true);
-  std::signal(signal, SIG_DFL);
-}
 
 int defaultJobs() { return std::max(1u, std::thread::hardware_concurrency()); }
 
@@ -131,7 +126,6 @@ void runBench(const RunArgs& args) {
 
   ParallelRunOptions options;
   options.jobs = jobs;
-  options.cancel = &g_stop;
   options.runs_dir = args.runs_dir;
   options.where = {hostName(), cpuModel(), jobs, args.threads};
   const bool tty = isatty(STDERR_FILENO) != 0;
@@ -152,12 +146,9 @@ void runBench(const RunArgs& args) {
     };
   }
 
-  g_stop.store(false);
-  std::signal(SIGINT, onStopSignal);
-  std::signal(SIGTERM, onStopSignal);
+  const StopSignals signals;
+  options.cancel = &signals.flag();
   const ParallelRunSummary summary = runTrialsInParallel(todo, results, options);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
   if (tty) std::fprintf(stderr, "\n");
 
   const Progress& p = summary.progress;
@@ -166,7 +157,7 @@ void runBench(const RunArgs& args) {
   if (summary.cancelled) {
     fmt::print("the trials in flight were dropped; run the same command again to resume\n");
     std::fflush(stdout);
-    throw CLI::RuntimeError(130);
+    throw CLI::RuntimeError(signals.exitCode());
   }
 }
 

@@ -1,8 +1,6 @@
 // kdrrf plan SCENE: one closed-loop run of a planner on a scene, written as run JSON.
 #include <unistd.h>
 
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 
@@ -10,6 +8,7 @@
 
 #include "kdrrf/cli/commands.h"
 #include "kdrrf/cli/run_planner.h"
+#include "kdrrf/cli/stop_signals.h"
 #include "kdrrf/execution/run_json.h"
 #include "kdrrf/model/atomic_file.h"
 #include "kdrrf/model/scene_io.h"
@@ -18,12 +17,6 @@
 #include "kdrrf/viz/render_run.h"
 
 namespace kdrrf::cli {
-namespace {
-
-std::atomic<bool> g_cancel{false};
-void onSignal(int) { g_cancel.store(true); }
-
-}  // namespace
 
 void registerPlanCommand(CLI::App& app) {
   auto planner = std::make_shared<std::string>("kdrrf");
@@ -51,10 +44,17 @@ void registerPlanCommand(CLI::App& app) {
   plan->add_flag("--no-pictures", *no_pictures, "do not render pictures");
   plan->callback([opts, output, scene_path, pictures, no_pictures] {
     const Scene scene = loadScene(*scene_path);
-    std::signal(SIGINT, onSignal);
-    opts->cancel = &g_cancel;
+    const StopSignals signals;
+    opts->cancel = &signals.flag();
     const RunResult result = runPlanner(scene, *opts, isatty(STDERR_FILENO) != 0);
+    // A stopped run is still written, whole, with outcome "cancelled".
     writeFileAtomically(*output, toJson(result).dump(1) + "\n");
+    if (signals.stopped()) {
+      fmt::print("{}: stopped by a signal after {:.1f} s planning -> {}\n", result.planner, result.planning_time_s,
+                 *output);
+      std::fflush(stdout);
+      throw CLI::RuntimeError(signals.exitCode());
+    }
     fmt::print("{}: {} in {:.1f} s planning, {} actions, {} transit motions ({}) -> {}\n", result.planner,
                result.success ? "success" : "failure", result.planning_time_s, result.num_actions,
                result.num_transit_motions, toString(result.outcome), *output);

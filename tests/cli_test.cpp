@@ -1,0 +1,125 @@
+// The command-line tool as a user meets it: the README's main job (`kdrrf demo`), `scene generate`,
+// `params`, and the run file of `plan` against its documentation (docs/run-format.md).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "command_line.h"
+#include "kdrrf/model/scene_io.h"
+#include "kdrrf/planners/forest_planner.h"
+
+namespace kdrrf {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+using testing::CommandResult;
+using testing::readText;
+
+// `kdrrf args` in dir.
+CommandResult kdrrf(const std::string& args, const fs::path& dir) { return testing::kdrrf(args, dir.string()); }
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("kdrrf_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+// The top-level keys docs/run-format.md documents: the first column of its table, where a cell
+// may name several (`planner`, `task`, ...).
+std::set<std::string> documentedRunKeys() {
+  const std::string doc = readText(KDRRF_SOURCE_DIR "/docs/run-format.md");
+  std::set<std::string> keys;
+  std::istringstream in(doc);
+  const std::regex name("`([a-z_]+)`");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("| `", 0) != 0) continue;
+    const std::string cell = line.substr(1, line.find('|', 1) - 1);
+    for (std::sregex_iterator it(cell.begin(), cell.end(), name), end; it != end; ++it) keys.insert((*it)[1]);
+  }
+  return keys;
+}
+
+// `plan`'s run file has exactly the keys its documentation lists, and they mean what it says.
+TEST_F(Cli, PlanWritesTheDocumentedRunFile) {
+  ASSERT_EQ(kdrrf("scene generate --task relocating --seed 2 --objects 4 -o scene.yaml", dir_).exit_code, 0);
+  const CommandResult r = kdrrf("plan scene.yaml --planner kdrrf --seed 1 --budget 60 --no-pictures -o run.json", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json run = json::parse(readText((dir_ / "run.json").string()));
+  std::set<std::string> present;
+  for (const auto& [key, value] : run.items()) present.insert(key);
+  EXPECT_EQ(present, documentedRunKeys());
+  EXPECT_EQ(run["format"], "kdrrf-run/1");
+  EXPECT_EQ(run["outcome"], "goal") << r.output;
+  EXPECT_EQ(run["success"], true);
+  EXPECT_EQ(run["success_true"], true);  // an exact executor sees the truth
+  EXPECT_EQ(run["num_cycles"].get<size_t>(), run["cycles"].size());
+  EXPECT_LE(run["planning_time_s"].get<double>(), 60.0 + 1.0);
+  int actions = 0;
+  for (const json& c : run["cycles"]) actions += c["executed_controls"].get<int>();
+  EXPECT_EQ(run["num_actions"].get<int>(), actions);
+  EXPECT_EQ(run["params"].size(), forestPlannerParams().toJson().size());
+  const json& last = run["trajectory"].back();
+  for (const char* field : {"t", "phase", "cycle", "action", "robot", "tcp", "objects"}) EXPECT_TRUE(last.contains(field));
+  EXPECT_EQ(last["action"].get<int>(), actions);
+  EXPECT_NEAR(last["t"].get<double>(), run["execution_time_s"].get<double>(), 1e-9);
+  EXPECT_EQ(parseScene(run["scene_yaml"].get<std::string>(), "scene_yaml").objects.size(), 4u);
+}
+
+// The README's main job: a generated relocating scene, planned and executed, with its pictures.
+TEST_F(Cli, DemoRunsTheMainJob) {
+  const CommandResult r = kdrrf("demo -o out", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json run = json::parse(readText((dir_ / "out/run.json").string()));
+  EXPECT_EQ(run["task"], "relocating");
+  EXPECT_EQ(run["success"], true) << r.output;
+  EXPECT_EQ(loadScene((dir_ / "out/scene.yaml").string()).objects.size(), 12u);
+  for (const char* picture : {"start.png", "start.svg", "final.png", "final.svg"})
+    EXPECT_GT(fs::file_size(dir_ / "out" / picture), 1000u) << picture;
+  EXPECT_NE(r.output.find("goal reached"), std::string::npos) << r.output;
+}
+
+// scene generate writes a scene that loads, with the asked counts and start joints solved.
+TEST_F(Cli, SceneGenerateWritesALoadableScene) {
+  const CommandResult r = kdrrf("scene generate --task sorting-goals --seed 4 --objects 6 --classes 2 -o s.yaml", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Scene s = loadScene((dir_ / "s.yaml").string());
+  EXPECT_EQ(s.objects.size(), 6u);
+  EXPECT_EQ(s.goal_regions.size(), 2u);
+  EXPECT_TRUE(s.robot.initial_joints.has_value());
+  const CommandResult bad = kdrrf("scene generate --task stacking --seed 1 -o t.yaml", dir_);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "t.yaml"));
+}
+
+// params lists every engine parameter, and the preset with its sources.
+TEST_F(Cli, ParamsListsEveryParameterAndItsSource) {
+  const CommandResult r = kdrrf("params --planner dhrrt --task grasping", dir_);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const json all = forestPlannerParams().toJson();
+  for (const auto& [name, value] : all.items())
+    EXPECT_NE(r.output.find("  " + name + " "), std::string::npos) << name;
+  EXPECT_NE(r.output.find("preset dhrrt on grasping"), std::string::npos);
+  EXPECT_TRUE(std::regex_search(r.output, std::regex("\\n  trees +1 +dhRRT paper")));
+  EXPECT_NE(kdrrf("params --planner rrt-star --task grasping", dir_).exit_code, 0);
+}
+
+}  // namespace
+}  // namespace kdrrf
