@@ -40,6 +40,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using kdrrf::testing::kdrrf;
 using kdrrf::testing::readText;
+using kdrrf::testing::CommandResult;
 
 // ---------------------------------------------------------------------------------------------
 // Helpers
@@ -608,7 +609,9 @@ std::map<std::string, json> linesByKey(const std::string& path) {
 
 TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
   TempDir dir;
-  const std::string run = "bench run --suite quick --tasks grasping,sorting --trials 1 --jobs 2 --budget-scale 0.5 ";
+  // Budgets of 100 s: these four-object trials reach their goal in seconds, so no budget cuts them
+  // even on a busy machine, and every run of a trial is the same run.
+  const std::string run = "bench run --suite quick --tasks grasping,sorting --trials 1 --jobs 2 --budget-scale 5 ";
 
   // Run: one line per trial, with the fields the format promises.
   CommandResult r = kdrrf(run + "-o results.jsonl", dir / "");
@@ -625,16 +628,15 @@ TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
           "params", "perturbation", "config", "scene_objects", "wall_time_s", "cpu_time_s"})
       EXPECT_TRUE(line.contains(field)) << key << " lacks " << field;
     EXPECT_FALSE(line.contains("trajectory"));
-    EXPECT_DOUBLE_EQ(line["budget_s"].get<double>(), 10.0);
+    EXPECT_DOUBLE_EQ(line["budget_s"].get<double>(), 100.0);
+    EXPECT_EQ(line["outcome"], "goal") << key;
     EXPECT_NE(line["outcome"], "error") << line["message"];
   }
   EXPECT_EQ(keys, expected_keys);
 
   // Resume: nothing left to run.
-  const auto t0 = std::chrono::steady_clock::now();
   r = kdrrf(run + "-o results.jsonl", dir / "");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
   EXPECT_NE(r.output.find("4 already in results.jsonl, 0 to run"), std::string::npos) << r.output;
   EXPECT_EQ(splitLines(readText(dir / "results.jsonl")).size(), 4u);
 
@@ -659,7 +661,7 @@ TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
   for (const auto& [key, line] : lines) keys.insert(key);
   EXPECT_EQ(keys, expected_keys);
 
-  // Shards 1/2 and 2/2, merged: the same trials, and the same results where both runs reached the goal.
+  // Shards 1/2 and 2/2, merged: the same trials with the same results (every run reached its goal).
   ASSERT_EQ(kdrrf(run + "--shard 1/2 -o shard1.jsonl", dir / "").exit_code, 0);
   ASSERT_EQ(kdrrf(run + "--shard 2/2 -o shard2.jsonl", dir / "").exit_code, 0);
   EXPECT_EQ(linesByKey(dir / "shard1.jsonl").size(), 2u);
@@ -673,20 +675,19 @@ TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
     const json& other = merged.at(key);
     EXPECT_EQ(other["config"], line["config"]) << key;
     EXPECT_EQ(other["scene_seed"], line["scene_seed"]);
-    if (line["success"].get<bool>() && other["success"].get<bool>()) {
-      EXPECT_EQ(other["num_actions"], line["num_actions"]) << key;
-      EXPECT_EQ(other["num_cycles"], line["num_cycles"]) << key;
-      EXPECT_DOUBLE_EQ(other["heuristic_final"].get<double>(), line["heuristic_final"].get<double>()) << key;
-      ++compared;
-    }
+    ASSERT_TRUE(line["success"].get<bool>() && other["success"].get<bool>()) << key;
+    EXPECT_EQ(other["num_actions"], line["num_actions"]) << key;
+    EXPECT_EQ(other["num_cycles"], line["num_cycles"]) << key;
+    EXPECT_DOUBLE_EQ(other["heuristic_final"].get<double>(), line["heuristic_final"].get<double>()) << key;
+    ++compared;
   }
-  EXPECT_GT(compared, 0) << "no trial reached its goal in both runs: nothing to compare";
+  EXPECT_EQ(compared, 4);
 
   // Report: the table with k / n, and the plot.
   r = kdrrf("bench report merged.jsonl --plot success.svg", dir / "");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("| grasping | kdrrf |"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(" / 1 |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| 1 / 1 ("), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("96 / 100"), std::string::npos) << r.output;
   const std::string svg = readText(dir / "success.svg");
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);

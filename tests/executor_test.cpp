@@ -222,5 +222,75 @@ TEST(ClosedLoop, SuccessIsAlsoJudgedOnTheTrueState) {
   }
 }
 
+// Against the emulated robot (friction, mass and size off, observation noise, kicks) the loop still
+// reaches the goal, and both verdicts are checked against the executor's true final state.
+TEST(ClosedLoop, ReachesTheGoalAgainstAPerturbedExecutor) {
+  ObjectSpec target = cube("target", 0.5, -0.05);
+  target.target = true;
+  Scene scene = smallScene("relocating", {target, cube("a", 0.6, 0.1), cube("b", 0.45, 0.2)});
+  scene.task.params = {{"goal_x", 0.55}, {"goal_y", -0.22}, {"goal_radius", 0.1}};
+  const auto task = makeTask(scene);
+  World world(scene);
+  ExecutorPerturbation robot;
+  robot.friction_spread = 0.3, robot.mass_spread = 0.3, robot.size_spread = 0.05;
+  robot.position_noise = 0.003, robot.yaw_noise = 0.02, robot.disturbance_period = 3.0;
+  int reached = 0;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), seed);
+    SimulatedExecutor executor(scene, world.initialState(), planner.transition().params(), robot, seed + 10);
+    RunOptions options;
+    options.budget_s = 120;
+    const RunResult r = runClosedLoop(planner, *task, executor, options);
+    ASSERT_TRUE(r.success_true.has_value());
+    const State truth = executor.trueState();
+    EXPECT_EQ(*r.success_true, r.outcome == RunOutcome::Goal && task->goal(truth, planner.toolPose(truth)))
+        << "seed " << seed;
+    // The loop stopped on its observation: success means the observed final state meets the goal.
+    EXPECT_EQ(r.success, r.outcome == RunOutcome::Goal);
+    if (r.success) EXPECT_TRUE(task->goal(r.final_state, planner.toolPose(r.final_state)));
+    reached += *r.success_true;
+  }
+  EXPECT_GE(reached, 2);
+}
+
+// kdRRT executes its one plan open loop; when what it then observes misses the goal, the run ends
+// open-loop-miss (here the camera reports the target 0.4 m away after the execution).
+TEST(ClosedLoop, OpenLoopMissWhenTheOneShotPlanDoesNotLand) {
+  ObjectSpec target = cube("target", 0.5, -0.05);
+  target.target = true;
+  Scene scene = smallScene("relocating", {target, cube("a", 0.6, 0.1)});
+  scene.task.params = {{"goal_x", 0.55}, {"goal_y", -0.22}, {"goal_radius", 0.1}};
+  const auto task = makeTask(scene);
+  World world(scene);
+  ForestPlanner planner(world, *task, plannerParams("kdrrt", "relocating"), 4);
+  SimulatedExecutor real(scene, world.initialState(), planner.transition().params(), {}, 5);
+  // Truthful at the start, then the target is seen far from where it is.
+  struct Late : Executor {
+    explicit Late(SimulatedExecutor& e) : e_(e) {}
+    State observe() override {
+      State q = e_.observe();
+      if (calls_++ > 0) {
+        Pose2 p = q.object(0);
+        p.y += 0.4;
+        q.setObject(0, p);
+      }
+      return q;
+    }
+    ExecutionReport follow(const JointPath& path) override { return e_.follow(path); }
+    ExecutionReport execute(const std::vector<Twist2>& c, double d) override { return e_.execute(c, d); }
+    const std::vector<TrajectoryFrame>& trajectory() const override { return e_.trajectory(); }
+    void setLabels(int cycle, int action) override { e_.setLabels(cycle, action); }
+    SimulatedExecutor& e_;
+    int calls_ = 0;
+  } seen(real);
+  RunOptions options;
+  options.budget_s = 60;
+  const RunResult r = runClosedLoop(planner, *task, seen, options);
+  EXPECT_EQ(r.outcome, RunOutcome::OpenLoopMiss);
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.cycles.size(), 1u);
+  EXPECT_GT(r.num_actions, 0);
+}
+
 }  // namespace
 }  // namespace kdrrf

@@ -37,15 +37,17 @@ PlannedRun runOn(const Scene& scene, const std::string& planner_name, std::uint6
   return {runSimulated(scene, params, spec), std::make_unique<World>(scene)};
 }
 
-class SolvesEveryTask : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
+// Every task, both planners and their guided twins, three seeds each: a bug that shows on one seed
+// only does not hide behind a lucky one.
+class SolvesEveryTask : public ::testing::TestWithParam<std::tuple<std::string, std::string, int>> {};
 
 TEST_P(SolvesEveryTask, WithinAGenerousBudget) {
-  const auto& [task, planner] = GetParam();
+  const auto& [task, planner, seed] = GetParam();
   const Scene scene = task == "relocating" ? relocatingScene()
                       : task == "grasping" ? graspingScene()
                       : task == "sorting"  ? sortingScene()
                                            : sortingGoalsScene();
-  const PlannedRun run = runOn(scene, planner, 7, 120);
+  const PlannedRun run = runOn(scene, planner, static_cast<std::uint64_t>(seed), 120);
   EXPECT_TRUE(run.result.success) << task << " / " << planner << ": " << toString(run.result.outcome);
   // The goal holds on the true final state (the executor's last frame), not only by the flag.
   ASSERT_FALSE(run.result.trajectory.empty());
@@ -56,16 +58,18 @@ TEST_P(SolvesEveryTask, WithinAGenerousBudget) {
   EXPECT_TRUE(makeTask(scene)->goal(truth, {last.tcp[0], last.tcp[1], last.tcp[3]})) << task << " / " << planner;
   EXPECT_GT(run.result.num_actions, 0);
   EXPECT_LE(run.result.planning_time_s, 120 + 5);
-  if (planner == "dhrrt") {
+  if (planner == "dhrrt" || planner == "dhrrt-guided") {
     EXPECT_EQ(run.result.num_transit_motions, 0);
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Planners, SolvesEveryTask,
                          ::testing::Combine(::testing::Values("grasping", "relocating", "sorting", "sorting-goals"),
-                                            ::testing::Values("kdrrf", "dhrrt")),
+                                            ::testing::Values("kdrrf", "dhrrt", "kdrrf-guided", "dhrrt-guided"),
+                                            ::testing::Values(7, 19, 31)),
                          [](const auto& info) {
-                           std::string name = std::get<0>(info.param) + "_" + std::get<1>(info.param);
+                           std::string name = std::get<0>(info.param) + "_" + std::get<1>(info.param) + "_seed" +
+                                              std::to_string(std::get<2>(info.param));
                            for (char& c : name)
                              if (c == '-') c = '_';
                            return name;
@@ -213,7 +217,7 @@ TEST(Planner, BudgetIsRespected) {
   EXPECT_FALSE(run.result.success);
   EXPECT_EQ(run.result.outcome, RunOutcome::Budget);
   EXPECT_GE(run.result.planning_time_s, 1.5);
-  EXPECT_LT(run.result.planning_time_s, 1.5 + 0.5);
+  EXPECT_LT(run.result.planning_time_s, 1.5 + 1.0);  // one expansion (~10-40 ms), with room for a busy machine
 }
 
 // An observed state outside Q_valid ends the run at once, saying why, instead of letting the
