@@ -166,13 +166,15 @@ TEST(SimulatedExecutor, TransitThatPushesAnObjectOffTheTableFails) {
   EXPECT_EQ(world.validity(exec.trueState(), d.get()), Validity::ObjectOffTable);
 }
 
-// An executor whose perception is off by a fixed offset on one object: what a miscalibrated camera
-// would report.
+// An executor whose perception is off by a fixed offset on one object, from its `first_biased`-th
+// observation on: what a miscalibrated (or knocked) camera would report.
 class BiasedPerception : public Executor {
  public:
-  BiasedPerception(SimulatedExecutor& real, int object, double dy) : real_(real), object_(object), dy_(dy) {}
+  BiasedPerception(SimulatedExecutor& real, int object, double dy, int first_biased = 0)
+      : real_(real), object_(object), dy_(dy), first_biased_(first_biased) {}
   State observe() override {
     State q = real_.observe();
+    if (observations_++ < first_biased_) return q;
     Pose2 p = q.object(object_);
     p.y += dy_;
     q.setObject(object_, p);
@@ -188,6 +190,7 @@ class BiasedPerception : public Executor {
   SimulatedExecutor& real_;
   int object_;
   double dy_;
+  int first_biased_, observations_ = 0;
 };
 
 // The loop stops on what it observes, as a real robot must, but a simulated run also says whether
@@ -265,24 +268,7 @@ TEST(ClosedLoop, OpenLoopMissWhenTheOneShotPlanDoesNotLand) {
   ForestPlanner planner(world, *task, plannerParams("kdrrt", "relocating"), 4);
   SimulatedExecutor real(scene, world.initialState(), planner.transition().params(), {}, 5);
   // Truthful at the start, then the target is seen far from where it is.
-  struct Late : Executor {
-    explicit Late(SimulatedExecutor& e) : e_(e) {}
-    State observe() override {
-      State q = e_.observe();
-      if (calls_++ > 0) {
-        Pose2 p = q.object(0);
-        p.y += 0.4;
-        q.setObject(0, p);
-      }
-      return q;
-    }
-    ExecutionReport follow(const JointPath& path) override { return e_.follow(path); }
-    ExecutionReport execute(const std::vector<Twist2>& c, double d) override { return e_.execute(c, d); }
-    const std::vector<TrajectoryFrame>& trajectory() const override { return e_.trajectory(); }
-    void setLabels(int cycle, int action) override { e_.setLabels(cycle, action); }
-    SimulatedExecutor& e_;
-    int calls_ = 0;
-  } seen(real);
+  BiasedPerception seen(real, 0, 0.4, 1);
   RunOptions options;
   options.budget_s = 60;
   const RunResult r = runClosedLoop(planner, *task, seen, options);
