@@ -349,11 +349,61 @@ TEST_F(SceneIoFiles, CliExportWritesAModelMujocoCompiles) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_FALSE(fs::exists(xml + ".tmp"));
 
+  // What a user sees on opening the file: each object where the scene puts it, with its size and
+  // mass, friction loss mu m g (slides) and mu m g r (hinge), r the mean distance of the footprint
+  // from its centre (integrated here); the arm's joints (hinges, armature 5) and, in the keyframe
+  // "start", its start joints. The expected values come from the scene file, not from the builder.
   const std::string mjcf = read(xml);
-  EXPECT_EQ(mjcf, World(loadScene(kExample)).mjcf());
   const MjModelPtr model = loadModelFromXml(mjcf, xml);
-  EXPECT_GE(mj_name2id(model.get(), mjOBJ_BODY, "obj5"), 0);
-  EXPECT_GE(mj_name2id(model.get(), mjOBJ_GEOM, "obstacle1"), 0);
+  const Scene scene = loadScene(kExample);
+  const mjModel* m = model.get();
+  MjDataPtr d(mj_makeData(m));
+  mj_kinematics(m, d.get());  // at qpos0: what the file opens with
+  ASSERT_FALSE(scene.objects.empty());
+  int squares = 0;
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const ObjectSpec& o = scene.objects[i];
+    const int body = mj_name2id(m, mjOBJ_BODY, ("obj" + std::to_string(i)).c_str());
+    ASSERT_GE(body, 0);
+    EXPECT_NEAR(d->xpos[3 * body], o.pose.x, 1e-9) << o.id;
+    EXPECT_NEAR(d->xpos[3 * body + 1], o.pose.y, 1e-9) << o.id;
+    EXPECT_NEAR(std::atan2(d->xmat[9 * body + 3], d->xmat[9 * body]), wrapAngle(o.pose.yaw), 1e-9) << o.id;
+    const int geom = mj_name2id(m, mjOBJ_GEOM, ("obj" + std::to_string(i) + "_geom").c_str());
+    EXPECT_NEAR(m->geom_size[3 * geom], o.size_x / 2, 1e-12);
+    EXPECT_NEAR(m->geom_size[3 * geom + 1], o.size_y / 2, 1e-12);
+    EXPECT_NEAR(m->body_mass[body], o.mass, 1e-12);
+    const double slide = o.friction * o.mass * 9.81;
+    // Mean distance of the footprint's points from its centre, by a 400 x 400 midpoint rule.
+    double r = 0;
+    for (int a = 0; a < 400; ++a)
+      for (int b = 0; b < 400; ++b) r += std::hypot((a + 0.5) / 400 - 0.5, (b + 0.5) / 400 - 0.5) * o.size_x;
+    r /= 400.0 * 400.0;
+    for (const char* axis : {"_x", "_y", "_yaw"}) {
+      const int joint = mj_name2id(m, mjOBJ_JOINT, ("obj" + std::to_string(i) + axis).c_str());
+      ASSERT_GE(joint, 0);
+      const bool hinge = std::string(axis) == "_yaw";
+      EXPECT_EQ(m->jnt_type[joint], hinge ? mjJNT_HINGE : mjJNT_SLIDE);
+      // Square objects: the integral above is exact for them (the example's are).
+      squares += o.size_x == o.size_y && hinge;
+      if (o.size_x == o.size_y)
+        EXPECT_NEAR(m->dof_frictionloss[m->jnt_dofadr[joint]], hinge ? slide * r : slide, hinge ? 1e-3 * slide * r : 1e-12)
+            << o.id << axis;
+    }
+  }
+  EXPECT_GT(squares, 0);
+  ASSERT_TRUE(scene.robot.initial_joints.has_value());
+  const int key = mj_name2id(m, mjOBJ_KEY, "start");
+  ASSERT_GE(key, 0);
+  for (int j = 0; j < 7; ++j) {
+    const int joint = mj_name2id(m, mjOBJ_JOINT, ("joint" + std::to_string(j + 1)).c_str());
+    EXPECT_EQ(m->jnt_type[joint], mjJNT_HINGE);
+    EXPECT_DOUBLE_EQ(m->dof_armature[m->jnt_dofadr[joint]], 5.0);
+    EXPECT_DOUBLE_EQ(m->key_qpos[key * m->nq + m->jnt_qposadr[joint]], (*scene.robot.initial_joints)[j]);
+  }
+  // The keyframe's object entries are the world poses, as the planner's qpos holds them.
+  const int x0 = m->jnt_qposadr[mj_name2id(m, mjOBJ_JOINT, "obj0_x")];
+  EXPECT_DOUBLE_EQ(m->key_qpos[key * m->nq + x0], scene.objects[0].pose.x);
+  EXPECT_GE(mj_name2id(m, mjOBJ_GEOM, "obstacle1"), 0);
 
   // A bad scene writes nothing.
   const std::string bad = path("bad.yaml");

@@ -124,6 +124,7 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
     g.seed_min = g.seed_max = members.front()->scene_seed;
     g.first_finished = g.last_finished = members.front()->finished_at;
     g.max_transit_displacement_m = std::numeric_limits<double>::quiet_NaN();
+    g.max_overrun_s = std::numeric_limits<double>::quiet_NaN();
     std::vector<double> times, actions;
     for (const TrialRecord* r : members) {
       g.budget_min_s = std::min(g.budget_min_s, r->budget_s);
@@ -137,6 +138,9 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
       addDistinct(g.versions, r->version);
       g.refused_controls += r->num_refused_controls;
       g.phases += r->phases;
+      if (r->outcome == "budget")
+        g.max_overrun_s = std::isfinite(g.max_overrun_s) ? std::max(g.max_overrun_s, r->planning_time_s - r->budget_s)
+                                                         : r->planning_time_s - r->budget_s;
       if (std::isfinite(r->max_transit_displacement_m))
         g.max_transit_displacement_m = std::isfinite(g.max_transit_displacement_m)
                                            ? std::max(g.max_transit_displacement_m, r->max_transit_displacement_m)
@@ -232,13 +236,16 @@ std::string rankTests(const std::vector<const GroupSummary*>& groups) {
 
 std::string executionTable(const std::vector<const GroupSummary*>& groups) {
   std::string out =
-      "| Task | Planner | Refused controls | Largest transit displacement (mm) |\n|---|---|--:|--:|\n";
+      "| Task | Planner | Refused controls | Largest transit displacement (mm) | Largest budget overrun (ms) |\n"
+      "|---|---|--:|--:|--:|\n";
   for (const GroupSummary* g : groups)
-    out += fmt::format("| {} | {} | {} | {} |\n", g->task, g->planner, g->refused_controls,
-                       std::isfinite(g->max_transit_displacement_m) ? number(1000 * g->max_transit_displacement_m) : "--");
+    out += fmt::format("| {} | {} | {} | {} | {} |\n", g->task, g->planner, g->refused_controls,
+                       std::isfinite(g->max_transit_displacement_m) ? number(1000 * g->max_transit_displacement_m) : "--",
+                       std::isfinite(g->max_overrun_s) ? number(1000 * g->max_overrun_s, 0) : "--");
   return out + "\nRefused controls: summed over the trials (the executor refused a control that would leave Q_valid "
                "and the loop replanned). Transit displacement: the largest displacement of any object over one "
-               "transit, over all trials.\n\n";
+               "transit, over all trials. Budget overrun: planning time past the budget, over the trials the budget "
+               "ended (`--`: none).\n\n";
 }
 
 std::string signedNumber(double v) { return std::isfinite(v) ? fmt::format("{:+.1f}", v) : "--"; }

@@ -32,6 +32,8 @@ struct GroupSummary {
   std::vector<std::string> machines, versions;  // distinct "cpu (host), J jobs" and code versions
   std::string first_finished, last_finished;
   PhaseTimes phases;  // summed over the trials
+  // The largest planning time past the budget among the trials the budget ended (NaN: none did).
+  double max_overrun_s = 0;
 };
 
 // The seed of a group's bootstrap resampler: a function of (suite, task, label) only, so that a

@@ -6,6 +6,8 @@
 
 #include "kdrrf/cli/commands.h"
 #include "kdrrf/model/atomic_file.h"
+#include "kdrrf/model/mjcf_builder.h"
+#include "kdrrf/model/mujoco_support.h"
 #include "kdrrf/model/scene_io.h"
 #include "kdrrf/tasks/scene_generator.h"
 #include "kdrrf/tasks/task_registry.h"
@@ -30,9 +32,13 @@ void runCheck(const std::string& file) {
 
 // The model is compiled before anything is written, so an exported file always loads in MuJoCo.
 void runExport(const std::string& file, const std::string& output) {
-  const World world(loadScene(file));
-  writeFileAtomically(output, world.mjcf());
-  fmt::print("{}: wrote {}\n", summary(world.scene()), output);
+  const Scene scene = loadScene(file);
+  const World world(scene);  // validates the scene and its model
+  const std::string mjcf = buildSceneMjcf(scene, {.for_export = true});
+  loadModelFromXml(mjcf, output);
+  writeFileAtomically(output, mjcf);
+  fmt::print("{}: wrote {} (objects at their poses; keyframe 'start' holds the arm's start joints)\n",
+             summary(scene), output);
 }
 
 void addCheckCommand(CLI::App& scene) {

@@ -29,7 +29,7 @@ std::string obstacleGeomName(int i) { return fmt::format("obstacle{}", i); }
 // no table contacts (4 per box and the bulk of the contact work with 36 objects) and lets gravity
 // be off, so the arm needs no gravity compensation. The cost is a friction force that acts per
 // axis (a square friction limit instead of a circle), within 30% of Coulomb's in any direction.
-std::string buildSceneMjcf(const Scene& scene) {
+std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
   const int n = static_cast<int>(scene.objects.size());
   // MuJoCo 2.2.2 keeps dense njmax x njmax matrices in mjData (efc_AR), so the buffers are sized for
   // what a scene can use, not generously: frictionloss rows (3 per object) plus 4 rows per
@@ -93,14 +93,19 @@ std::string buildSceneMjcf(const Scene& scene) {
     const double slide_loss = o.friction * o.mass * kGravity;
     const double hinge_loss = slide_loss * meanFrictionRadius(o.size_x, o.size_y);
     const double damping = 0.5 * o.mass;
-    // The joints' zero is the world origin, so qpos holds the world pose (x, y, yaw) directly.
-    xml += fmt::format("    <body name=\"{}\" pos=\"0 0 {:.17g}\">\n", objectBodyName(i), o.size_z / 2 + 1e-4);
+    // The joints' zero is the world origin, so qpos holds the world pose (x, y, yaw) directly. An
+    // exported model places the body at the pose with references equal to it: the same qpos.
+    const Pose2 at = options.for_export ? o.pose : Pose2{0, 0, 0};
+    xml += fmt::format("    <body name=\"{}\" pos=\"{:.17g} {:.17g} {:.17g}\" quat=\"{}\">\n", objectBodyName(i), at.x, at.y,
+                       o.size_z / 2 + 1e-4, yawQuat(at.yaw));
     xml += fmt::format(
-        "      <joint name=\"obj{0}_x\" type=\"slide\" axis=\"1 0 0\" frictionloss=\"{1:.17g}\" damping=\"{3:.17g}\"/>\n"
-        "      <joint name=\"obj{0}_y\" type=\"slide\" axis=\"0 1 0\" frictionloss=\"{1:.17g}\" damping=\"{3:.17g}\"/>\n"
+        "      <joint name=\"obj{0}_x\" type=\"slide\" axis=\"1 0 0\" frictionloss=\"{1:.17g}\" damping=\"{3:.17g}\" "
+        "ref=\"{5:.17g}\"/>\n"
+        "      <joint name=\"obj{0}_y\" type=\"slide\" axis=\"0 1 0\" frictionloss=\"{1:.17g}\" damping=\"{3:.17g}\" "
+        "ref=\"{6:.17g}\"/>\n"
         "      <joint name=\"obj{0}_yaw\" type=\"hinge\" axis=\"0 0 1\" frictionloss=\"{2:.17g}\" "
-        "damping=\"{4:.17g}\"/>\n",
-        i, slide_loss, hinge_loss, damping, damping * 0.01);
+        "damping=\"{4:.17g}\" ref=\"{7:.17g}\"/>\n",
+        i, slide_loss, hinge_loss, damping, damping * 0.01, at.x, at.y, at.yaw);
     const char* rgba = o.target ? "0.95 0.8 0.1 1" : "0.25 0.45 0.85 1";
     xml += fmt::format(
         "      <geom name=\"obj{}_geom\" type=\"box\" size=\"{:.17g} {:.17g} {:.17g}\" mass=\"{:.17g}\" "
@@ -122,6 +127,13 @@ std::string buildSceneMjcf(const Scene& scene) {
     xml += fmt::format("    <exclude body1=\"{}\" body2=\"{}\"/>\n", a, b);
   }
   xml += "  </contact>\n";
+  if (options.for_export && scene.robot.initial_joints) {
+    // The start: the arm's joints, then each object's (x, y, yaw), in qpos order.
+    std::string qpos;
+    for (double q : *scene.robot.initial_joints) qpos += fmt::format("{}{:.17g}", qpos.empty() ? "" : " ", q);
+    for (const ObjectSpec& o : scene.objects) qpos += fmt::format(" {:.17g} {:.17g} {:.17g}", o.pose.x, o.pose.y, o.pose.yaw);
+    xml += fmt::format("  <keyframe>\n    <key name=\"start\" qpos=\"{}\"/>\n  </keyframe>\n", qpos);
+  }
   xml += "</mujoco>\n";
   return xml;
 }

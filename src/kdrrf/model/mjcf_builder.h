@@ -21,7 +21,16 @@ inline constexpr double kGravity = 9.81;
 std::string objectBodyName(int i);
 std::string obstacleGeomName(int i);
 
+struct MjcfOptions {
+  // For a model a person opens (kdrrf scene export): each object's body placed at its pose with
+  // joint references equal to it, so that the model opens with the objects where the scene has
+  // them and qpos still holds each object's world pose; and a keyframe "start" with the arm's
+  // initial joints and the objects' poses. The planner's model keeps bodies at the origin (qpos0 =
+  // 0), which keeps its arithmetic, and so its rollouts, exactly as they are.
+  bool for_export = false;
+};
+
 // The full MJCF of the scene. Contact and constraint buffers are sized for the number of objects.
-std::string buildSceneMjcf(const Scene& scene);
+std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options = {});
 
 }  // namespace kdrrf
