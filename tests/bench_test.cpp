@@ -517,7 +517,9 @@ TEST(Ablation, OneIngredientOffPerRow) {
       EXPECT_EQ(trial->key(), trialKey("ablation", task, label, 1));
     }
   }
-  EXPECT_THROW(planTrials(findSuite("sim"), TrialRequest{.planners = {"no-transit"}}), std::invalid_argument);
+  TrialRequest variant_elsewhere;
+  variant_elsewhere.planners = {"no-transit"};  // a variant of the ablation suite only
+  EXPECT_THROW(planTrials(findSuite("sim"), variant_elsewhere), std::invalid_argument);
 
   // The report's ablation table: a row per ingredient and task, the skipped ones said to be so.
   std::vector<TrialRecord> records;
@@ -771,7 +773,9 @@ TEST(Signals, StopPlanAndBenchRunWithTheShellsCodes) {
     const int status = waitFor(pid, 5);
     ASSERT_NE(status, -1) << "a second Ctrl-C did not end plan at once";
     EXPECT_TRUE((WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) || (WIFEXITED(status) && WEXITSTATUS(status) == 130));
-    if (fs::exists(dir / "run.json")) EXPECT_NO_THROW(json::parse(readText(dir / "run.json")));
+    if (fs::exists(dir / "run.json")) {
+      EXPECT_NO_THROW(json::parse(readText(dir / "run.json")));
+    }
   }
   // bench run: SIGTERM (Slurm's time limit) drops the trials in flight and keeps every line whole.
   {

@@ -228,10 +228,7 @@ TEST(ClosedLoop, SuccessIsAlsoJudgedOnTheTrueState) {
 // Against the emulated robot (friction, mass and size off, observation noise, kicks) the loop still
 // reaches the goal, and both verdicts are checked against the executor's true final state.
 TEST(ClosedLoop, ReachesTheGoalAgainstAPerturbedExecutor) {
-  ObjectSpec target = cube("target", 0.5, -0.05);
-  target.target = true;
-  Scene scene = smallScene("relocating", {target, cube("a", 0.6, 0.1), cube("b", 0.45, 0.2)});
-  scene.task.params = {{"goal_x", 0.55}, {"goal_y", -0.22}, {"goal_radius", 0.1}};
+  const Scene scene = testing::relocatingScene();
   const auto task = makeTask(scene);
   World world(scene);
   ExecutorPerturbation robot;
@@ -250,7 +247,9 @@ TEST(ClosedLoop, ReachesTheGoalAgainstAPerturbedExecutor) {
         << "seed " << seed;
     // The loop stopped on its observation: success means the observed final state meets the goal.
     EXPECT_EQ(r.success, r.outcome == RunOutcome::Goal);
-    if (r.success) EXPECT_TRUE(task->goal(r.final_state, planner.toolPose(r.final_state)));
+    if (r.success) {
+      EXPECT_TRUE(task->goal(r.final_state, planner.toolPose(r.final_state)));
+    }
     reached += *r.success_true;
   }
   EXPECT_GE(reached, 2);
@@ -276,6 +275,77 @@ TEST(ClosedLoop, OpenLoopMissWhenTheOneShotPlanDoesNotLand) {
   EXPECT_FALSE(r.success);
   EXPECT_EQ(r.cycles.size(), 1u);
   EXPECT_GT(r.num_actions, 0);
+}
+
+// The world has a wall the planner's model lacks, between the tool and the objects: the executor
+// refuses the controls that would run into it, and the loop replans from where it stopped, again
+// and again, until the budget ends (dhRRT: no transits, so refusals are all that can happen).
+TEST(ClosedLoop, RefusedControlsAreReplanned) {
+  ObjectSpec target = cube("target", 0.5, -0.05);
+  target.target = true;
+  Scene planned = smallScene("relocating", {target, cube("a", 0.6, 0.1)});
+  planned.task.params = {{"goal_x", 0.7}, {"goal_y", -0.05}, {"goal_radius", 0.05}};
+  Scene real = planned;
+  ObstacleSpec wall;
+  wall.id = "wall";
+  wall.size_x = 0.03, wall.size_y = 0.6, wall.size_z = 0.15;
+  wall.pose = {0.445, 0.0, 0.0};  // x in [0.43, 0.46]: past the palm's reach (0.425) at the start
+  real.obstacles.push_back(wall);
+  const auto task = makeTask(planned);
+  World world(planned);
+  ForestPlanner planner(world, *task, plannerParams("dhrrt", "relocating"), 2);
+  SimulatedExecutor executor(real, world.initialState(), planner.transition().params(), {}, 3);
+  RunOptions options;
+  options.budget_s = 4;
+  options.clock = pollClock(0.01);  // 400 polls, whatever the machine's load
+  World real_world(real);
+  MjDataPtr d = real_world.makeData();
+  ASSERT_EQ(real_world.validity(world.initialState(), d.get()), Validity::Valid);
+  const RunResult r = runClosedLoop(planner, *task, executor, options);
+  EXPECT_GT(r.num_refused_controls, 0);
+  int replanned = 0;
+  for (size_t k = 0; k + 1 < r.cycles.size(); ++k)
+    if (!r.cycles[k].aborted.empty()) {
+      EXPECT_NE(r.cycles[k].aborted.find("static obstacle"), std::string::npos) << r.cycles[k].aborted;
+      EXPECT_LT(r.cycles[k].executed_controls, r.cycles[k].num_controls);
+      ++replanned;  // a later cycle planned from where the refusal left the world
+    }
+  EXPECT_GT(replanned, 0);
+  EXPECT_NE(r.outcome, RunOutcome::ExecutionFailed) << r.message;
+  EXPECT_EQ(real_world.validity(executor.trueState(), d.get()), Validity::Valid);  // never left Q_valid
+}
+
+// A transit that hits something in the real world ends the run as execution-failed, with the
+// executor's reason, after the cycle that tried it (the executor here reports every transit as a
+// collision, as a real arm's reflex would).
+TEST(ClosedLoop, ATransitCollisionFailsTheRun) {
+  const Scene scene = testing::relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  struct CollidingTransits : BiasedPerception {
+    using BiasedPerception::BiasedPerception;
+    ExecutionReport follow(const JointPath&) override {
+      ++transits;
+      ExecutionReport r;
+      r.ok = false;
+      r.reason = "transit: robot touches a static obstacle";
+      return r;
+    }
+    int transits = 0;
+  };
+  ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 3);
+  SimulatedExecutor real(scene, world.initialState(), planner.transition().params(), {}, 4);
+  CollidingTransits executor(real, 0, 0.0);
+  RunOptions options;
+  options.budget_s = 60;
+  options.clock = pollClock(1e-3);
+  const RunResult r = runClosedLoop(planner, *task, executor, options);
+  ASSERT_EQ(executor.transits, 1) << "seed 3 should plan a transit before it reaches the goal";
+  EXPECT_EQ(r.outcome, RunOutcome::ExecutionFailed);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("transit: robot touches a static obstacle"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.cycles.back().transit);
+  EXPECT_EQ(r.cycles.back().executed_controls, 0);  // nothing after the failed transit
 }
 
 }  // namespace

@@ -151,30 +151,24 @@ TEST(PresetFidelity, EveryChoiceNamesItsSource) {
   EXPECT_THROW(plannerPreset("rrt-star", "relocating"), ParamError);
 }
 
-// A clock that advances by a fixed step at every read: planning "time" is a count of the loop's
-// polls, the same on a busy machine as on an idle one.
-TimeSource steppingClock(double step) {
-  auto t = std::make_shared<double>(0.0);
-  return [t, step] { return *t += step; };
-}
-
 // Runs are deterministic and the budget only cuts them: a run that succeeded after T seconds of
 // planning succeeds, identically, with a budget of T, and fails with a budget of T / 2. So the
 // anytime curve "solved with planning_time_s <= b" is what a benchmark at budget b would report.
+// Planning "time" here is a count of the loop's polls (pollClock): the same on any machine.
 TEST(Anytime, TheBudgetOnlyCutsARun) {
   const Scene scene = relocatingScene();
   const auto task = makeTask(scene);
   for (std::uint64_t seed : {2u, 5u, 9u}) {
     RunOptions full;
     full.budget_s = 1e9;
-    full.clock = steppingClock(1e-3);
+    full.clock = pollClock(1e-3);
     const RunResult a = runWith(scene, *task, "kdrrf", seed, full);
     ASSERT_TRUE(a.success) << "seed " << seed;
     const double t = a.planning_time_s;
 
     RunOptions at_t = full;
     at_t.budget_s = t;
-    at_t.clock = steppingClock(1e-3);
+    at_t.clock = pollClock(1e-3);
     const RunResult b = runWith(scene, *task, "kdrrf", seed, at_t);
     EXPECT_TRUE(b.success) << "seed " << seed;
     EXPECT_DOUBLE_EQ(b.planning_time_s, t);
@@ -182,7 +176,7 @@ TEST(Anytime, TheBudgetOnlyCutsARun) {
 
     RunOptions half = full;
     half.budget_s = t / 2;
-    half.clock = steppingClock(1e-3);
+    half.clock = pollClock(1e-3);
     const RunResult c = runWith(scene, *task, "kdrrf", seed, half);
     EXPECT_FALSE(c.success) << "seed " << seed;
     EXPECT_EQ(c.outcome, RunOutcome::Budget);

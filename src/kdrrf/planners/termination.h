@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <memory>
 
 namespace kdrrf {
 
@@ -17,6 +18,13 @@ using TimeSource = std::function<double()>;
 
 inline double steadySeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// A clock that advances by `seconds_per_read` at every read: a budget measured with it counts the
+// planner's polls, so where it cuts a run does not depend on the machine (tests, reproducible cuts).
+inline TimeSource pollClock(double seconds_per_read) {
+  auto now = std::make_shared<double>(0.0);
+  return [now, seconds_per_read] { return *now += seconds_per_read; };
 }
 
 // Accumulates the time spent planning across the cycles of a run (execution excluded).
