@@ -77,9 +77,11 @@ INSTANTIATE_TEST_SUITE_P(Planners, SolvesEveryTask,
 
 // Every executed rearranging state is valid and on the manifold; every transit path is free when
 // re-checked ten times finer than it was planned.
-TEST(Planner, ExecutionStaysValidAndOnTheManifold) {
+class ExecutionStaysValid : public ::testing::TestWithParam<int> {};
+
+TEST_P(ExecutionStaysValid, AndOnTheManifold) {
   const Scene scene = relocatingScene();
-  const PlannedRun run = runOn(scene, "kdrrf", 3, 120);
+  const PlannedRun run = runOn(scene, "kdrrf", static_cast<std::uint64_t>(GetParam()), 120);
   ASSERT_TRUE(run.result.success);
   const World& world = *run.world;
   MjDataPtr d = world.makeData();
@@ -132,6 +134,8 @@ TEST(Planner, ExecutionStaysValidAndOnTheManifold) {
   EXPECT_EQ(checked, segments);
   EXPECT_LE(retreats, run.result.num_transit_motions);
 }
+
+INSTANTIATE_TEST_SUITE_P(Seeds, ExecutionStaysValid, ::testing::Values(3, 11, 23));
 
 // The controls of an extracted segment, replayed from its root in the planner's model, give the
 // predicted node states bit for bit; and the unperturbed executor observes exactly the prediction.
