@@ -166,6 +166,15 @@ TEST(SimulatedExecutor, TransitThatPushesAnObjectOffTheTableFails) {
   EXPECT_EQ(world.validity(exec.trueState(), d.get()), Validity::ObjectOffTable);
 }
 
+// Relocating the target at (0.5, -0.05), a cube beside it, to a goal of radius 0.1 at (x, y).
+Scene targetAndOneCube(double goal_x, double goal_y) {
+  ObjectSpec target = cube("target", 0.5, -0.05);
+  target.target = true;
+  Scene scene = smallScene("relocating", {target, cube("a", 0.6, 0.1)});
+  scene.task.params = {{"goal_x", goal_x}, {"goal_y", goal_y}, {"goal_radius", 0.1}};
+  return scene;
+}
+
 // An executor whose perception is off by a fixed offset on one object, from its `first_biased`-th
 // observation on: what a miscalibrated (or knocked) camera would report.
 class BiasedPerception : public Executor {
@@ -198,10 +207,7 @@ class BiasedPerception : public Executor {
 // (radius 0.1) and is seen 0.095 m from it, so the run stops at once, successful by its
 // observation and not in truth; without the bias the two agree.
 TEST(ClosedLoop, SuccessIsAlsoJudgedOnTheTrueState) {
-  ObjectSpec target = cube("target", 0.5, -0.05);
-  target.target = true;
-  Scene scene = smallScene("relocating", {target, cube("a", 0.6, 0.1)});
-  scene.task.params = {{"goal_x", 0.5}, {"goal_y", -0.155}, {"goal_radius", 0.1}};
+  const Scene scene = targetAndOneCube(0.5, -0.155);
   const auto task = makeTask(scene);
   World world(scene);
   for (const double bias : {-0.01, 0.0}) {
@@ -258,10 +264,7 @@ TEST(ClosedLoop, ReachesTheGoalAgainstAPerturbedExecutor) {
 // kdRRT executes its one plan open loop; when what it then observes misses the goal, the run ends
 // open-loop-miss (here the camera reports the target 0.4 m away after the execution).
 TEST(ClosedLoop, OpenLoopMissWhenTheOneShotPlanDoesNotLand) {
-  ObjectSpec target = cube("target", 0.5, -0.05);
-  target.target = true;
-  Scene scene = smallScene("relocating", {target, cube("a", 0.6, 0.1)});
-  scene.task.params = {{"goal_x", 0.55}, {"goal_y", -0.22}, {"goal_radius", 0.1}};
+  const Scene scene = targetAndOneCube(0.55, -0.22);
   const auto task = makeTask(scene);
   World world(scene);
   ForestPlanner planner(world, *task, plannerParams("kdrrt", "relocating"), 4);
