@@ -68,8 +68,8 @@ World::World(Scene scene) : scene_(std::move(scene)) {
     if (b == robot_root) geom_role_[g] = GeomRole::Robot;
   }
 
-  // The arm alone: the scene without objects, obstacles or goal markers. Its first geoms and bodies
-  // are the arm's, in the same order as in the full model.
+  // The arm alone: the scene without objects, obstacles or goal markers. Its joints and geoms are
+  // found by name (their ids differ from the full model's: world geoms come first there).
   Scene arm = scene_;
   arm.objects.clear(), arm.obstacles.clear(), arm.goal_regions.clear();
   arm_model_ = loadModelFromXml(buildSceneMjcf(arm), "arm of scene '" + scene_.name + "'");
