@@ -1,4 +1,8 @@
+#include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
 
 #include <gtest/gtest.h>
 
@@ -6,6 +10,7 @@
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
 #include "kdrrf/planners/planner_registry.h"
+#include "kdrrf/tasks/scene_generator.h"
 #include "kdrrf/tasks/task_registry.h"
 
 namespace kdrrf {
@@ -147,23 +152,92 @@ TEST(SimulatedExecutor, RefusesAControlThatLeavesQValid) {
   EXPECT_NEAR(exec.time(), 0.4 * r.executed_controls, 1e-9);
 }
 
-// A transit that sweeps an object off the table fails the execution (the object is gone; a
-// planner would only ever fail from there), and says so: it does not hand back an observed state
-// outside Q_valid for the next cycle to plan from.
-TEST(SimulatedExecutor, TransitThatPushesAnObjectOffTheTableFails) {
+// A transit from the tool at (0.5, 0.36) to (0.5, 0.56) through a cube at (0.5, 0.44), 6 cm from
+// the table's edge.
+struct SweepOffTheTable {
   Scene scene = testing::smallScene("sorting-goals", {testing::cube("a", 0.5, 0.44)});
-  World world(scene);
+  World world{scene};
   MjDataPtr d = world.makeData();
-  const panda::Joints from = testing::armAt(world, d.get(), {0.5, 0.36, 0.0});
-  const panda::Joints to = testing::armAt(world, d.get(), {0.5, 0.56, 0.0});
-  State start = world.initialState();
-  start.setRobot(from);
-  ASSERT_EQ(world.validity(start, d.get()), Validity::Valid);
-  SimulatedExecutor exec(scene, start, {}, {}, 1);
-  const ExecutionReport r = exec.follow({from, to});
+  panda::Joints from = testing::armAt(world, d.get(), {0.5, 0.36, 0.0});
+  panda::Joints to = testing::armAt(world, d.get(), {0.5, 0.56, 0.0});
+  State start() const {
+    State q = world.initialState();
+    q.setRobot(from);
+    return q;
+  }
+};
+
+// Without a displacement tolerance, a transit that sweeps an object off the table fails the
+// execution (the object is gone; a planner would only ever fail from there) at the step where it
+// happens, and says which object: it does not go on to the path's end, and it does not hand back
+// an observed state outside Q_valid for the next cycle to plan from.
+TEST(SimulatedExecutor, TransitThatPushesAnObjectOffTheTableFails) {
+  SweepOffTheTable sweep;
+  ASSERT_EQ(sweep.world.validity(sweep.start(), sweep.d.get()), Validity::Valid);
+  SimulatedExecutor exec(sweep.scene, sweep.start(), {}, {}, 1);
+  exec.setTransitTolerance(std::numeric_limits<double>::infinity());
+  const ExecutionReport r = exec.follow({sweep.from, sweep.to});
   EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.reason.find("object 0 'a'"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("off the table"), std::string::npos) << r.reason;
-  EXPECT_EQ(world.validity(exec.trueState(), d.get()), Validity::ObjectOffTable);
+  const State truth = exec.trueState();
+  EXPECT_EQ(sweep.world.validity(truth, sweep.d.get()), Validity::ObjectOffTable);
+  // It stopped there: the cube's centre just past the edge (y = 0.5), the arm short of its goal,
+  // and the last frame is the transit's, where it stopped.
+  EXPECT_LT(truth.object(0).y, 0.52);
+  EXPECT_GT(jointPathLength({truth.robot(), sweep.to}), 0.05);
+  const TrajectoryFrame& last = exec.trajectory().back();
+  EXPECT_EQ(last.phase, TrajectoryFrame::Phase::Transit);
+  EXPECT_EQ(last.robot, truth.robot());
+  EXPECT_NEAR(last.objects[0].y, truth.object(0).y, 1e-12);
+}
+
+// With the default tolerance (2 mm) the same transit stops as soon as the cube has moved that far:
+// nothing invalid has happened, the report names the object, and the closed loop replans from
+// there.
+TEST(SimulatedExecutor, TransitStopsWhenItMovesAnObject) {
+  SweepOffTheTable sweep;
+  SimulatedExecutor exec(sweep.scene, sweep.start(), {}, {}, 1);
+  ASSERT_EQ(exec.transitTolerance(), 0.002);
+  const ExecutionReport r = exec.follow({sweep.from, sweep.to});
+  EXPECT_TRUE(r.ok);
+  EXPECT_EQ(r.displaced_object, 0);
+  EXPECT_NE(r.reason.find("object 0 'a'"), std::string::npos) << r.reason;
+  EXPECT_GT(r.max_displacement_m, 0.002);
+  EXPECT_LT(r.max_displacement_m, 0.006);  // within one step of the tolerance (the arm at < 0.5 m/s)
+  const State truth = exec.trueState();
+  EXPECT_EQ(sweep.world.validity(truth, sweep.d.get()), Validity::Valid);
+  EXPECT_NEAR(std::hypot(truth.object(0).x - 0.5, truth.object(0).y - 0.44), r.max_displacement_m, 1e-9);
+  EXPECT_GT(r.robot_object_contacts, 0);
+  EXPECT_GT(jointPathLength({truth.robot(), sweep.to}), 0.1);  // well short of the path's end
+  EXPECT_EQ(exec.trajectory().back().phase, TrajectoryFrame::Phase::Transit);
+  // What the report measured: the tool's travel, its straight line, the time.
+  EXPECT_GT(r.tool_path_m, 0.0);
+  EXPECT_LE(r.tool_straight_m, r.tool_path_m + 1e-12);
+  EXPECT_NEAR(r.duration_s, exec.time(), 1e-12);
+}
+
+// After a push the cube slides on under its friction loss; settle() holds the arm still until every
+// object is at rest, which takes a while but not the full second the wait is capped at.
+TEST(SimulatedExecutor, SettleWaitsUntilTheObjectsRest) {
+  const Scene scene = pushScene();
+  World world(scene);
+  SimulatedExecutor exec(scene, world.initialState(), {}, {}, 1);
+  ASSERT_TRUE(exec.execute(kPush, 0.2).ok);
+  const State pushed = exec.trueState();
+  const double moving = std::hypot(pushed.objectVelocity(0).vx, pushed.objectVelocity(0).vy);
+  ASSERT_GT(moving, 0.01);  // still sliding when the last control ends
+  const double pushed_at = exec.time();
+  exec.settle();
+  const State rested = exec.trueState();
+  EXPECT_LE(std::hypot(rested.objectVelocity(0).vx, rested.objectVelocity(0).vy), 1e-3);
+  EXPECT_GT(exec.time(), pushed_at);
+  EXPECT_LT(exec.time(), pushed_at + 1.0);
+  EXPECT_GT(rested.object(0).x, pushed.object(0).x);  // it slid on
+  EXPECT_EQ(rested.robot(), pushed.robot());          // the arm held still
+  const double rested_at = exec.time();
+  exec.settle();  // at rest already: no time passes
+  EXPECT_EQ(exec.time(), rested_at);
 }
 
 // Relocating the target at (0.5, -0.05), a cube beside it, to a goal of radius 0.1 at (x, y).
@@ -194,12 +268,30 @@ class BiasedPerception : public Executor {
   const std::vector<TrajectoryFrame>& trajectory() const override { return real_.trajectory(); }
   void setLabels(int cycle, int action) override { real_.setLabels(cycle, action); }
   std::optional<State> groundTruth() const override { return real_.groundTruth(); }
+  void settle() override { real_.settle(); }
+  double transitTolerance() const override { return real_.transitTolerance(); }
 
  private:
   SimulatedExecutor& real_;
   int object_;
   double dy_;
   int first_biased_, observations_ = 0;
+};
+
+// An executor whose first `scripted` transits report `report` without moving (what a real arm's
+// reflex or tracker would say); later ones, and everything else, are the real executor's.
+class ScriptedTransits : public BiasedPerception {
+ public:
+  ScriptedTransits(SimulatedExecutor& real, ExecutionReport report, int scripted)
+      : BiasedPerception(real, 0, 0.0), report_(std::move(report)), scripted_(scripted) {}
+  ExecutionReport follow(const JointPath& path) override {
+    return transits++ < scripted_ ? report_ : BiasedPerception::follow(path);
+  }
+  int transits = 0;
+
+ private:
+  ExecutionReport report_;
+  int scripted_;
 };
 
 // The loop stops on what it observes, as a real robot must, but a simulated run also says whether
@@ -325,20 +417,12 @@ TEST(ClosedLoop, ATransitCollisionFailsTheRun) {
   const Scene scene = testing::relocatingScene();
   const auto task = makeTask(scene);
   World world(scene);
-  struct CollidingTransits : BiasedPerception {
-    using BiasedPerception::BiasedPerception;
-    ExecutionReport follow(const JointPath&) override {
-      ++transits;
-      ExecutionReport r;
-      r.ok = false;
-      r.reason = "transit: robot touches a static obstacle";
-      return r;
-    }
-    int transits = 0;
-  };
+  ExecutionReport collision;
+  collision.ok = false;
+  collision.reason = "transit: robot touches a static obstacle";
   ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 3);
   SimulatedExecutor real(scene, world.initialState(), planner.transition().params(), {}, 4);
-  CollidingTransits executor(real, 0, 0.0);
+  ScriptedTransits executor(real, collision, 1000);
   RunOptions options;
   options.budget_s = 60;
   options.clock = pollClock(1e-3);
@@ -349,6 +433,144 @@ TEST(ClosedLoop, ATransitCollisionFailsTheRun) {
   EXPECT_NE(r.message.find("transit: robot touches a static obstacle"), std::string::npos) << r.message;
   EXPECT_TRUE(r.cycles.back().transit);
   EXPECT_EQ(r.cycles.back().executed_controls, 0);  // nothing after the failed transit
+}
+
+}  // namespace
+}  // namespace kdrrf
+
+namespace kdrrf {
+namespace {
+
+using testing::cube;
+using testing::smallScene;
+
+// What every run file must say of itself: success is the outcome goal; a success's final state
+// meets the goal with every object on the table; a final state with an object off the table is no
+// success and the message names the object; the trajectory ends where the final state is.
+void expectTruthful(const RunResult& r, const World& world, const Task& task, ForestPlanner& planner) {
+  EXPECT_EQ(r.success, r.outcome == RunOutcome::Goal) << toString(r.outcome);
+  const int off = world.objectOffTable(r.final_state);
+  if (r.success) {
+    EXPECT_TRUE(task.goal(r.final_state, planner.toolPose(r.final_state)));
+    EXPECT_LT(off, 0);
+  }
+  if (off >= 0) {
+    EXPECT_FALSE(r.success);
+    EXPECT_NE(r.message.find(fmt::format("object {} '{}'", off, world.scene().objects[off].id)), std::string::npos)
+        << r.message;
+  }
+  if (r.outcome == RunOutcome::ExecutionFailed) {
+    EXPECT_FALSE(r.message.empty());
+  }
+  ASSERT_FALSE(r.trajectory.empty());
+  const TrajectoryFrame& last = r.trajectory.back();
+  EXPECT_EQ(last.robot, r.final_state.robot());
+  for (int i = 0; i < r.final_state.numObjects(); ++i) {
+    EXPECT_EQ(last.objects[i].x, r.final_state.object(i).x) << "object " << i;
+    EXPECT_EQ(last.objects[i].y, r.final_state.object(i).y) << "object " << i;
+  }
+  // The executed time splits into transit and rearranging time.
+  EXPECT_NEAR(r.transit_time_s + r.rearrange_time_s, r.execution_time_s, 1e-9);
+  EXPECT_GE(r.transit_time_s, 0.0);
+  EXPECT_LE(r.num_transits_over_tolerance, r.num_transit_motions);
+}
+
+// The target already lies in its goal, but the camera sees cube 'a' off the table: the goal does
+// not count on a state that has lost an object, the run fails at once and names the object.
+TEST(ClosedLoop, AnObjectOffTheTableIsNoSuccess) {
+  ObjectSpec target = cube("target", 0.5, -0.05);
+  target.target = true;
+  Scene scene = smallScene("relocating", {target, cube("a", 0.6, 0.1)});
+  scene.task.params = {{"goal_x", 0.5}, {"goal_y", -0.05}, {"goal_radius", 0.1}};
+  const auto task = makeTask(scene);
+  World world(scene);
+  ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 1);
+  SimulatedExecutor real(scene, world.initialState(), planner.transition().params(), {}, 2);
+  BiasedPerception seen(real, 1, 2.0);  // 'a' seen 2 m away, past the table's edge
+  const State observed = seen.observe();
+  ASSERT_TRUE(task->goal(observed, planner.toolPose(observed)));
+  BiasedPerception fresh(real, 1, 2.0);
+  RunOptions options;
+  options.budget_s = 10;
+  const RunResult r = runClosedLoop(planner, *task, fresh, options);
+  EXPECT_EQ(r.outcome, RunOutcome::ExecutionFailed);
+  EXPECT_FALSE(r.success);
+  EXPECT_FALSE(r.success_true.value_or(true));
+  EXPECT_NE(r.message.find("object 1 'a'"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("off the table"), std::string::npos) << r.message;
+  EXPECT_EQ(world.objectOffTable(r.final_state), 1);
+}
+
+// A transit that moved an object past the tolerance leaves its segment's controls unexecuted; the
+// loop observes, replans and still reaches the goal, and the run file counts and explains it.
+TEST(ClosedLoop, ATransitStoppedForMovingAnObjectIsReplanned) {
+  const Scene scene = testing::relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  ExecutionReport nudge;
+  nudge.displaced_object = 0;
+  nudge.max_displacement_m = 0.0025;
+  nudge.reason = "transit moved object 0 'target' by 2.5 mm (tolerance 2.0 mm)";
+  ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 3);
+  SimulatedExecutor real(scene, world.initialState(), planner.transition().params(), {}, 4);
+  ScriptedTransits executor(real, nudge, 1);
+  RunOptions options;
+  options.budget_s = 120;
+  const RunResult r = runClosedLoop(planner, *task, executor, options);
+  ASSERT_GE(executor.transits, 1) << "seed 3 should plan a transit";
+  EXPECT_EQ(r.outcome, RunOutcome::Goal) << r.message;
+  EXPECT_EQ(r.num_transits_over_tolerance, 1);
+  EXPECT_DOUBLE_EQ(r.max_transit_displacement_m, std::max(0.0025, r.max_transit_displacement_m));
+  const auto stopped = std::find_if(r.cycles.begin(), r.cycles.end(), [](const CycleRecord& c) { return c.transit; });
+  ASSERT_NE(stopped, r.cycles.end());
+  EXPECT_EQ(stopped->executed_controls, 0);
+  EXPECT_NE(stopped->transit_stopped.find("2.5 mm"), std::string::npos) << stopped->transit_stopped;
+  EXPECT_NE(stopped + 1, r.cycles.end());  // replanned
+  expectTruthful(r, world, *task, planner);
+}
+
+// The dense case of issue #12: 48 objects and 4 obstacles, some of them near the table's edge,
+// where transits used to sweep objects off. Whatever the run's outcome, its file tells the truth.
+TEST(ClosedLoop, DenseSceneRunFileIsTruthful) {
+  GeneratorOptions dense;
+  dense.num_objects = 48;
+  dense.num_obstacles = 4;
+  Scene scene = generateScene("relocating", 5, dense);
+  // The generator keeps objects off the edges; move some of them to 4 cm from a side edge (y),
+  // where nothing else stands.
+  const TableSpec& t = scene.table;
+  int near_edge = 0;
+  for (ObjectSpec& o : scene.objects) {
+    if (o.target || std::abs(o.pose.y - t.center_y) < 0.25) continue;
+    const double side = o.pose.y > t.center_y ? 1.0 : -1.0;
+    const Pose2 moved{o.pose.x, t.center_y + side * (t.size_y / 2 - 0.04), o.pose.yaw};
+    const bool clear = std::all_of(scene.objects.begin(), scene.objects.end(), [&](const ObjectSpec& other) {
+      return &other == &o || std::hypot(other.pose.x - moved.x, other.pose.y - moved.y) > 0.08;
+    });
+    const bool clear_of_obstacles = std::all_of(scene.obstacles.begin(), scene.obstacles.end(), [&](const ObstacleSpec& w) {
+      return std::hypot(w.pose.x - moved.x, w.pose.y - moved.y) > 0.12;
+    });
+    if (clear && clear_of_obstacles) o.pose = moved, ++near_edge;
+  }
+  ASSERT_GE(near_edge, 3);
+  ASSERT_TRUE(startStateIsValid(scene));
+  const auto task = makeTask(scene);
+  World world(scene);
+  ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 1);
+  SimulatedExecutor executor(scene, world.initialState(), planner.transition().params(), {}, 2);
+  RunOptions options;
+  options.budget_s = 6;
+  options.clock = pollClock(2e-4);  // 30,000 polls: the same run on any machine
+  const RunResult r = runClosedLoop(planner, *task, executor, options);
+  EXPECT_GT(r.cycles.size(), 1u);
+  EXPECT_GT(r.num_transit_motions, 0);
+  expectTruthful(r, world, *task, planner);
+  // Every transit that went over the tolerance was stopped there, within a step of it.
+  for (const CycleRecord& c : r.cycles)
+    if (c.transit && c.transit_report.displaced_object >= 0) {
+      EXPECT_LT(c.transit_report.max_displacement_m, 0.006) << "cycle " << c.cycle;
+      EXPECT_EQ(c.executed_controls, 0);
+    }
 }
 
 }  // namespace

@@ -12,11 +12,14 @@
 #include "kdrrf/execution/simulated_run.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/task_registry.h"
+#include "kdrrf/world/kinematics.h"
 
 namespace kdrrf {
 namespace {
 
+using testing::cube;
 using testing::graspingScene;
+using testing::smallScene;
 using testing::relocatingScene;
 using testing::sortingGoalsScene;
 using testing::sortingScene;
@@ -113,9 +116,10 @@ TEST_P(ExecutionStaysValid, AndOnTheManifold) {
     for (size_t k = 1; k < c.transit_path.size(); ++k) {
       const panda::Joints& a = c.transit_path[k - 1];
       const panda::Joints& b = c.transit_path[k];
-      if (k == 1 && !checker.isFree(a)) {
-        // The straight-up retreat from contact: it may touch objects, nothing else (full check).
-        ++retreats;
+      if (!checker.isFree(a)) {
+        // Leaving contact (the back-off, or the straight-up retreat's waypoints until the first free
+        // one): it may touch objects, nothing else (full check).
+        retreats += k == 1;
         for (int s = 0; s <= 200; ++s) {
           State p = q;
           panda::Joints joints;
@@ -136,6 +140,95 @@ TEST_P(ExecutionStaysValid, AndOnTheManifold) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, ExecutionStaysValid, ::testing::Values(3, 11, 23));
+
+// The tool centre point's path along a joint path, sampled densely (FK of the planner's model).
+double toolPathLength(const World& world, mjData* d, const JointPath& path, double* top = nullptr) {
+  double length = 0;
+  Eigen::Vector3d last = Eigen::Vector3d::Zero();
+  bool first = true;
+  for (size_t k = 1; k < path.size(); ++k)
+    for (int s = first ? 0 : 1; s <= 50; ++s, first = false) {
+      panda::Joints q;
+      for (int j = 0; j < panda::kDof; ++j) q[j] = path[k - 1][j] + (path[k][j] - path[k - 1][j]) * s / 50.0;
+      setArm(world, d, q);
+      const Eigen::Vector3d p = tcpPose(world, d).position;
+      if (!first) length += (p - last).norm();
+      if (top) *top = first ? p.z() : std::max(*top, p.z());
+      last = p;
+    }
+  return length;
+}
+
+// The executed transit between two roots of an open scene is the natural one: up by the lift,
+// across, down; its tool path is close to the straight line plus twice the lift, and it is free
+// when re-checked ten times finer than it was built.
+TEST(Transit, NaturalPathLiftsMovesAcrossAndDescends) {
+  const Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("b", 0.65, 0.2), cube("c", 0.45, -0.25)});
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  const panda::Joints from = testing::armAt(world, d.get(), {0.42, -0.12, 0.3});
+  const panda::Joints to = testing::armAt(world, d.get(), {0.62, 0.1, 2.0});
+  TransitPlanner transit(world, {}, 1);
+  transit.setObstacles(world.initialState());
+  ASSERT_TRUE(transit.isFree(from) && transit.isFree(to));
+  double lift = -1;
+  const auto path = transit.executedPath(from, to, {}, &lift);
+  ASSERT_TRUE(path.has_value());
+  EXPECT_EQ(lift, transit.params().lift_height);
+  EXPECT_EQ(path->front(), from);
+  EXPECT_EQ(path->back(), to);
+  for (size_t k = 1; k < path->size(); ++k) EXPECT_TRUE(transit.segmentFree((*path)[k - 1], (*path)[k], 0.0005)) << k;
+  setArm(world, d.get(), from);
+  const Eigen::Vector3d a = tcpPose(world, d.get()).position;
+  setArm(world, d.get(), to);
+  const Eigen::Vector3d b = tcpPose(world, d.get()).position;
+  double top = 0;
+  const double length = toolPathLength(world, d.get(), *path, &top);
+  const double bound = (b - a).norm() + 2 * lift;
+  EXPECT_LE(length, 1.15 * bound) << "tool path " << length << " m against " << bound << " m";
+  EXPECT_NEAR(top, std::max(a.z(), b.z()) + lift, 0.005);
+  // The ExistsPath answer for the same pair is not asked to be natural: RRT-Connect's shortcut path.
+  EXPECT_TRUE(transit.plan(from, to).has_value());
+}
+
+// After a push the fingers touch the cube. The transit first backs off horizontally, away from it,
+// to where the arm touches nothing, then lifts: executed in the simulated world, it leaves the cube
+// where it was (a straight lift while touching it would drag it along).
+TEST(Transit, BacksOffATouchedObjectWithoutMovingIt) {
+  const Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("b", 0.65, 0.25)});
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  TransitPlanner transit(world, {}, 1);
+  transit.setObstacles(world.initialState());
+  // Approach the cube's face along x, fingers side by side along x, until the front one touches it.
+  panda::Joints touching{};
+  bool found = false;
+  for (double x = 0.40; x < 0.50 && !found; x += 0.001) {
+    touching = testing::armAt(world, d.get(), {x, 0.0, kPi / 2});
+    found = !transit.isFree(touching);
+  }
+  ASSERT_TRUE(found);
+  State start = world.initialState();
+  start.setRobot(touching);
+  ASSERT_EQ(world.validity(start, d.get()), Validity::Valid);
+  const panda::Joints to = testing::armAt(world, d.get(), {0.55, 0.3, 1.0});
+  const auto path = transit.executedPath(touching, to, {});
+  ASSERT_TRUE(path.has_value());
+  ASSERT_GE(path->size(), 3u);
+  // The first move is the back-off: at the same height, ending free.
+  setArm(world, d.get(), (*path)[0]);
+  const Eigen::Vector3d p0 = tcpPose(world, d.get()).position;
+  setArm(world, d.get(), (*path)[1]);
+  const Eigen::Vector3d p1 = tcpPose(world, d.get()).position;
+  EXPECT_NEAR(p1.z(), p0.z(), 1e-3);
+  EXPECT_LT(p1.x(), p0.x());  // away from the cube's face
+  EXPECT_TRUE(transit.isFree((*path)[1]));
+  SimulatedExecutor executor(scene, start, {}, {}, 1);
+  const ExecutionReport r = executor.follow(*path);
+  EXPECT_TRUE(r.ok) << r.reason;
+  EXPECT_EQ(r.displaced_object, -1) << r.reason;
+  EXPECT_LT(r.max_displacement_m, 1e-4);
+}
 
 // The controls of an extracted segment, replayed from its root in the planner's model, give the
 // predicted node states bit for bit; and the unperturbed executor observes exactly the prediction.

@@ -125,7 +125,7 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
     g.first_finished = g.last_finished = members.front()->finished_at;
     g.max_transit_displacement_m = std::numeric_limits<double>::quiet_NaN();
     g.max_overrun_s = std::numeric_limits<double>::quiet_NaN();
-    std::vector<double> times, actions;
+    std::vector<double> times, actions, executed;
     for (const TrialRecord* r : members) {
       g.budget_min_s = std::min(g.budget_min_s, r->budget_s);
       g.budget_max_s = std::max(g.budget_max_s, r->budget_s);
@@ -155,7 +155,20 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
       ++g.successes;
       times.push_back(r->planning_time_s);
       actions.push_back(r->num_actions);
+      executed.push_back(r->execution_time_s);
+      GroupSummary::Motion& m = g.motion;
+      m.cycles += r->num_cycles, m.actions += r->num_actions, m.transits += r->num_transit_motions;
+      m.progress += r->heuristic_start - r->heuristic_final;
+      if (std::isfinite(r->transit_time_s) && std::isfinite(r->transit_straight_m)) {
+        ++m.trials;
+        m.over_tolerance += r->num_transits_over_tolerance;
+        m.transit_path_m += r->transit_path_m;
+        m.transit_bound_m += r->transit_straight_m + 2 * r->transit_lift_total_m;
+        m.transit_time_s += r->transit_time_s;
+        m.execution_time_s += r->execution_time_s;
+      }
     }
+    g.motion.execution_s = summarize(executed);
     g.time_s = summarize(times);
     g.actions = summarize(actions);
     g.success_ci = wilsonInterval(g.successes, g.trials);
@@ -248,6 +261,31 @@ std::string executionTable(const std::vector<const GroupSummary*>& groups) {
                "ended (`--`: none).\n\n";
 }
 
+std::string ratio(double a, double b, int digits = 2) { return b > 0 ? number(a / b, digits) : "--"; }
+
+// Where executed time and actions go (issue #12), over the successful trials.
+std::string motionTable(const std::vector<const GroupSummary*>& groups) {
+  std::string out =
+      "| Task | Planner | Median executed time (s) | Transit share of executed time | Transit path ratio | "
+      "Transits over tolerance | Cycles per run | Actions per cycle | Cycles with a transit | Progress per action |\n"
+      "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+  for (const GroupSummary* g : groups) {
+    const GroupSummary::Motion& m = g->motion;
+    const bool recorded = m.trials > 0;
+    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", g->task, g->planner,
+                       number(m.execution_s.median), recorded ? ratio(m.transit_time_s, m.execution_time_s) : "--",
+                       recorded ? ratio(m.transit_path_m, m.transit_bound_m) : "--",
+                       recorded ? fmt::format("{} / {}", m.over_tolerance, m.transits) : "--",
+                       ratio(m.cycles, g->successes, 1), ratio(m.actions, m.cycles), ratio(m.transits, m.cycles),
+                       m.actions > 0 ? fmt::format("{:.4f}", m.progress / m.actions) : "--");
+  }
+  return out + "\nOver the successful trials. Transit path ratio: the tool centre point's path in transit over the "
+               "straight lines between each transit's ends plus twice its lift (1 is the natural lift, move across, "
+               "descend). Transits over tolerance: transits that moved an object more than the executor's tolerance "
+               "(2 mm; they stop there and the loop replans), of all transits. Progress per action: the heuristic's "
+               "decrease over the run per executed action, in the task heuristic's units.\n\n";
+}
+
 std::string signedNumber(double v) { return std::isfinite(v) ? fmt::format("{:+.1f}", v) : "--"; }
 
 // Each variant against the suite's full configuration (its first planner), task by task.
@@ -332,6 +370,7 @@ std::string markdownReport(const std::vector<GroupSummary>& groups) {
     out += "\n\n" + provenance(members) + "\n\n";
     out += rankTests(members);
     out += executionTable(members);
+    out += motionTable(members);
     if (known && !findSuite(suite).variants.empty()) out += ablationTable(findSuite(suite), members);
   }
   return out;

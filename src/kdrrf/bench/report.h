@@ -34,6 +34,17 @@ struct GroupSummary {
   PhaseTimes phases;  // summed over the trials
   // The largest planning time past the budget among the trials the budget ended (NaN: none did).
   double max_overrun_s = 0;
+  // Where executed time and actions go, over the successful trials (issue #12). The transit sums
+  // come from lines that recorded them (motion_trials of them).
+  struct Motion {
+    int trials = 0;                  // successful trials that recorded the transit figures
+    int transits = 0, over_tolerance = 0;
+    double transit_path_m = 0, transit_bound_m = 0;  // tool path, and straight lines + 2 x lift
+    double transit_time_s = 0, execution_time_s = 0;
+    int cycles = 0, actions = 0;
+    double progress = 0;             // heuristic decrease, summed
+    Summary execution_s;             // executed (robot) time per successful trial
+  } motion;
 };
 
 // The seed of a group's bootstrap resampler: a function of (suite, task, label) only, so that a

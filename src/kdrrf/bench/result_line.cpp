@@ -69,6 +69,10 @@ json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, co
   line["num_transit_motions"] = run.num_transit_motions;
   line["num_refused_controls"] = run.num_refused_controls;
   line["max_transit_displacement_m"] = run.max_transit_displacement_m;
+  line["num_transits_over_tolerance"] = run.num_transits_over_tolerance;
+  line["transit_time_s"] = run.transit_time_s;
+  line["transit_straight_m"] = run.transit_straight_m;
+  line["transit_lift_total_m"] = run.transit_lift_total_m;
   line["phases_s"] = toJson(run.phases);
   line["num_cycles"] = run.cycles.size();
   line["ee_path_length_m"] = {{"transit", run.transit_path_length_m}, {"rearrange", run.rearrange_path_length_m}};
@@ -92,6 +96,10 @@ json errorLine(const Trial& trial, const std::string& message, const TrialCost& 
   line["num_transit_motions"] = 0;
   line["num_refused_controls"] = 0;
   line["max_transit_displacement_m"] = nullptr;
+  line["num_transits_over_tolerance"] = 0;
+  line["transit_time_s"] = 0.0;
+  line["transit_straight_m"] = 0.0;
+  line["transit_lift_total_m"] = 0.0;
   line["phases_s"] = toJson(PhaseTimes{});
   line["num_cycles"] = 0;
   line["ee_path_length_m"] = {{"transit", 0.0}, {"rearrange", 0.0}};
@@ -165,6 +173,14 @@ TrialRecord parseRecord(const json& line) {
   r.max_transit_displacement_m = line.contains("max_transit_displacement_m")
                                      ? number(line, "max_transit_displacement_m")
                                      : std::numeric_limits<double>::quiet_NaN();
+  const auto optional = [&line](const char* name) {
+    return line.contains(name) ? number(line, name) : std::numeric_limits<double>::quiet_NaN();
+  };
+  r.num_transits_over_tolerance =
+      line.contains("num_transits_over_tolerance") ? integer<int>(line, "num_transits_over_tolerance") : 0;
+  r.transit_time_s = optional("transit_time_s");
+  r.transit_straight_m = optional("transit_straight_m");
+  r.transit_lift_total_m = optional("transit_lift_total_m");
   r.scene_objects = line.contains("scene_objects") ? integer<int>(line, "scene_objects") : 0;
   r.scene_classes = line.contains("scene_classes") ? integer<int>(line, "scene_classes") : 0;
   const json& ee = field(line, "ee_path_length_m");

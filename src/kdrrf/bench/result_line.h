@@ -54,6 +54,10 @@ struct TrialRecord {
   int num_actions = 0, num_transit_motions = 0, num_cycles = 0;
   int num_refused_controls = 0;           // 0 in lines written before it was recorded
   double max_transit_displacement_m = 0;  // NaN in lines written before it was recorded
+  // Transits: how many moved an object past the executor's tolerance, their executed time, and the
+  // straight distances and lifts that bound their tool path (NaN in lines before issue #12).
+  int num_transits_over_tolerance = 0;
+  double transit_time_s = 0, transit_straight_m = 0, transit_lift_total_m = 0;
   PhaseTimes phases;                      // all zero in lines written before they were recorded
   int scene_objects = 0, scene_classes = 0;  // of the generated scene; 0 when unknown (an error line)
   double transit_path_m = 0, rearrange_path_m = 0, transit_joint_rad = 0;

@@ -34,22 +34,6 @@ void measurePaths(RunResult& r) {
   }
 }
 
-// The largest object displacement over any one transit: frames of a transit run from the frame
-// before its first transit frame (where it starts) to its last transit frame.
-void measureTransitDisplacement(RunResult& r) {
-  const auto& frames = r.trajectory;
-  for (size_t k = 1; k < frames.size(); ++k) {
-    if (frames[k].phase != TrajectoryFrame::Phase::Transit || frames[k - 1].phase == TrajectoryFrame::Phase::Transit)
-      continue;
-    size_t end = k;
-    while (end + 1 < frames.size() && frames[end + 1].phase == TrajectoryFrame::Phase::Transit) ++end;
-    const std::vector<Pose2>& a = frames[k - 1].objects;
-    const std::vector<Pose2>& b = frames[end].objects;
-    for (size_t i = 0; i < a.size() && i < b.size(); ++i)
-      r.max_transit_displacement_m = std::max(r.max_transit_displacement_m, std::hypot(b[i].x - a[i].x, b[i].y - a[i].y));
-  }
-}
-
 }  // namespace
 
 RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& executor, const RunOptions& options) {
@@ -61,11 +45,15 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   PlanningClock clock(options.clock);
   const TerminationCondition ptc = planningBudget(clock, options.budget_s, options.cancel);
 
+  const World& world = planner.world();
+  result.transit_tolerance_m = executor.transitTolerance();
+  // The goal counts on a state whose objects are all on the table: one pushed off is lost.
+  const auto reached = [&](const State& s) { return world.objectOffTable(s) < 0 && task.goal(s, planner.toolPose(s)); };
   State q = executor.observe();
   const Pose2 start_tcp = planner.toolPose(q);
   result.heuristic_start = task.heuristic(q, start_tcp);
-  bool goal = task.goal(q, start_tcp);
-  MjDataPtr scratch = planner.world().makeData();
+  bool goal = reached(q);
+  MjDataPtr scratch = world.makeData();
   for (int cycle = 0; !goal; ++cycle) {
     if (options.cancel && options.cancel->load()) {
       result.outcome = RunOutcome::Cancelled;
@@ -73,9 +61,10 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
     }
     // From an observed state outside Q_valid (an object off the table, say) every rollout fails at
     // once, and the planner would spin until the budget ends: the run has failed, so say why.
-    if (const Validity v = planner.world().validity(q, scratch.get()); v != Validity::Valid) {
+    if (const Validity v = world.validity(q, scratch.get()); v != Validity::Valid) {
       result.outcome = RunOutcome::ExecutionFailed;
       result.message = fmt::format("observed state is outside Q_valid: {}", toString(v));
+      if (const std::string off = world.describeOffTable(q); !off.empty()) result.message += ": " + off;
       break;
     }
     if (clock.elapsed() >= options.budget_s) {
@@ -105,6 +94,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
     rec.heuristic_predicted = segment->predicted_heuristic;
     rec.controls = segment->controls;
     rec.transit_path = segment->transit;
+    rec.transit_lift_m = segment->transit_lift_m;
 
     // Alg. 1, lines 7-8: transit to the tree's root, execute the controls, observe.
     executor.setLabels(cycle, result.num_actions);
@@ -113,17 +103,27 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
       report = executor.follow(segment->transit);
       ++result.num_transit_motions;
       result.transit_joint_length_rad += jointPathLength(segment->transit);
+      rec.transit_report = report;
+      result.transit_time_s += report.duration_s;
+      result.transit_straight_m += report.tool_straight_m;
+      result.transit_lift_total_m += segment->transit_lift_m;
+      result.max_transit_displacement_m = std::max(result.max_transit_displacement_m, report.max_displacement_m);
+      if (report.displaced_object >= 0) ++result.num_transits_over_tolerance;
+      if (report.displaced_object >= 0 || !report.ok) rec.transit_stopped = report.reason;
     }
-    if (report.ok) {
+    // A transit stopped for moving an object leaves the segment's controls without the state they
+    // were planned from: observe and replan.
+    if (report.ok && report.displaced_object < 0) {
       report = executor.execute(segment->controls, segment->control_duration);
       rec.executed_controls = report.executed_controls;
       if (report.aborted) rec.aborted = report.reason, ++result.num_refused_controls;
     }
     result.num_actions += rec.executed_controls;
+    executor.settle();
     q = executor.observe();
     const Pose2 tcp = planner.toolPose(q);
     rec.heuristic_observed = task.heuristic(q, tcp);
-    goal = task.goal(q, tcp);
+    goal = reached(q);
     result.cycles.push_back(std::move(rec));
     if (options.on_cycle) options.on_cycle(result.cycles.back(), clock.elapsed());
     if (!report.ok) {
@@ -137,16 +137,16 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
     }
   }
   if (goal && result.outcome != RunOutcome::ExecutionFailed) result.outcome = RunOutcome::Goal;
-  result.success = goal && result.outcome == RunOutcome::Goal;
+  result.success = result.outcome == RunOutcome::Goal;
+  if (!result.success && result.message.empty()) result.message = world.describeOffTable(q);
   result.planning_time_s = clock.elapsed();
   result.final_state = q;
-  if (const std::optional<State> truth = executor.groundTruth())
-    result.success_true = result.outcome == RunOutcome::Goal && task.goal(*truth, planner.toolPose(*truth));
+  if (const std::optional<State> truth = executor.groundTruth()) result.success_true = result.success && reached(*truth);
   result.heuristic_final = task.heuristic(q, planner.toolPose(q));
   result.trajectory = executor.trajectory();
   if (!result.trajectory.empty()) result.execution_time_s = result.trajectory.back().time;
+  result.rearrange_time_s = result.execution_time_s - result.transit_time_s;
   measurePaths(result);
-  measureTransitDisplacement(result);
   return result;
 }
 

@@ -32,6 +32,15 @@ struct CycleRecord {
   JointPath transit_path;
   int executed_controls = 0;      // fewer than num_controls when the executor refused one
   std::string aborted;            // why the executor refused a control, or ""
+  // The transit as executed (when `transit`): duration, tool travel, largest object displacement,
+  // and why it stopped early ("" when it reached the root).
+  ExecutionReport transit_report;
+  double transit_lift_m = 0;      // of a lift-move-descend path; 0 for any other
+  std::string transit_stopped;
+  // Heuristic decrease per executed action, observed (0 without actions).
+  double progressPerAction() const {
+    return executed_controls > 0 ? (stats.heuristic_start - heuristic_observed) / executed_controls : 0;
+  }
 };
 
 struct RunResult {
@@ -39,7 +48,9 @@ struct RunResult {
   std::string scene_yaml;              // the planner's scene, so that a run file is self-contained
   std::uint64_t seed = 0;
   nlohmann::json params;
-  bool success = false;  // the goal holds on the last observed state (the loop stops on what it sees)
+  // The outcome is Goal: the goal holds on the last observed state (the loop stops on what it
+  // sees), every object of that state is on the table, and no execution failed.
+  bool success = false;
   // The goal on the executor's true last state, where the executor knows it (a simulation); it can
   // differ from `success` under observation noise.
   std::optional<bool> success_true;
@@ -54,9 +65,20 @@ struct RunResult {
   double transit_path_length_m = 0;    // tool centre point path length in transit
   double rearrange_path_length_m = 0;  // tool centre point path length while rearranging
   double transit_joint_length_rad = 0;
-  // The largest displacement of any object between the first and the last frame of one transit:
-  // a transit lies in Q^R_free and should move nothing.
+  // The largest displacement of any object during one transit, at any physics step: a transit lies
+  // in Q^R_free and should move nothing. Transits that moved one farther than the executor's
+  // tolerance were stopped there and replanned.
   double max_transit_displacement_m = 0;
+  double transit_tolerance_m = 0;
+  int num_transits_over_tolerance = 0;
+  // Executed time by phase (they sum to execution_time_s) and the transits' tool path against its
+  // natural bound: the straight lines between each transit's ends plus twice its lift.
+  double transit_time_s = 0, rearrange_time_s = 0;
+  double transit_straight_m = 0, transit_lift_total_m = 0;
+  double transitPathRatio() const {
+    const double bound = transit_straight_m + 2 * transit_lift_total_m;
+    return bound > 0 ? transit_path_length_m / bound : 0;
+  }
   PhaseTimes phases;  // summed over the cycles
   double heuristic_start = 0, heuristic_final = 0;
   State final_state;

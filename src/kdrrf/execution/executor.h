@@ -3,6 +3,7 @@
 // implement the same interface.
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,7 +30,15 @@ struct ExecutionReport {
   bool aborted = false;       // a control was refused before it left Q_valid; the rest was dropped
   std::string reason;
   int executed_controls = 0;
-  int robot_object_contacts = 0;  // transit only: steps in which the arm touched an object
+  // Transit only: what the motion did, measured at every physics step.
+  int robot_object_contacts = 0;   // steps in which the arm touched an object
+  double duration_s = 0;           // executed time
+  double tool_path_m = 0;          // tool centre point travel
+  double tool_straight_m = 0;      // straight-line distance between the tool's first and last point
+  double max_displacement_m = 0;   // largest object displacement since the transit began
+  // The object that moved farther than the transit tolerance; the transit stopped there (ok stays
+  // true: nothing invalid happened, but the segment's controls no longer fit) and the loop replans.
+  int displaced_object = -1;
 };
 
 class Executor {
@@ -37,10 +46,17 @@ class Executor {
   virtual ~Executor() = default;
   // The state as perceived: arm joints from proprioception, objects from (noisy) perception.
   virtual State observe() = 0;
-  // Moves the arm along a joint path in free space (Q^R_free), objects as physics has them.
+  // Moves the arm along a joint path in free space (Q^R_free), objects as physics has them. Stops
+  // at the first step that leaves Q_valid (ok = false) or moves an object farther than
+  // transitTolerance() from where the transit found it (displaced_object >= 0).
   virtual ExecutionReport follow(const JointPath& path) = 0;
   // Applies each twist for `duration` seconds through the Jacobian projection.
   virtual ExecutionReport execute(const std::vector<Twist2>& controls, double duration) = 0;
+  // Holds the arm still until the objects have come to rest, so that the next observation (and a
+  // transit planned on it) sees where they stay. The closed loop calls it after every segment.
+  virtual void settle() {}
+  // m: how far a transit may move an object before it is stopped; infinity: never stopped.
+  virtual double transitTolerance() const { return std::numeric_limits<double>::infinity(); }
   // The frames recorded so far, and the labels for the next ones.
   virtual const std::vector<TrajectoryFrame>& trajectory() const = 0;
   virtual void setLabels(int cycle, int action) = 0;

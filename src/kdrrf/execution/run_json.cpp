@@ -1,5 +1,7 @@
 #include "kdrrf/execution/run_json.h"
 
+#include <cmath>
+
 namespace kdrrf {
 
 using nlohmann::json;
@@ -52,7 +54,18 @@ json toJson(const CycleRecord& c) {
               {"heuristic_observed", c.heuristic_observed},
               {"controls", controls},
               {"transit_path", c.transit_path},
+              {"progress_per_action", c.progressPerAction()},
               {"forest", stats}};
+  if (c.transit) {
+    const ExecutionReport& t = c.transit_report;
+    out["transit_motion"] = {{"duration_s", t.duration_s},
+                             {"tool_path_m", t.tool_path_m},
+                             {"tool_straight_m", t.tool_straight_m},
+                             {"lift_m", c.transit_lift_m},
+                             {"max_displacement_m", t.max_displacement_m},
+                             {"robot_object_contact_steps", t.robot_object_contacts},
+                             {"stopped", c.transit_stopped}};
+  }
   if (!c.stats.node_xy.empty()) {
     out["forest_snapshot"] = {{"node_xy", c.stats.node_xy},
                               {"parent", c.stats.node_parent},
@@ -100,6 +113,12 @@ json toJson(const RunResult& r) {
           {"ee_path_length_m", {{"transit", r.transit_path_length_m}, {"rearrange", r.rearrange_path_length_m}}},
           {"transit_joint_length_rad", r.transit_joint_length_rad},
           {"max_transit_displacement_m", r.max_transit_displacement_m},
+          {"transit_tolerance_m", std::isfinite(r.transit_tolerance_m) ? json(r.transit_tolerance_m) : json(nullptr)},
+          {"num_transits_over_tolerance", r.num_transits_over_tolerance},
+          {"execution_time_split_s", {{"transit", r.transit_time_s}, {"rearrange", r.rearrange_time_s}}},
+          {"transit_straight_m", r.transit_straight_m},
+          {"transit_lift_total_m", r.transit_lift_total_m},
+          {"transit_path_ratio", r.transitPathRatio()},
           {"phases_s", toJson(r.phases)},
           {"heuristic_start", r.heuristic_start},
           {"heuristic_final", r.heuristic_final},

@@ -91,20 +91,28 @@ void SimulatedExecutor::maybeDisturb() {
 }
 
 // The arm follows the path at half its joint-velocity limits, driven kinematically (qpos and qvel
-// set every step); objects keep their own physics meanwhile.
+// set every step); objects keep their own physics meanwhile. Every step is checked: the transit
+// stops at the first that leaves Q_valid or moves an object too far, and the trajectory keeps
+// that step so that pictures show where it happened.
 ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
   ExecutionReport report;
   if (path.size() < 2) return report;
   const mjModel* m = world_->model();
   const double dt = m->opt.timestep;
-  for (size_t k = 1; k < path.size(); ++k) {
+  const State start = trueState();
+  mj_kinematics(m, data_.get());
+  const Eigen::Vector3d tool_start = tcpPose(*world_, data_.get()).position;
+  Eigen::Vector3d tool = tool_start;
+  const double start_time = time_;
+  bool stopped = false;
+  for (size_t k = 1; k < path.size() && !stopped; ++k) {
     const panda::Joints& a = path[k - 1];
     const panda::Joints& b = path[k];
     double seconds = 0;
     for (int j = 0; j < panda::kDof; ++j)
       seconds = std::max(seconds, std::abs(b[j] - a[j]) / (0.5 * panda::kJointVelocityLimit[j]));
     const int steps = std::max(1, static_cast<int>(std::ceil(seconds / dt)));
-    for (int s = 1; s <= steps; ++s) {
+    for (int s = 1; s <= steps && !stopped; ++s) {
       const double t = static_cast<double>(s) / steps;
       for (int j = 0; j < panda::kDof; ++j) {
         data_->qpos[world_->robotQpos(j)] = a[j] + (t - 1.0 / steps) * (b[j] - a[j]);
@@ -113,24 +121,80 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
       mj_step(m, data_.get());
       checkSimulationWarnings(data_.get());
       time_ += dt;
+      mj_kinematics(m, data_.get());  // mj_step left the frames of the step's start
+      const Eigen::Vector3d now = tcpPose(*world_, data_.get()).position;
+      report.tool_path_m += (now - tool).norm();
+      tool = now;
       // Positions too: the retreat may slide along objects, and one swept off the table is gone.
       const ContactSummary c = world_->summarizeStep(data_.get());
       if (c.robot_touches_object) ++report.robot_object_contacts;
-      if (c.validity != Validity::Valid && report.ok) {
+      if (c.validity != Validity::Valid) {
         report.ok = false;
         report.reason = fmt::format("transit: {}", toString(c.validity));
+        if (c.validity == Validity::ObjectOffTable) report.reason += ": " + world_->describeOffTable(trueState());
+        stopped = true;
       }
-      if (time_ - last_record_ >= record_period_ - 1e-9) record(TrajectoryFrame::Phase::Transit);
+      const State q = world_->readState(data_.get());
+      for (int i = 0; i < q.numObjects(); ++i) {
+        const double d = std::hypot(q.object(i).x - start.object(i).x, q.object(i).y - start.object(i).y);
+        report.max_displacement_m = std::max(report.max_displacement_m, d);
+        if (!stopped && d > transit_tolerance_) {
+          report.displaced_object = i;
+          report.reason = fmt::format("transit moved object {} '{}' by {:.1f} mm (tolerance {:.1f} mm)", i,
+                                      world_->scene().objects[i].id, 1000 * d, 1000 * transit_tolerance_);
+          stopped = true;
+        }
+      }
+      if (!stopped && time_ - last_record_ >= record_period_ - 1e-9) record(TrajectoryFrame::Phase::Transit);
     }
   }
-  // End exactly at the path's last configuration, at rest.
+  report.duration_s = time_ - start_time;
+  if (!stopped) {
+    // End exactly at the path's last configuration, at rest.
+    for (int j = 0; j < panda::kDof; ++j) {
+      data_->qpos[world_->robotQpos(j)] = path.back()[j];
+      data_->qvel[world_->robotDof(j)] = 0;
+    }
+    mj_kinematics(m, data_.get());
+  } else {
+    for (int j = 0; j < panda::kDof; ++j) data_->qvel[world_->robotDof(j)] = 0;  // the guard halts the arm
+  }
+  record(TrajectoryFrame::Phase::Transit);
+  report.tool_straight_m = (tcpPose(*world_, data_.get()).position - tool_start).norm();
+  return report;
+}
+
+void SimulatedExecutor::holdArmStep(const panda::Joints& arm) {
   for (int j = 0; j < panda::kDof; ++j) {
-    data_->qpos[world_->robotQpos(j)] = path.back()[j];
+    data_->qpos[world_->robotQpos(j)] = arm[j];
     data_->qvel[world_->robotDof(j)] = 0;
   }
-  mj_kinematics(m, data_.get());
-  record(TrajectoryFrame::Phase::Transit);
-  return report;
+  mj_step(world_->model(), data_.get());
+  checkSimulationWarnings(data_.get());
+  time_ += world_->model()->opt.timestep;
+}
+
+// Objects slide on after a push until friction stops them (0 to 0.3 s in generated sim scenes;
+// squeezed clusters can take longer, hence the cap). A transit
+// that starts meanwhile is planned against poses that no longer hold, and an object that slides
+// into the arm's path is pushed by it: so the arm waits.
+void SimulatedExecutor::settle() {
+  const panda::Joints arm = trueState().robot();
+  const auto at_rest = [this] {
+    for (int i = 0; i < world_->numObjects(); ++i) {
+      const mjtNum* v = data_->qvel + world_->objectDof(i);
+      if (std::hypot(v[0], v[1]) > kRestSpeed || std::abs(v[2]) > kRestYawRate) return false;
+    }
+    return true;
+  };
+  const double until = time_ + kSettleMaxS;
+  bool waited = false;
+  while (!at_rest() && time_ < until) {
+    holdArmStep(arm);
+    waited = true;
+    if (time_ - last_record_ >= record_period_ - 1e-9) record(TrajectoryFrame::Phase::Rearrange);
+  }
+  if (waited && last_record_ < time_) record(TrajectoryFrame::Phase::Rearrange);  // where they came to rest
 }
 
 ExecutionReport SimulatedExecutor::execute(const std::vector<Twist2>& controls, double duration) {

@@ -9,7 +9,9 @@
 // With every perturbation at zero it reproduces the planner's prediction exactly. A control that
 // would leave Q_valid (arm on an obstacle or the table, an object off the table, a failed
 // projection) is refused as a real arm's guard would: the world returns to where that control
-// started and the rest of the segment is dropped, so that the closed loop replans.
+// started and the rest of the segment is dropped, so that the closed loop replans. A transit is
+// watched at every physics step: it stops where it leaves Q_valid or moves an object more than
+// the transit tolerance (2 mm by default).
 #pragma once
 
 #include <cstdint>
@@ -17,6 +19,7 @@
 
 #include "kdrrf/execution/executor.h"
 #include "kdrrf/model/random.h"
+#include "kdrrf/world/kinematics.h"
 #include "kdrrf/world/transition.h"
 
 namespace kdrrf {
@@ -48,6 +51,10 @@ class SimulatedExecutor : public Executor {
   ExecutionReport follow(const JointPath& path) override;
   ExecutionReport execute(const std::vector<Twist2>& controls, double duration) override;
   const std::vector<TrajectoryFrame>& trajectory() const override { return frames_; }
+  // Until every object is slower than kRestSpeed (and kRestYawRate), at most kSettleMaxS.
+  void settle() override;
+  double transitTolerance() const override { return transit_tolerance_; }
+  void setTransitTolerance(double metres) { transit_tolerance_ = metres; }
   void setLabels(int cycle, int action) override { cycle_ = cycle, action_ = action; }
 
   // The true state of the executor's world (no noise).
@@ -59,6 +66,8 @@ class SimulatedExecutor : public Executor {
  private:
   void record(TrajectoryFrame::Phase phase);
   void maybeDisturb();
+  // One physics step with the arm held at its joints, at rest.
+  void holdArmStep(const panda::Joints& arm);
   double gaussian();
 
   Rng rng_;
@@ -68,6 +77,9 @@ class SimulatedExecutor : public Executor {
   std::unique_ptr<TransitionFunction> gamma_;
   std::vector<TrajectoryFrame> frames_;
   double record_period_;
+  double transit_tolerance_ = 0.002;  // m (issue #12: a transit should move nothing)
+  // At rest: every object slower than this (m/s, and rad/s for yaw), checked each step.
+  static constexpr double kRestSpeed = 1e-3, kRestYawRate = 1e-2, kSettleMaxS = 1.0;
   double time_ = 0, last_record_ = -1, next_disturbance_ = 0;
   int cycle_ = 0, action_ = 0;
 };

@@ -44,6 +44,10 @@ ParamSet forestPlannerParams() {
   p.declareInt("root_attempts", 20, 1, 100000, "samples tried per root before giving up on it");
   p.declareInt("ik_restarts", 3, 0, 1000, "random restarts of the IK solver per root sample");
   p.declareInt("transit_iterations", 2000, 1, 10000000, "RRT-Connect iterations per ExistsPath query");
+  p.declareChoice("transit_execution", "natural", {"natural", "planned"},
+                  "the chosen tree's executed transit: natural (lift, move across, descend; else a thoroughly "
+                  "shortcut RRT-Connect path) or planned (the ExistsPath path as found)");
+  p.declareReal("transit_lift", 0.08, 0.0, 1.0, "m, how high above the push height a natural transit moves across");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
   p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
                   "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");
@@ -80,6 +84,7 @@ ForestSettings ForestSettings::from(const ParamSet& p) {
   s.descent_bias = p.real("descent_bias");
   s.tool_near_object = p.real("tool_near_object");
   s.record_forest = p.boolean("record_forest");
+  s.natural_transit = p.choice("transit_execution") == "natural";
   if (s.roots.min_distance > s.roots.max_distance)
     throw ParamError("parameter 'root_min_distance' must not exceed 'root_max_distance'");
   if (!s.goal_horizon && s.max_forest_size <= s.trees) throw ParamError("parameter 'max_forest_size' must exceed 'trees'");
@@ -117,6 +122,7 @@ TransitionParams transitionParams(const ForestSettings& s, const ParamSet& p) {
 TransitParams transitParams(const ParamSet& p) {
   TransitParams t;
   t.max_iterations = p.integer("transit_iterations");
+  t.lift_height = p.real("transit_lift");
   return t;
 }
 
@@ -186,6 +192,15 @@ std::optional<MotionSegment> ForestPlanner::plan(const State& current, const Ter
   for (int t = 0; t < forest_.numTrees(); ++t) stats_.tree_sizes.push_back(forest_.treeSize(t));
   if (segment) {
     stats_.chosen_tree = segment->tree;
+    if (settings_.natural_transit && segment->transit.size() >= 2) {
+      // Only the chosen tree's transit is executed, so only it is worth a good path.
+      const PhaseTimer timer(stats_.phases.transit_s);
+      double lift = 0;
+      if (auto natural = transit_.executedPath(current.robot(), segment->transit.back(), ptc, &lift)) {
+        segment->transit = std::move(*natural);
+        segment->transit_lift_m = lift;
+      }
+    }
   } else {
     stats_.timed_out = true;
     recordSnapshot(-1);
@@ -209,7 +224,8 @@ void ForestPlanner::spawnForest(const State& current, const Pose2& tcp, const Te
     for (long a = 0; a < settings_.root_attempts && !ptc(); ++a) {
       ++stats_.root_attempts;
       const int object = sampleIndex(root_probabilities_, rng_);
-      const Pose2 pose = sampleToolPoseNear(current.object(object), settings_.roots, rng_);
+      Pose2 pose = sampleToolPoseNear(current.object(object), settings_.roots, rng_);
+      pose.yaw = nearestEquivalentYaw(pose.yaw, tcp.yaw);
       if (!world_.onTable(pose.x, pose.y)) {
         ++stats_.roots_rejected_ik;
         continue;

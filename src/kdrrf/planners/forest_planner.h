@@ -43,6 +43,7 @@ struct ForestSettings {
   bool guided_rand_object = false;  // q_rand's object by the roots' task-oriented P(i)
   double object_sample_radius = 0.15, descent_bias = 0, tool_near_object = 0.8;
   bool record_forest = false;
+  bool natural_transit = true;  // transit_execution = natural
 
   // Throws ParamError for combinations that no single range can refuse.
   static ForestSettings from(const ParamSet& params);

@@ -16,6 +16,7 @@ const char* toString(SegmentReason r);
 
 struct MotionSegment {
   JointPath transit;             // from the current arm configuration to the tree's root; empty if none
+  double transit_lift_m = 0;     // the lift of a lift-move-descend transit, 0 for any other path
   std::vector<Twist2> controls;  // rearranging action: twists applied for control_duration each
   double control_duration = 0;
   std::vector<State> predicted;  // the planner's prediction after each control

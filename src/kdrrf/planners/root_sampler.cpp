@@ -42,4 +42,8 @@ Pose2 sampleToolPoseNear(const Pose2& object, const RootSamplingParams& params, 
   return {object.x + r * std::cos(bearing), object.y + r * std::sin(bearing), uniform(rng, -kPi, kPi)};
 }
 
+double nearestEquivalentYaw(double yaw, double current_yaw) {
+  return std::abs(wrapAngle(yaw - current_yaw)) <= kPi / 2 ? yaw : wrapAngle(yaw + kPi);
+}
+
 }  // namespace kdrrf

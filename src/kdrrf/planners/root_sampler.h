@@ -30,5 +30,9 @@ int sampleIndex(const std::vector<double>& probabilities, Rng& rng);
 
 // A tool pose at a random distance in [min, max] and a random bearing from `object`, random yaw.
 Pose2 sampleToolPoseNear(const Pose2& object, const RootSamplingParams& params, Rng& rng);
+// The hand is symmetric under a half turn about its approach axis (palm and fingers, see
+// models/panda_body.xml), so yaw and yaw + pi are the same tool: of the two, the one nearer
+// `current_yaw`, which spares the wrist up to half a turn in the transit to the root.
+double nearestEquivalentYaw(double yaw, double current_yaw);
 
 }  // namespace kdrrf

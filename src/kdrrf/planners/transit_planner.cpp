@@ -1,5 +1,6 @@
 #include "kdrrf/planners/transit_planner.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <ompl/base/ProblemDefinition.h>
@@ -26,6 +27,9 @@ class SeededJointSampler : public ob::RealVectorStateSampler {
     rng_.setLocalSeed(seed);
   }
 };
+
+// rad: a larger step between consecutive IK waypoints means the solver jumped to another branch.
+constexpr double kMaxWaypointJump = 0.3;
 
 double jointDistance(const panda::Joints& a, const panda::Joints& b) {
   double s = 0;
@@ -121,23 +125,82 @@ bool TransitPlanner::segmentFree(const panda::Joints& a, const panda::Joints& b,
   return holdsAlong(a, b, resolution, [this](const panda::Joints& q) { return isFree(q); });
 }
 
-// After a push the fingers usually still touch an object, so `from` is rarely in Q^R_free. The arm
-// first retreats straight up (same planar pose, retreat_height higher), a motion that may slide
-// along the objects it touches but must not meet the table, an obstacle or itself; the free path
-// starts there.
+// After a push the fingers usually still touch an object, so `from` is rarely in Q^R_free. Lifting
+// straight away drags the touched objects along (soft contacts penetrate a little, and any
+// sideways drift of the hand pushes them), so the tool first backs off horizontally, away from
+// the objects it touches, until it touches nothing, without touching any other object on the way.
+// Where no back-off frees it (wedged between objects), it retreats straight up along a dense
+// Cartesian line instead: a motion that may slide along the objects it touches but must not meet
+// the table, an obstacle or itself.
 std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
+  if (auto backed = backOff(from)) return backed;
   setArm(world_, data_.get(), from);
   const TcpPose tcp = tcpPose(world_, data_.get());
-  PlanarIkOptions ik;
-  ik.random_restarts = 2;
-  const auto up = solvePlanarIk(world_, data_.get(), {tcp.position.x(), tcp.position.y(), tcp.yaw()},
-                                tcp.position.z() + params_.retreat_height, from, rng_, ik);
-  if (!up || !isFree(*up)) return std::nullopt;
+  JointPath path{from};
+  const int steps = std::max(1, static_cast<int>(std::ceil(params_.retreat_height / params_.backoff_step)));
+  if (!appendToolLine(path, {tcp.position.x(), tcp.position.y(), tcp.yaw()},
+                      tcp.position.z() + params_.retreat_height, steps))
+    return std::nullopt;
+  if (!isFree(path.back())) return std::nullopt;
   // Touching objects is allowed on the way up; the table, obstacles and the arm itself are not.
-  const bool valid = holdsAlong(from, *up, params_.final_check_resolution,
-                                [this](const panda::Joints& q) { return free_.isValidTouchingObjects(q); });
-  if (!valid) return std::nullopt;
-  return JointPath{from, *up};
+  for (size_t k = 1; k < path.size(); ++k) {
+    const bool valid = holdsAlong(path[k - 1], path[k], params_.final_check_resolution,
+                                  [this](const panda::Joints& q) { return free_.isValidTouchingObjects(q); });
+    if (!valid) return std::nullopt;
+  }
+  return path;
+}
+
+std::vector<int> TransitPlanner::touchedObjects(const panda::Joints& q) {
+  setArm(world_, data_.get(), q);
+  return world_.collideRobot(data_.get()).touched_objects;
+}
+
+Eigen::Vector2d TransitPlanner::awayFromContacts() {
+  world_.collideRobot(data_.get());
+  Eigen::Vector2d away = Eigen::Vector2d::Zero();
+  for (int c = 0; c < data_->ncon; ++c) {
+    const mjContact& con = data_->contact[c];
+    // The contact normal points from geom1 to geom2.
+    double sign = 0;
+    if (world_.isObjectGeom(con.geom1) && world_.isRobotGeom(con.geom2)) sign = 1;
+    if (world_.isRobotGeom(con.geom1) && world_.isObjectGeom(con.geom2)) sign = -1;
+    away += sign * Eigen::Vector2d(con.frame[0], con.frame[1]);
+  }
+  return away.norm() > 1e-6 ? Eigen::Vector2d(away.normalized()) : Eigen::Vector2d::Zero();
+}
+
+// Directions within 60 degrees of the contact normals, nearest first; the first that frees the arm
+// within backoff_max while touching no object it did not touch at the start wins.
+std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
+  setArm(world_, data_.get(), from);
+  const TcpPose tcp = tcpPose(world_, data_.get());
+  const Eigen::Vector2d away = awayFromContacts();
+  if (away.isZero()) return std::nullopt;
+  const std::vector<int> touched = touchedObjects(from);
+  const int steps = std::max(1, static_cast<int>(std::lround(params_.backoff_max / params_.backoff_step)));
+  for (const double turn : {0.0, kPi / 6, -kPi / 6, kPi / 3, -kPi / 3}) {
+    const double c = std::cos(turn), s = std::sin(turn);
+    const Eigen::Vector2d dir(c * away.x() - s * away.y(), s * away.x() + c * away.y());
+    const Pose2 target{tcp.position.x() + params_.backoff_max * dir.x(),
+                       tcp.position.y() + params_.backoff_max * dir.y(), tcp.yaw()};
+    JointPath line{from};
+    appendToolLine(line, target, tcp.position.z(), steps);  // as far as IK follows the line
+    for (size_t k = 1; k < line.size(); ++k) {
+      const bool valid = holdsAlong(line[k - 1], line[k], params_.final_check_resolution, [&](const panda::Joints& q) {
+        if (!free_.isValidTouchingObjects(q)) return false;
+        if (free_.isFree(q)) return true;
+        const std::vector<int> now = touchedObjects(q);
+        return std::includes(touched.begin(), touched.end(), now.begin(), now.end());
+      });
+      if (!valid) break;
+      if (isFree(line[k])) {
+        line.resize(k + 1);
+        return line;
+      }
+    }
+  }
+  return std::nullopt;
 }
 
 const JointPath& TransitPlanner::startOf(const panda::Joints& from) {
@@ -172,7 +235,11 @@ std::optional<JointPath> TransitPlanner::connect(const panda::Joints& from, cons
                                                  const std::function<bool()>& stop) {
   // The straight line is the common case between nearby roots: no tree needed.
   if (segmentFree(from, to, params_.final_check_resolution)) return JointPath{from, to};
+  return rrtConnect(from, to, stop, params_.shortcut_attempts);
+}
 
+std::optional<JointPath> TransitPlanner::rrtConnect(const panda::Joints& from, const panda::Joints& to,
+                                                    const std::function<bool()>& stop, int attempts) {
   ompl_->next_seed = static_cast<std::uint_fast32_t>(rng_() & 0xffffffffu);
   auto pdef = std::make_shared<ob::ProblemDefinition>(ompl_->si);
   ob::ScopedState<ob::RealVectorStateSpace> start(ompl_->space), goal(ompl_->space);
@@ -199,16 +266,89 @@ std::optional<JointPath> TransitPlanner::connect(const panda::Joints& from, cons
   }
   path.front() = from;
   path.back() = to;
-  shortcut(path);
+  shortcut(path, attempts);
   // Dense re-check at the final resolution: RRT-Connect checked only at the planning resolution.
   for (size_t k = 1; k < path.size(); ++k)
     if (!segmentFree(path[k - 1], path[k], params_.final_check_resolution)) return std::nullopt;
   return path;
 }
 
+// The natural transit of a pushing arm: up clear of the objects, across, down to the root. Each
+// waypoint is an IK solution seeded by the one before, so the arm moves continuously. The descent
+// is solved upwards from the root's own joints, since the root's IK may have chosen another arm
+// posture (elbow, wrist) than the one the lift continues; where the move across arrives in another
+// posture than the descent starts from, a straight joint-space move at the top joins the two. The
+// path is then checked like any other.
+std::optional<JointPath> TransitPlanner::liftMoveDescend(const panda::Joints& from, const panda::Joints& to,
+                                                         double lift) {
+  setArm(world_, data_.get(), from);
+  const TcpPose a = tcpPose(world_, data_.get());
+  setArm(world_, data_.get(), to);
+  const TcpPose b = tcpPose(world_, data_.get());
+  const double top = std::max(a.position.z(), b.position.z()) + lift;
+  const auto steps = [this](double distance) {
+    return std::max(1, static_cast<int>(std::ceil(distance / params_.waypoint_spacing)));
+  };
+  const Pose2 above_a{a.position.x(), a.position.y(), a.yaw()}, above_b{b.position.x(), b.position.y(), b.yaw()};
+  JointPath path{from}, descent{to};
+  if (!appendToolLine(path, above_a, top, steps(top - a.position.z()))) return std::nullopt;
+  if (!appendToolLine(descent, above_b, top, steps(top - b.position.z()))) return std::nullopt;
+  const double across = std::hypot(b.position.x() - a.position.x(), b.position.y() - a.position.y());
+  JointPath moved = path;
+  if (appendToolLine(moved, above_b, top, steps(across)) && jointDistance(moved.back(), descent.back()) <= kMaxWaypointJump) {
+    moved.pop_back();  // the descent's top waypoint stands for it
+    path = std::move(moved);
+  }
+  path.insert(path.end(), descent.rbegin(), descent.rend());
+  for (size_t k = 1; k < path.size(); ++k)
+    if (!segmentFree(path[k - 1], path[k], params_.final_check_resolution)) return std::nullopt;
+  return path;
+}
+
+bool TransitPlanner::appendToolLine(JointPath& path, const Pose2& target, double height, int steps) {
+  setArm(world_, data_.get(), path.back());
+  const TcpPose start = tcpPose(world_, data_.get());
+  PlanarIkOptions ik;
+  ik.random_restarts = 0;  // continuity: only the previous waypoint seeds the next
+  const double dyaw = wrapAngle(target.yaw - start.yaw());
+  for (int k = 1; k <= steps; ++k) {
+    const double t = static_cast<double>(k) / steps;
+    const Pose2 p{start.position.x() + t * (target.x - start.position.x()),
+                  start.position.y() + t * (target.y - start.position.y()), start.yaw() + t * dyaw};
+    const double z = start.position.z() + t * (height - start.position.z());
+    const auto q = solvePlanarIk(world_, data_.get(), p, z, path.back(), rng_, ik);
+    if (!q || jointDistance(*q, path.back()) > kMaxWaypointJump) return false;
+    path.push_back(*q);
+  }
+  return true;
+}
+
+std::optional<JointPath> TransitPlanner::executedPath(const panda::Joints& from, const panda::Joints& to,
+                                                      const std::function<bool()>& stop, double* lift_m) {
+  if (lift_m) *lift_m = 0;
+  if (!isFree(to)) return std::nullopt;
+  const JointPath& start = startOf(from);
+  if (start.empty()) return std::nullopt;
+  std::optional<JointPath> rest;
+  if (params_.lift_move_descend) {
+    for (const double lift : {params_.lift_height, 2 * params_.lift_height}) {
+      if ((rest = liftMoveDescend(start.back(), to, lift))) {
+        if (lift_m) *lift_m = lift;
+        break;
+      }
+    }
+  }
+  if (!rest && segmentFree(start.back(), to, params_.final_check_resolution)) rest = JointPath{start.back(), to};
+  if (!rest) rest = rrtConnect(start.back(), to, stop, params_.executed_shortcut_attempts);
+  if (!rest || start.size() == 1) return rest;
+  JointPath path = start;
+  path.insert(path.end(), rest->begin() + 1, rest->end());
+  return path;
+}
+
 // Random shortcutting with our own generator (OMPL's PathSimplifier seeds itself globally).
-void TransitPlanner::shortcut(JointPath& path) {
-  for (int attempt = 0; attempt < params_.shortcut_attempts && path.size() > 2; ++attempt) {
+void TransitPlanner::shortcut(JointPath& path, int attempts) {
+  for (int attempt = 0; attempt < attempts && path.size() > 2; ++attempt) {
     const int n = static_cast<int>(path.size());
     int a = uniformIndex(rng_, n), b = uniformIndex(rng_, n);
     if (a > b) std::swap(a, b);

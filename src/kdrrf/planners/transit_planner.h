@@ -9,6 +9,8 @@
 #include <optional>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "kdrrf/model/random.h"
 #include "kdrrf/world/free_space_check.h"
 #include "kdrrf/world/world.h"
@@ -22,7 +24,15 @@ struct TransitParams {
   double check_resolution = 0.02;      // rad (joint-space L2) between checked states while planning
   double final_check_resolution = 0.005;  // rad, dense re-check of the returned path
   int shortcut_attempts = 40;          // random shortcuts tried on a found path
-  double retreat_height = 0.08;        // m, straight-up retreat from a start that touches objects
+  double retreat_height = 0.08;        // m, straight-up retreat when backing off is impossible
+  double backoff_step = 0.005;         // m, increments of the horizontal back-off from touched objects
+  double backoff_max = 0.03;           // m, the farthest the tool backs off before lifting
+  // The executed path (executedPath): lift by lift_height above the higher end, move across,
+  // descend; a second try at twice the height clears the scene's obstacles.
+  bool lift_move_descend = true;
+  double lift_height = 0.08;           // m, above the push height: clears the objects' tops
+  double waypoint_spacing = 0.02;      // m of tool travel between the primitive's IK waypoints
+  int executed_shortcut_attempts = 300;  // shortcuts of an RRT-Connect path that is executed
 };
 
 // Joint-space path length (sum of L2 distances between waypoints), rad.
@@ -45,13 +55,20 @@ class TransitPlanner {
   bool segmentFree(const panda::Joints& a, const panda::Joints& b, double resolution);
   // ExistsPath(q_a, q_b) of Alg. 2: a simplified, densely re-checked path, or nullopt when none was
   // found within the limits or `to` is not free. A `from` that touches objects (as after a push)
-  // starts with a straight-up retreat; every other point of the path touches nothing. The start's
+  // starts by backing off from them (or, where it cannot, a straight-up retreat); every other point of the path touches nothing. The start's
   // check and its retreat are computed once per setObstacles and start, not once per query.
   // A query ends after max_iterations RRT-Connect iterations, or early when `stop` (the planning
   // budget, a cancel) fires: never on a clock of its own, so that its answer does not depend on
   // the machine's load.
   std::optional<JointPath> plan(const panda::Joints& from, const panda::Joints& to,
                                 const std::function<bool()>& stop = {});
+
+  // The path the arm executes to reach `to` (computed for the chosen tree only, so it may cost more
+  // than plan()): the lift-move-descend primitive when it is free, else an RRT-Connect path with
+  // executed_shortcut_attempts shortcuts. Same start as plan() (the back-off or retreat).
+  // `lift_m` receives the primitive's lift height, 0 for an RRT-Connect path.
+  std::optional<JointPath> executedPath(const panda::Joints& from, const panda::Joints& to,
+                                        const std::function<bool()>& stop, double* lift_m = nullptr);
 
   const TransitParams& params() const { return params_; }
   long queries() const { return queries_; }
@@ -60,8 +77,21 @@ class TransitPlanner {
 
  private:
   struct Ompl;
-  void shortcut(JointPath& path);
+  void shortcut(JointPath& path, int attempts);
+  // Leaving a push: back off horizontally, away from the touched objects, until the arm touches
+  // nothing; else straight up, sliding along them. nullopt when neither is possible.
   std::optional<JointPath> retreat(const panda::Joints& from);
+  std::optional<JointPath> backOff(const panda::Joints& from);
+  // The xy direction away from the objects the arm at d's joints touches (zero when none).
+  Eigen::Vector2d awayFromContacts();
+  std::vector<int> touchedObjects(const panda::Joints& q);  // ascending
+  // Free configurations from `from` along the tool's straight line to `target` at `height`,
+  // appended to `path` every waypoint_spacing; false when IK fails or jumps branch.
+  bool appendToolLine(JointPath& path, const Pose2& target, double height, int steps);
+  std::optional<JointPath> liftMoveDescend(const panda::Joints& from, const panda::Joints& to, double lift);
+  // RRT-Connect between two free configurations, shortcut `attempts` times and densely re-checked.
+  std::optional<JointPath> rrtConnect(const panda::Joints& from, const panda::Joints& to,
+                                      const std::function<bool()>& stop, int attempts);
   // The start as a path's first waypoints: {from} when it is free, {from, lifted} after a retreat,
   // empty when neither works. Cached for the current obstacles.
   const JointPath& startOf(const panda::Joints& from);

@@ -203,6 +203,19 @@ Validity World::checkPositions(const mjData* d) const {
   return Validity::Valid;
 }
 
+int World::objectOffTable(const State& q) const {
+  for (int i = 0; i < q.numObjects(); ++i)
+    if (!onTable(q.object(i).x, q.object(i).y)) return i;
+  return -1;
+}
+
+std::string World::describeOffTable(const State& q) const {
+  const int i = objectOffTable(q);
+  if (i < 0) return "";
+  return fmt::format("object {} '{}' at ({:.3f}, {:.3f}) is off the table", i, scene_.objects[i].id, q.object(i).x,
+                     q.object(i).y);
+}
+
 Validity World::validity(const State& q, mjData* scratch) const {
   loadState(q, scratch);
   const Validity positions = checkPositions(scratch);

@@ -84,6 +84,10 @@ class World {
 
   // True when the point lies on the table top.
   bool onTable(double x, double y) const;
+  // The first object of q whose centre is off the table top, or -1.
+  int objectOffTable(const State& q) const;
+  // "object 3 'c3' at (0.512, -0.401) is off the table" for that object, "" when every one is on it.
+  std::string describeOffTable(const State& q) const;
 
  private:
   enum class GeomRole : signed char { Other, Robot, Object, Obstacle, Table };
