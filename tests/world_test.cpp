@@ -1,5 +1,7 @@
 #include <malloc.h>
 
+#include <algorithm>
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -159,6 +161,41 @@ TEST(World, FullContactBufferIsAnError) {
   for (int i = 0; i < 4; ++i) d->qpos[panda::kDof + 3 * i] = 0.5 + 0.01 * i;  // overlapping cubes
   mj_forward(m.get(), d.get());
   EXPECT_THROW(checkSimulationWarnings(d.get()), MujocoError);
+}
+
+}  // namespace
+}  // namespace kdrrf
+
+namespace kdrrf {
+namespace {
+
+// A cube sliding towards the table's edge (y = 0.5) is off the table when it will coast past the
+// edge, although its centre is still on it; and the prediction agrees with MuJoCo's own physics:
+// left alone, the fast cube ends off the table and the slow one on it, and each stops within 6 % (or half a millimetre)
+// of the distance coastingDistance gave, never past it (MuJoCo's soft friction loss brakes a
+// little harder than the ideal Coulomb force the formula assumes, so the check is conservative).
+TEST(World, AnObjectThatWillCoastOffTheTableIsOffTheTable) {
+  const Scene scene = testing::smallScene("sorting-goals", {testing::cube("a", 0.5, 0.45)});
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  for (const double speed : {0.05, 0.6}) {
+    State q = world.initialState();
+    q.setObjectVelocity(0, {0.0, speed, 0.0});
+    const double predicted = 0.45 + world.coastingDistance(world.objectDof(0) + 1, speed);
+    const bool will_fall = speed > 0.1;
+    EXPECT_EQ(world.validity(q, d.get()), will_fall ? Validity::ObjectOffTable : Validity::Valid) << speed;
+    q.setObjectVelocity(0, {0.0, 0.0, 0.0});
+    EXPECT_EQ(world.validity(q, d.get()), Validity::Valid);  // at rest it stays where it is
+    // Ground truth: the free slide in MuJoCo, arm held still.
+    q.setObjectVelocity(0, {0.0, speed, 0.0});
+    world.loadState(q, d.get());
+    for (int step = 0; step < 500; ++step) mj_step(world.model(), d.get());
+    const State rest = world.readState(d.get());
+    const double slid = rest.object(0).y - 0.45, said = predicted - 0.45;
+    EXPECT_NEAR(slid, said, std::max(0.06 * said, 5e-4)) << speed;
+    EXPECT_LE(slid, said + 1e-6) << speed;
+    EXPECT_EQ(world.onTable(rest.object(0).x, rest.object(0).y), !will_fall) << speed;
+  }
 }
 
 }  // namespace

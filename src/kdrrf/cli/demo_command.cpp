@@ -50,7 +50,7 @@ void runDemo(DemoOptions& o) {
 
 void registerDemoCommand(CLI::App& app) {
   auto o = std::make_shared<DemoOptions>();
-  o->plan.budget = 60;
+  o->plan.budget = 120;  // about 20 s on an idle 2-core machine: room for a loaded one
   o->plan.params.push_back("record_forest=true");  // the demo draws every cycle's forest
   CLI::App* demo = app.add_subcommand("demo", "Run kdRRF end to end on an embedded default scene");
   demo->add_option("--task", o->task, "task of the generated scene")->check(CLI::IsMember(taskTypes()))->capture_default_str();

@@ -41,6 +41,9 @@ ParamSet forestPlannerParams() {
   p.declareReal("stretch_power", 2.0, 0.0, 100.0, "k of the power stretch");
   p.declareReal("root_min_distance", 0.05, 0.0, 1.0, "m, nearest a sampled root's tool is to its object");
   p.declareReal("root_max_distance", 0.12, 0.0, 1.0, "m, farthest a sampled root's tool is from its object");
+  p.declareChoice("root_bearing", "uniform", {"uniform", "behind"},
+                  "where around its object a root's tool is: uniform bearing and yaw, or behind the object along "
+                  "+grad h, fingers across the push (ours)");
   p.declareInt("root_attempts", 20, 1, 100000, "samples tried per root before giving up on it");
   p.declareInt("ik_restarts", 3, 0, 1000, "random restarts of the IK solver per root sample");
   p.declareInt("transit_iterations", 2000, 1, 10000000, "RRT-Connect iterations per ExistsPath query");
@@ -77,6 +80,7 @@ ForestSettings ForestSettings::from(const ParamSet& p) {
   s.roots.power = p.real("stretch_power");
   s.roots.min_distance = p.real("root_min_distance");
   s.roots.max_distance = p.real("root_max_distance");
+  s.roots.behind = p.choice("root_bearing") == "behind";
   s.root_attempts = p.integer("root_attempts");
   s.ik_restarts = static_cast<int>(p.integer("ik_restarts"));
   s.guided_rand_object = p.choice("rand_object_selection") == "task";
@@ -92,7 +96,7 @@ ForestSettings ForestSettings::from(const ParamSet& p) {
 }
 
 bool ForestSettings::readsGradient() const {
-  const bool roots_read = transit && trees > 1 && roots.selection == "task";
+  const bool roots_read = transit && trees > 1 && (roots.selection == "task" || roots.behind);
   return roots_read || guided_rand_object || descent_bias > 0;
 }
 
@@ -224,7 +228,7 @@ void ForestPlanner::spawnForest(const State& current, const Pose2& tcp, const Te
     for (long a = 0; a < settings_.root_attempts && !ptc(); ++a) {
       ++stats_.root_attempts;
       const int object = sampleIndex(root_probabilities_, rng_);
-      Pose2 pose = sampleToolPoseNear(current.object(object), settings_.roots, rng_);
+      Pose2 pose = sampleToolPoseBehind(current.object(object), gradients_[object], settings_.roots, rng_);
       pose.yaw = nearestEquivalentYaw(pose.yaw, tcp.yaw);
       if (!world_.onTable(pose.x, pose.y)) {
         ++stats_.roots_rejected_ik;

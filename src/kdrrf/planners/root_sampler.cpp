@@ -42,6 +42,19 @@ Pose2 sampleToolPoseNear(const Pose2& object, const RootSamplingParams& params, 
   return {object.x + r * std::cos(bearing), object.y + r * std::sin(bearing), uniform(rng, -kPi, kPi)};
 }
 
+Pose2 sampleToolPoseBehind(const Pose2& object, const Eigen::Vector3d& gradient, const RootSamplingParams& params,
+                           Rng& rng) {
+  if (!params.behind || gradient.head<2>().norm() < 1e-12) return sampleToolPoseNear(object, params, rng);
+  const double r = uniform(rng, params.min_distance, params.max_distance);
+  const double uphill = std::atan2(gradient.y(), gradient.x());
+  const double bearing = uphill + uniform(rng, -params.behind_spread, params.behind_spread);
+  // At yaw pi/2 the fingers stand side by side along world x (scene_generator.h), so at yaw a they
+  // stand along a - pi/2: in line with the push (along `bearing + pi`) when a = bearing + pi/2, so
+  // that the leading finger meets the object's face. Across it, the object (5 cm) would pass
+  // between the open fingers (8.4 cm apart).
+  return {object.x + r * std::cos(bearing), object.y + r * std::sin(bearing), wrapAngle(bearing + kPi / 2)};
+}
+
 double nearestEquivalentYaw(double yaw, double current_yaw) {
   return std::abs(wrapAngle(yaw - current_yaw)) <= kPi / 2 ? yaw : wrapAngle(yaw + kPi);
 }

@@ -17,6 +17,10 @@ struct RootSamplingParams {
   double power = 2.0;              // k of the power stretch
   double min_distance = 0.05;      // m, tool centre to object centre
   double max_distance = 0.12;      // m
+  // Pushing-aware roots (ours, off in every preset): the tool behind the object, on the side of
+  // +grad_{q_i} h, so that a push along -grad moves it downhill; bearing spread +-behind_spread.
+  bool behind = false;
+  double behind_spread = kPi / 6;  // rad
 };
 
 // P(i) for every object from grad_{q_i} h (`gradients`, one per object; unread when the selection is
@@ -30,6 +34,11 @@ int sampleIndex(const std::vector<double>& probabilities, Rng& rng);
 
 // A tool pose at a random distance in [min, max] and a random bearing from `object`, random yaw.
 Pose2 sampleToolPoseNear(const Pose2& object, const RootSamplingParams& params, Rng& rng);
+// With params.behind and a non-zero planar gradient: the bearing is grad's direction (the object's
+// uphill side) plus a uniform spread, and the yaw puts the fingers in line with the push, the
+// leading one facing the object; otherwise sampleToolPoseNear.
+Pose2 sampleToolPoseBehind(const Pose2& object, const Eigen::Vector3d& gradient, const RootSamplingParams& params,
+                           Rng& rng);
 // The hand is symmetric under a half turn about its approach axis (palm and fingers, see
 // models/panda_body.xml), so yaw and yaw + pi are the same tool: of the two, the one nearer
 // `current_yaw`, which spares the wrist up to half a turn in the transit to the root.

@@ -1,7 +1,9 @@
 #include "kdrrf/world/world.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -199,21 +201,47 @@ Validity World::checkPositions(const mjData* d) const {
   for (int i = 0; i < numObjects(); ++i) {
     const mjtNum* qp = d->qpos + object_qpos_[i];
     if (!onTable(qp[0], qp[1])) return Validity::ObjectOffTable;
+    // Where it will come to rest if nothing touches it: a push that sends an object sliding off the
+    // edge has pushed it off, although its centre is still on the table when the push ends.
+    const int dof = object_dof_[i];
+    const double x = qp[0] + coastingDistance(dof, d->qvel[dof]), y = qp[1] + coastingDistance(dof + 1, d->qvel[dof + 1]);
+    if (!onTable(x, y)) return Validity::ObjectOffTable;
   }
   return Validity::Valid;
 }
 
+// m dv/dt = -F sign(v) - c v on a slide joint with friction loss F and damping c, from speed v to 0:
+// d = m v^2 / (2 F) without damping, else (m / c) (v - (F / c) ln(1 + c v / F)); signed as v.
+double World::coastingDistance(int dof, double v) const {
+  const mjModel* m = model_.get();
+  const double speed = std::abs(v);
+  if (speed == 0) return 0;
+  const double mass = m->body_mass[m->dof_bodyid[dof]] + m->dof_armature[dof];
+  const double f = m->dof_frictionloss[dof], c = m->dof_damping[dof];
+  double distance = 0;
+  if (c <= 0) distance = f > 0 ? mass * speed * speed / (2 * f) : std::numeric_limits<double>::infinity();
+  else distance = f > 0 ? (mass / c) * (speed - (f / c) * std::log1p(c * speed / f)) : mass * speed / c;
+  return v > 0 ? distance : -distance;
+}
+
 int World::objectOffTable(const State& q) const {
   for (int i = 0; i < q.numObjects(); ++i)
-    if (!onTable(q.object(i).x, q.object(i).y)) return i;
+    if (!onTable(q.object(i).x, q.object(i).y) || !onTable(coastingRest(q, i).x, coastingRest(q, i).y)) return i;
   return -1;
+}
+
+Pose2 World::coastingRest(const State& q, int i) const {
+  const Pose2 p = q.object(i);
+  const Twist2 v = q.objectVelocity(i);
+  return {p.x + coastingDistance(object_dof_[i], v.vx), p.y + coastingDistance(object_dof_[i] + 1, v.vy), p.yaw};
 }
 
 std::string World::describeOffTable(const State& q) const {
   const int i = objectOffTable(q);
   if (i < 0) return "";
-  return fmt::format("object {} '{}' at ({:.3f}, {:.3f}) is off the table", i, scene_.objects[i].id, q.object(i).x,
-                     q.object(i).y);
+  const Pose2 p = q.object(i);
+  return fmt::format("object {} '{}' at ({:.3f}, {:.3f}) {} the table", i, scene_.objects[i].id, p.x, p.y,
+                     onTable(p.x, p.y) ? "is sliding off" : "is off");
 }
 
 Validity World::validity(const State& q, mjData* scratch) const {

@@ -57,7 +57,11 @@ class World {
   // object-table pairs are filtered out before the narrow phase): the same robot contacts, so the
   // same validity and robot_touches_object, at a fraction of the cost. For transit checks.
   ContactSummary collideRobot(mjData* d) const;
-  Validity checkPositions(const mjData* d) const;  // joint limits, objects on the table
+  // Joint limits, and objects on the table: where they are, and where they will coast to rest.
+  Validity checkPositions(const mjData* d) const;
+  // The signed distance an object's slide joint `dof` at velocity v coasts before its friction
+  // loss and damping stop it.
+  double coastingDistance(int dof, double v) const;
   // Q_valid of a state: loads it into scratch, runs mj_kinematics + mj_collision, checks.
   Validity validity(const State& q, mjData* scratch) const;
   // Whether the arm at q touches anything at all (table, obstacle, object or itself): Q^R_free.
@@ -84,9 +88,12 @@ class World {
 
   // True when the point lies on the table top.
   bool onTable(double x, double y) const;
-  // The first object of q whose centre is off the table top, or -1.
+  // The first object of q whose centre is off the table top, or will coast off it, or -1.
   int objectOffTable(const State& q) const;
-  // "object 3 'c3' at (0.512, -0.401) is off the table" for that object, "" when every one is on it.
+  // Where object i of q comes to rest if nothing touches it.
+  Pose2 coastingRest(const State& q, int i) const;
+  // "object 3 'c3' at (0.512, -0.401) is off the table" (or "is sliding off the table") for that
+  // object, "" when every one is on it to stay.
   std::string describeOffTable(const State& q) const;
 
  private:
