@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include "command_line.h"
+#include "kdrrf/bench/host_info.h"
 #include "kdrrf/bench/merge.h"
 #include "kdrrf/bench/ompl_log.h"
 #include "kdrrf/bench/paper_tables.h"
@@ -41,6 +42,8 @@ using nlohmann::json;
 using kdrrf::testing::kdrrf;
 using kdrrf::testing::readText;
 using kdrrf::testing::CommandResult;
+using kdrrf::testing::spawnKdrrf;
+using kdrrf::testing::waitFor;
 
 // ---------------------------------------------------------------------------------------------
 // Helpers
@@ -208,6 +211,23 @@ TEST(Shard, SlicesAreDisjointAndCoverTheList) {
 
 // ---------------------------------------------------------------------------------------------
 // Statistics
+
+TEST(Jobs, DefaultIsWhatTheCoresAndTheFreeMemoryAllow) {
+  const std::uint64_t gib = 1ull << 30;
+  EXPECT_EQ(defaultJobs(2, 16 * gib, 1), 2);      // cores bound
+  EXPECT_EQ(defaultJobs(16, 1 * gib, 1), 2);      // memory bound: 1 GiB / 512 MiB
+  EXPECT_EQ(defaultJobs(16, gib / 4, 1), 1);      // never below one
+  EXPECT_EQ(defaultJobs(8, std::nullopt, 2), 4);  // no MemAvailable: cores / threads
+  EXPECT_EQ(defaultJobs(1, 16 * gib, 4), 1);
+  EXPECT_EQ(parseMemAvailable("MemTotal:       24000000 kB\nMemFree: 1 kB\nMemAvailable:   2097152 kB\n"),
+            std::optional<std::uint64_t>(2 * gib));
+  EXPECT_EQ(parseMemAvailable("MemTotal: 1 kB\n"), std::nullopt);
+  EXPECT_EQ(parseMemAvailable("MemAvailable: lots\n"), std::nullopt);
+  ASSERT_TRUE(memAvailableBytes());  // Linux has had MemAvailable since 3.14
+  // --help states the rule and this machine's figure.
+  const CommandResult help = kdrrf("bench run --help", "/");
+  EXPECT_NE(help.output.find("MemAvailable / 512 MiB"), std::string::npos) << help.output;
+}
 
 TEST(Statistics, MeanStdMedian) {
   const std::vector<double> x = {2, 4, 4, 4, 5, 5, 7, 9};
@@ -715,28 +735,6 @@ TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
 // ---------------------------------------------------------------------------------------------
 // Signals: Ctrl-C and SIGTERM stop plan and bench run with the shell's codes (130, 143), leaving
 // whole files; a second Ctrl-C ends the process at once.
-
-// Starts `kdrrf args` in `dir` (stdout and stderr to dir/out.txt); returns its pid.
-pid_t spawnKdrrf(const std::string& args, const std::string& dir) {
-  const std::string cmd = "cd '" + dir + "' && exec '" KDRRF_BINARY "' " + args + " > out.txt 2>&1";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  return pid;
-}
-
-// Waits for the process for at most `seconds`; its wait status, or -1 when it is still running.
-int waitFor(pid_t pid, double seconds) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  int status = 0;
-  while (std::chrono::steady_clock::now() < end) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return status;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return -1;
-}
 
 // Waits until `path` contains `text` (the command has reached its loop), at most 60 s.
 bool waitForText(const std::string& path, const std::string& text) {

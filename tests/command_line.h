@@ -3,11 +3,15 @@
 #pragma once
 
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace kdrrf::testing {
 
@@ -35,6 +39,28 @@ inline std::string readText(const std::string& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// Starts `kdrrf args` in `dir` (stdout and stderr to dir/out.txt); returns its pid.
+inline pid_t spawnKdrrf(const std::string& args, const std::string& dir) {
+  const std::string cmd = "cd '" + dir + "' && exec '" KDRRF_BINARY "' " + args + " > out.txt 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+// Waits for the process for at most `seconds`; its wait status, or -1 when it is still running.
+inline int waitFor(pid_t pid, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int status = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return status;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return -1;
 }
 
 }  // namespace kdrrf::testing

@@ -16,6 +16,7 @@
 
 #include "scratch_dir.h"
 
+#include "kdrrf/model/mjcf_builder.h"
 #include "kdrrf/model/mujoco_support.h"
 #include "kdrrf/world/world.h"
 
@@ -148,6 +149,47 @@ TEST(SceneIoErrors, SizesAndMassMustBePositive) {
   expectError(with("size: [0.1, 0.1]}", "size: [0.1, 0.0]}"), 12, "goal_regions[0].size[1]", "must be greater than 0");
   expectError(with("push_height: 0.01", "push_height: 0"), 5, "robot.push_height", "must be greater than 0");
   expectError(with("name: t\n", "name: t\nphysics: {timestep: 0}\n"), 2, "physics.timestep", "must be greater than 0");
+}
+
+// MuJoCo's soft contacts need timestep <= timeconst / 2 (0.01 s for the 0.02 s time constant).
+TEST(SceneIoErrors, TimestepMustStayWithinHalfTheContactTimeConstant) {
+  expectError(with("name: t\n", "name: t\nphysics: {timestep: 0.0101}\n"), 2, "physics.timestep",
+              "0.0101 s is above 0.01 s, half the contacts' time constant (0.02 s)");
+  EXPECT_NO_THROW(parseScene(with("name: t\n", "name: t\nphysics: {timestep: 0.01}\n"), "t.yaml"));
+}
+
+// kBase with `count` objects in place of its two (laid out on a grid, apart).
+std::string withObjects(int count) {
+  std::string list;
+  for (int i = 0; i < count; ++i)
+    list += fmt::format("  - {{id: o{}, pose: [{:.2f}, {:.2f}, 0.0]{}}}\n", i, 0.2 + 0.06 * (i % 10),
+                        -0.45 + 0.06 * (i / 10), i == 0 ? ", target: true" : "");
+  return with("  - {id: a, pose: [0.4, 0.0, 0.0], target: true}\n  - {id: b, pose: [0.5, 0.1, 0.0]}\n", list);
+}
+
+TEST(SceneIoErrors, ObjectCountIsBoundedWithItsMemoryCost) {
+  expectError(withObjects(kMaxObjects + 1), 6, "objects",
+              fmt::format("{} objects are more than the {} allowed: one simulation copy (mjData) would need about",
+                          kMaxObjects + 1, kMaxObjects));
+}
+
+// The memory figure the limit's message gives is what mj_makeData allocates (arena and stack).
+TEST(SceneLimits, MjDataEstimateMatchesMujoco) {
+  for (int n : {0, 9, 36, kMaxObjects}) {
+    Scene scene;
+    scene.table.size_x = scene.table.size_y = 4;
+    for (int i = 0; i < n; ++i) {
+      ObjectSpec o;
+      o.id = fmt::format("o{}", i);
+      o.pose = {0.1 * (i % 20) - 1, 0.1 * (i / 20) - 1, 0};
+      scene.objects.push_back(o);
+    }
+    const MjModelPtr m = loadModelFromXml(buildSceneMjcf(scene), "limits");
+    const MjDataPtr d(mj_makeData(m.get()));
+    ASSERT_TRUE(d);
+    const double actual = static_cast<double>(d->nbuffer) + sizeof(mjtNum) * static_cast<double>(d->nstack);
+    EXPECT_NEAR(estimatedMjDataBytes(n), actual, 0.05 * actual) << n << " objects";
+  }
 }
 
 TEST(SceneIoErrors, FrictionMustNotBeNegative) {

@@ -1,6 +1,8 @@
 #include "kdrrf/bench/results_file.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -77,6 +79,19 @@ ResultsText repairResultsFile(const std::string& path) {
 ResultsAppender::ResultsAppender(const std::string& path) : path_(path) {
   fd_ = open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw ResultsFileError(fmt::format("{}: cannot open for appending: {}", path, errnoText()));
+  // One writer per results file: a second `bench run` on it would interleave and repair (cut) the
+  // first one's lines. flock is released by the kernel when the process dies, even by kill -9.
+  if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    close(fd_);
+    fd_ = -1;
+    if (error == EWOULDBLOCK)
+      throw ResultsFileError(fmt::format(
+          "{}: another `kdrrf bench run` holds this results file (it is locked); wait for that run to end "
+          "or give another -o",
+          path));
+    throw ResultsFileError(fmt::format("{}: cannot lock: {}", path, std::strerror(error)));
+  }
 }
 
 ResultsAppender::~ResultsAppender() {
@@ -86,14 +101,22 @@ ResultsAppender::~ResultsAppender() {
 void ResultsAppender::append(const nlohmann::json& line) {
   const std::string text = line.dump() + "\n";
   std::lock_guard<std::mutex> lock(mutex_);
+  struct stat before {};
+  if (fstat(fd_, &before) != 0) throw ResultsFileError(fmt::format("{}: cannot stat: {}", path_, errnoText()));
   // One write() for the whole line: with O_APPEND it lands at the end in one piece. A short write
-  // (disk full) is finished by further writes; a crash in between leaves the torn line that
+  // is finished by further writes; one that fails (disk full, file size limit) is cut off again, so
+  // the lines before it stay as they were. A crash in between leaves the torn line that
   // repairResultsFile() removes.
   size_t done = 0;
   while (done < text.size()) {
     const ssize_t n = write(fd_, text.data() + done, text.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw ResultsFileError(fmt::format("{}: cannot append a line: {}", path_, errnoText()));
+    if (n <= 0) {
+      const std::string reason = n < 0 ? errnoText() : "nothing written";
+      const bool restored = done == 0 || ftruncate(fd_, before.st_size) == 0;
+      throw ResultsFileError(fmt::format("{}: cannot append a line: {}{}", path_, reason,
+                                         restored ? "; the lines before it are intact" : ""));
+    }
     done += static_cast<size_t>(n);
   }
   if (fsync(fd_) != 0) throw ResultsFileError(fmt::format("{}: fsync failed: {}", path_, errnoText()));

@@ -36,15 +36,18 @@ ResultsText readResultsFile(const std::string& path);
 // lines appended next start on a line of their own.
 ResultsText repairResultsFile(const std::string& path);
 
-// Appends lines to a results file; thread-safe.
+// Appends lines to a results file; thread-safe. It holds an exclusive lock (flock) on the file for
+// its lifetime, so that a second process on the same file fails at once instead of clobbering it.
 class ResultsAppender {
  public:
-  explicit ResultsAppender(const std::string& path);  // creates the file if needed
+  // Creates the file if needed and locks it; throws ResultsFileError when another process holds it.
+  explicit ResultsAppender(const std::string& path);
   ~ResultsAppender();
   ResultsAppender(const ResultsAppender&) = delete;
   ResultsAppender& operator=(const ResultsAppender&) = delete;
 
-  // Writes line.dump() and a newline with one write() and fsyncs; throws ResultsFileError.
+  // Writes line.dump() and a newline with one write() and fsyncs; throws ResultsFileError, after
+  // cutting off whatever part of the line reached the file.
   void append(const nlohmann::json& line);
 
  private:

@@ -26,6 +26,7 @@
 #include "kdrrf/bench/success_plot.h"
 #include "kdrrf/bench/suite.h"
 #include "kdrrf/cli/commands.h"
+#include "kdrrf/cli/output_check.h"
 #include "kdrrf/cli/stop_signals.h"
 #include "kdrrf/model/atomic_file.h"
 #include "kdrrf/planners/planner_registry.h"
@@ -35,9 +36,6 @@ namespace kdrrf::cli {
 namespace {
 
 using namespace kdrrf::bench;
-
-
-int defaultJobs() { return std::max(1u, std::thread::hardware_concurrency()); }
 
 // The lines of each file; a torn last line (an interrupted run) is left out with a warning.
 std::vector<NamedLines> loadFiles(const std::vector<std::string>& files) {
@@ -67,7 +65,7 @@ struct RunArgs {
   std::string suite;
   std::string output;
   TrialRequest request;
-  int jobs = defaultJobs();
+  int jobs = 0;  // 0: defaultJobs(threads), chosen when the run starts
   int threads = 1;
   std::string shard = "1/1";
   std::string runs_dir;
@@ -109,20 +107,28 @@ void runBench(const RunArgs& args) {
   std::vector<Trial> mine;
   for (size_t i : shardPositions(all.size(), shard)) mine.push_back(all[i]);
 
+  // The lock comes first: repairing cuts the file, which only its one writer may do. Opening the
+  // file is also the check that -o can be written, before any trial runs.
+  std::unique_ptr<ResultsAppender> results;
+  if (!args.dry_run) {
+    if (!args.runs_dir.empty()) requireWritableFolder("--runs-dir", args.runs_dir);
+    requireWritableFile("-o", args.output);
+    results = std::make_unique<ResultsAppender>(args.output);
+  }
   const ResultsText existing = args.dry_run ? readResultsFile(args.output) : repairResultsFile(args.output);
   if (!existing.torn.empty())
     std::fprintf(stderr, "kdrrf: %s: %s a torn last line (%zu bytes) left by an interrupted run\n",
                  args.output.c_str(), args.dry_run ? "would cut off" : "cut off", existing.torn.size());
   const std::vector<Trial> todo = trialsToRun(mine, existing, args.output);
-  const int jobs = std::max(1, std::min<int>(args.jobs, std::max<int>(1, static_cast<int>(todo.size()))));
+  const int wanted_jobs = args.jobs > 0 ? args.jobs : defaultJobs(args.threads);
+  const int jobs = std::max(1, std::min<int>(wanted_jobs, std::max<int>(1, static_cast<int>(todo.size()))));
   fmt::print("suite {}: {} trials{}, {} already in {}, {} to run on {} thread{}\n", suite.name, all.size(),
              shard.count > 1 ? fmt::format(" (shard {}/{}: {})", shard.index, shard.count, mine.size()) : "",
              mine.size() - todo.size(), args.output, todo.size(), jobs, jobs == 1 ? "" : "s");
   std::fflush(stdout);
   if (args.dry_run || todo.empty()) return;
-
   if (!args.runs_dir.empty()) std::filesystem::create_directories(args.runs_dir);
-  ResultsAppender results(args.output);
+
 
   ParallelRunOptions options;
   options.jobs = jobs;
@@ -148,7 +154,7 @@ void runBench(const RunArgs& args) {
 
   const StopSignals signals;
   options.cancel = &signals.flag();
-  const ParallelRunSummary summary = runTrialsInParallel(todo, results, options);
+  const ParallelRunSummary summary = runTrialsInParallel(todo, *results, options);
   if (tty) std::fprintf(stderr, "\n");
 
   const Progress& p = summary.progress;
@@ -185,9 +191,12 @@ void addRunCommand(CLI::App& bench) {
   run->add_option("--threads", args->threads, "planner threads per trial (the same results for every count)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  run->add_option("--jobs", args->jobs, "trials run at the same time (each with --threads threads)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  run->add_option("--jobs", args->jobs,
+                  fmt::format("trials run at the same time (each with --threads threads); default: the cores / "
+                              "--threads, and at most MemAvailable / {} MiB (one trial's measured peak, with room) "
+                              "- here now {}",
+                              kTrialFootprintBytes >> 20, defaultJobs(1)))
+      ->check(CLI::PositiveNumber);
   run->add_option("--shard", args->shard, "run only the K-th of N slices of the trial list (K/N)")
       ->capture_default_str();
   run->add_option("--param", args->request.params, "planner parameter name=value for every planner (repeatable)");
@@ -206,6 +215,7 @@ void addMergeCommand(CLI::App& bench) {
   merge->add_option("files", *files, "results files")->required();
   merge->add_option("-o,--output", *output, "merged results file to write")->required();
   merge->callback([files, output] {
+    requireWritableFile("-o", *output);
     const std::vector<NamedLines> inputs = loadFiles(*files);
     size_t read = 0;
     for (const NamedLines& in : inputs) read += in.lines.size();
@@ -231,6 +241,8 @@ void addReportCommand(CLI::App& bench) {
   report->add_option("--plot", *plot, "also write an SVG of success rate against planning-time budget");
   report->add_flag("--phases", *phases, "also give the share of planning time per phase (markdown)");
   report->callback([files, format, output, plot, phases] {
+    if (!output->empty()) requireWritableFile("-o", *output);
+    if (!plot->empty()) requireWritableFile("--plot", *plot);
     const std::vector<TrialRecord> records = loadRecords(*files);
     const std::vector<GroupSummary> groups = summarizeGroups(records);
     std::string table = *format == "csv" ? csvReport(groups) : markdownReport(groups);
@@ -265,6 +277,7 @@ void addExportCommand(CLI::App& bench) {
                   "log file; with several experiments, one file each: NAME.<suite>-<task>.EXT")
       ->required();
   exp->callback([files, output] {
+    requireWritableFile("-o", *output);
     const std::vector<OmplExperiment> experiments = omplExperiments(loadRecords(*files));
     for (const OmplExperiment& e : experiments) {
       const std::string file = experimentFile(*output, e.name, experiments.size());

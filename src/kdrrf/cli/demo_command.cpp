@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "kdrrf/cli/commands.h"
+#include "kdrrf/cli/output_check.h"
 #include "kdrrf/cli/run_planner.h"
 #include "kdrrf/execution/run_json.h"
 #include "kdrrf/model/atomic_file.h"
@@ -30,6 +31,7 @@ void runDemo(DemoOptions& o) {
   GeneratorOptions gen;
   gen.num_objects = o.objects;
   if (o.task == "sorting" || o.task == "sorting-goals") gen.num_objects = 0;  // the paper's 3 x 3
+  requireWritableFolder("-o", o.output_dir);
   const Scene scene = generateScene(o.task, o.scene_seed, gen);
   std::filesystem::create_directories(o.output_dir);
   const std::string scene_file = o.output_dir + "/scene.yaml", run_file = o.output_dir + "/run.json";

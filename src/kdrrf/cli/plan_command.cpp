@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "kdrrf/cli/commands.h"
+#include "kdrrf/cli/output_check.h"
 #include "kdrrf/cli/run_planner.h"
 #include "kdrrf/cli/stop_signals.h"
 #include "kdrrf/execution/run_json.h"
@@ -43,6 +44,10 @@ void registerPlanCommand(CLI::App& app) {
   plan->add_option("--pictures", *pictures, "folder for the pictures of the run (default: <output>-pictures)");
   plan->add_flag("--no-pictures", *no_pictures, "do not render pictures");
   plan->callback([opts, output, scene_path, pictures, no_pictures] {
+    std::string dir = *pictures;
+    if (dir.empty()) dir = std::filesystem::path(*output).replace_extension("").string() + "-pictures";
+    requireWritableFile("-o", *output);
+    if (!*no_pictures) requireWritableFolder("--pictures", dir);
     const Scene scene = loadScene(*scene_path);
     const StopSignals signals;
     opts->cancel = &signals.flag();
@@ -59,8 +64,6 @@ void registerPlanCommand(CLI::App& app) {
                result.success ? "success" : "failure", result.planning_time_s, result.num_actions,
                result.num_transit_motions, toString(result.outcome), *output);
     if (!*no_pictures) {
-      std::string dir = *pictures;
-      if (dir.empty()) dir = std::filesystem::path(*output).replace_extension("").string() + "-pictures";
       viz::renderRun(*output, dir, {.cycles = true});
       fmt::print("pictures in {}/\n", dir);
     }

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "kdrrf/cli/commands.h"
+#include "kdrrf/cli/output_check.h"
 #include "kdrrf/viz/render_run.h"
 
 namespace kdrrf::cli {
@@ -22,6 +23,7 @@ void registerRenderCommand(CLI::App& app) {
       ->check(CLI::Range(200, 10000))
       ->capture_default_str();
   render->callback([file, output, options] {
+    requireWritableFolder("-o", *output);
     viz::renderRun(*file, *output, *options);
     fmt::print("{}: pictures written to {}\n", *file, *output);
   });

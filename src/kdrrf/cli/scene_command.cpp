@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "kdrrf/cli/commands.h"
+#include "kdrrf/cli/output_check.h"
 #include "kdrrf/model/atomic_file.h"
 #include "kdrrf/model/mjcf_builder.h"
 #include "kdrrf/model/mujoco_support.h"
@@ -32,6 +33,7 @@ void runCheck(const std::string& file) {
 
 // The model is compiled before anything is written, so an exported file always loads in MuJoCo.
 void runExport(const std::string& file, const std::string& output) {
+  requireWritableFile("-o", output);
   const Scene scene = loadScene(file);
   const World world(scene);  // validates the scene and its model
   const std::string mjcf = buildSceneMjcf(scene, {.for_export = true});
@@ -75,6 +77,7 @@ void addGenerateCommand(CLI::App& scene) {
   gen->add_option("--obstacles", options->num_obstacles, "override the number of static obstacles");
   gen->add_option("-o,--output", *output, "scene file to write (YAML)")->required();
   gen->callback([task, output, seed, options] {
+    requireWritableFile("-o", *output);
     const Scene scene = generateScene(*task, *seed, *options);
     saveScene(scene, *output);
     fmt::print("{}: wrote {}\n", summary(scene), *output);

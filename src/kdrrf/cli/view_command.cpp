@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "kdrrf/cli/commands.h"
+#include "kdrrf/cli/output_check.h"
 #include "kdrrf/cli/page_server.h"
 #include "kdrrf/model/atomic_file.h"
 #include "kdrrf/viz/run_file.h"
@@ -24,6 +25,7 @@ struct ViewOptions {
 
 void view(const ViewOptions& o) {
   if (o.output.empty() && !o.serve) throw std::invalid_argument("view: give -o FILE, --serve, or both");
+  if (!o.output.empty()) requireWritableFile("-o", o.output);
   const viz::RunFile run = viz::readRunFile(o.run);
   const std::string page = viz::viewerPage(run);
   if (!o.output.empty()) {

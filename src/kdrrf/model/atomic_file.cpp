@@ -1,11 +1,14 @@
 #include "kdrrf/model/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <vector>
 
 namespace kdrrf {
 namespace {
@@ -28,14 +31,43 @@ void writeAndSync(int fd, const std::string& content, const std::string& path) {
   if (::fsync(fd) != 0) failWrite(path, "flush", errno);
 }
 
+std::string folderOf(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  return parent.empty() ? "." : parent.string();
+}
+
+// The rename is durable only once the folder's entry is on disk too.
+void syncFolder(const std::string& folder) {
+  const int fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) failWrite(folder, "open the folder to flush it", errno);
+  const int rc = ::fsync(fd);
+  const int error = errno;
+  ::close(fd);
+  if (rc != 0) failWrite(folder, "flush the folder", error);
+}
+
 }  // namespace
 
+int createTempBeside(const std::string& path, std::string& tmp) {
+  // A hidden, unique name in the same folder: rename() stays on one file system, and two writers
+  // of the same path never share a temporary.
+  const std::filesystem::path p(path);
+  tmp = (std::filesystem::path(folderOf(path)) / ("." + p.filename().string() + ".tmp-XXXXXX")).string();
+  std::vector<char> name(tmp.begin(), tmp.end());
+  name.push_back('\0');
+  const int fd = ::mkostemp(name.data(), O_CLOEXEC);
+  if (fd < 0) failWrite(path, "create a temporary file beside it", errno);
+  tmp.assign(name.data());
+  return fd;
+}
+
 void writeFileAtomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) failWrite(tmp, "create", errno);
+  std::string tmp;
+  const int fd = createTempBeside(path, tmp);
   try {
-    writeAndSync(fd, content, tmp);
+    // mkstemp makes the file 0600; the result is a normal user file like the ones it replaces.
+    if (::fchmod(fd, 0644) != 0) failWrite(tmp, "set the mode of", errno);
+    writeAndSync(fd, content, path);
   } catch (...) {
     ::close(fd);
     std::remove(tmp.c_str());
@@ -44,13 +76,14 @@ void writeFileAtomically(const std::string& path, const std::string& content) {
   if (::close(fd) != 0) {
     const int error = errno;
     std::remove(tmp.c_str());
-    failWrite(tmp, "close", error);
+    failWrite(path, "close", error);
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int error = errno;
     std::remove(tmp.c_str());
     failWrite(path, "replace", error);
   }
+  syncFolder(folderOf(path));
 }
 
 }  // namespace kdrrf

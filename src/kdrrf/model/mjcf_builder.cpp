@@ -18,6 +18,18 @@ double meanFrictionRadius(double a, double b) { return 0.3826 * 0.5 * (a + b); }
 
 }  // namespace
 
+int contactBufferSize(int objects) { return 60 + 8 * objects; }
+int constraintBufferSize(int objects) { return 3 * objects + 4 * contactBufferSize(objects); }
+
+// mj_makeData's arena (nbuffer) plus its stack (8 nstack bytes), measured with MuJoCo 2.2.2 for
+// N objects: N = 0: 3.3 MB, 9: 18.2 MB, 20: 53.0 MB, 36: 136.0 MB, 50: 240.1 MB, 64: 373.7 MB,
+// 100: 851.9 MB, 150: 1838.6 MB. Both parts follow njmax^2 (the dense efc_AR, and a default stack
+// sized for it); this quadratic in njmax is fitted to them, within 1.5% from N = 9 on, 4% at N = 0.
+double estimatedMjDataBytes(int objects) {
+  const double njmax = constraintBufferSize(objects);
+  return 61.15 * njmax * njmax - 926 * njmax;
+}
+
 std::string objectBodyName(int i) { return fmt::format("obj{}", i); }
 std::string obstacleGeomName(int i) { return fmt::format("obstacle{}", i); }
 
@@ -35,8 +47,8 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
   // what a scene can use, not generously: frictionloss rows (3 per object) plus 4 rows per
   // pyramidal contact, with room for about 8 contacts per object. A full buffer is reported as an
   // error (checkSimulationWarnings), never silently truncated.
-  const int nconmax = 60 + 8 * n;
-  const int njmax = 3 * n + 4 * nconmax;
+  const int nconmax = contactBufferSize(n);
+  const int njmax = constraintBufferSize(n);
   std::string xml;
   xml += fmt::format("<mujoco model=\"{}\">\n", scene.name);
   xml += "  <compiler angle=\"radian\"/>\n";

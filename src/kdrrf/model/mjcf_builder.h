@@ -21,6 +21,21 @@ inline constexpr double kGravity = 9.81;
 std::string objectBodyName(int i);
 std::string obstacleGeomName(int i);
 
+// The contacts' time constant: MuJoCo's default solref (0.02 s, damping ratio 1), which the model
+// keeps. MuJoCo's soft contacts need timestep <= kContactTimeConstant / 2 (scene validation).
+inline constexpr double kContactTimeConstant = 0.02;
+
+// The contact and constraint buffers the model gets for `objects` objects (see buildSceneMjcf).
+int contactBufferSize(int objects);     // nconmax
+int constraintBufferSize(int objects);  // njmax
+// The bytes of one mjData for a scene of `objects` objects (mjData's arena plus its stack),
+// estimated from the buffer sizes; within a few percent of mj_makeData (tests/scene_io_test.cpp).
+double estimatedMjDataBytes(int objects);
+// The most objects a scene may have: one mjData is then about 374 MB (it grows with the square of
+// njmax), and a planner holds one per thread plus the executor's and a few scratch ones. The paper's
+// scenes have at most 36 (136 MB).
+inline constexpr int kMaxObjects = 64;
+
 struct MjcfOptions {
   // For a model a person opens (kdrrf scene export): each object's body placed at its pose with
   // joint references equal to it, so that the model opens with the objects where the scene has

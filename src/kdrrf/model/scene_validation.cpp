@@ -10,6 +10,7 @@
 #include <fmt/ranges.h>
 
 #include "kdrrf/model/footprint.h"
+#include "kdrrf/model/mjcf_builder.h"
 
 namespace kdrrf {
 namespace {
@@ -87,6 +88,20 @@ void checkValues(const Scene& s) {
   requirePositive("robot.push_height", s.robot.push_height);
 
   requirePositive("physics.timestep", s.physics.timestep);
+  // MuJoCo's soft contacts need timestep <= timeconst / 2; above that MuJoCo 2.2.2 quietly raises
+  // timeconst to 2 * timestep (its refsafe rule, on unless mjDSBL_REFSAFE), softening every contact.
+  if (s.physics.timestep > kContactTimeConstant / 2)
+    fail("physics.timestep",
+         fmt::format("{} s is above {} s, half the contacts' time constant ({} s): MuJoCo would silently make "
+                     "every contact softer than modelled (docs/scene-format.md, \"physics\")",
+                     s.physics.timestep, kContactTimeConstant / 2, kContactTimeConstant));
+  if (s.objects.size() > static_cast<size_t>(kMaxObjects))
+    fail("objects", fmt::format("{} objects are more than the {} allowed: one simulation copy (mjData) would need "
+                                "about {:.0f} MB, and memory grows with the square of the count ({} objects: about "
+                                "{:.0f} MB); a planner holds one copy per thread",
+                                s.objects.size(), kMaxObjects,
+                                estimatedMjDataBytes(static_cast<int>(s.objects.size())) / 1e6, kMaxObjects,
+                                estimatedMjDataBytes(kMaxObjects) / 1e6));
   requireNonNegative("physics.contact_friction", s.physics.contact_friction);
 
   for (size_t i = 0; i < s.objects.size(); ++i) {
