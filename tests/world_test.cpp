@@ -139,12 +139,6 @@ TEST(World, SnapshotRestoresBitIdenticalReplay) {
   EXPECT_EQ(world.readState(d.get()), first);
 }
 
-TEST(World, MujocoErrorsThrowInsteadOfExiting) {
-  EXPECT_THROW(mju_error("deliberate"), MujocoError);
-  EXPECT_THROW(loadModelFromXml("<mujoco><worldbody><geom type='nonsense'/></worldbody></mujoco>", "bad"),
-               MujocoError);
-}
-
 // A full contact buffer is an error, not a silently dropped contact.
 TEST(World, FullContactBufferIsAnError) {
   Scene s;

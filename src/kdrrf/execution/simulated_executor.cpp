@@ -71,7 +71,7 @@ void SimulatedExecutor::record(TrajectoryFrame::Phase phase) {
   const State q = trueState();
   f.robot = q.robot();
   for (int i = 0; i < q.numObjects(); ++i) f.objects.push_back(q.object(i));
-  mj_kinematics(world_->model(), data_.get());
+  mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(world_->model(), data_.get()); });
   const TcpPose p = tcpPose(*world_, data_.get());
   f.tcp[0] = p.position.x(), f.tcp[1] = p.position.y(), f.tcp[2] = p.position.z(), f.tcp[3] = p.yaw();
   frames_.push_back(std::move(f));
@@ -110,7 +110,7 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
         data_->qpos[world_->robotQpos(j)] = a[j] + (t - 1.0 / steps) * (b[j] - a[j]);
         data_->qvel[world_->robotDof(j)] = (b[j] - a[j]) / (steps * dt);
       }
-      mj_step(m, data_.get());
+      mujocoCall(data_.get(), "mj_step", [&] { mj_step(m, data_.get()); });
       checkSimulationWarnings(data_.get());
       time_ += dt;
       // Positions too: the retreat may slide along objects, and one swept off the table is gone.
@@ -128,7 +128,7 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
     data_->qpos[world_->robotQpos(j)] = path.back()[j];
     data_->qvel[world_->robotDof(j)] = 0;
   }
-  mj_kinematics(m, data_.get());
+  mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(m, data_.get()); });
   record(TrajectoryFrame::Phase::Transit);
   return report;
 }

@@ -1,15 +1,30 @@
 #include "kdrrf/model/mujoco_support.h"
 
+#include <csetjmp>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
+
+#include <fmt/format.h>
 
 namespace kdrrf {
 namespace {
 
-// MuJoCo calls this instead of printing "Press Enter to exit" and calling exit(). MuJoCo's C code
-// is built with unwind tables on x86_64/aarch64, so the exception reaches our caller.
-void throwOnMujocoError(const char* msg) { throw MujocoError(std::string("MuJoCo error: ") + msg); }
+// The innermost mujocoCall's jump point on this thread, and the last error's message. Both are
+// thread_local: MuJoCo's handler is process-wide, but it runs on the thread that erred.
+thread_local std::jmp_buf* t_jump = nullptr;
+thread_local char t_message[1024];
+
+// Never returns into MuJoCo (see the header): back to mujocoCall, or abort.
+[[noreturn]] void leaveOnMujocoError(const char* msg) {
+  std::snprintf(t_message, sizeof t_message, "%s", msg);
+  if (!t_jump) {
+    std::fprintf(stderr, "kdrrf: MuJoCo error outside mujocoCall (a bug in kdrrf): %s\n", msg);
+    std::abort();
+  }
+  std::longjmp(*t_jump, 1);
+}
 
 void logMujocoWarning(const char* msg) { std::fprintf(stderr, "kdrrf: MuJoCo warning: %s\n", msg); }
 
@@ -29,10 +44,29 @@ void copyIn(mjtNum* dst, const std::vector<mjtNum>& src, int n, const char* what
 void installMujocoHandlers() {
   static std::once_flag once;
   std::call_once(once, [] {
-    mju_user_error = throwOnMujocoError;
+    mju_user_error = leaveOnMujocoError;
     mju_user_warning = logMujocoWarning;
   });
 }
+
+namespace detail {
+
+void runGuarded(mjData* d, const char* what, void (*call)(void*), void* context) {
+  std::jmp_buf jump;
+  std::jmp_buf* const outer = t_jump;  // not changed after setjmp, so still valid after the jump
+  if (setjmp(jump) == 0) {
+    t_jump = &jump;
+    call(context);
+    t_jump = outer;
+    return;
+  }
+  t_jump = outer;
+  // The calls left their stack marks behind; no MuJoCo frame is active now.
+  if (d) d->pstack = 0;
+  throw MujocoError(fmt::format("{}: MuJoCo error: {}", what, t_message));
+}
+
+}  // namespace detail
 
 MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name) {
   installMujocoHandlers();
@@ -52,14 +86,21 @@ MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name) {
   return MjModelPtr(m);
 }
 
-void checkSimulationWarnings(const mjData* d) {
+std::string simulationProblem(const mjData* d) {
   if (d->warning[mjWARN_CONTACTFULL].number > 0)
-    throw MujocoError("contact buffer full (nconmax): contacts would be dropped");
+    return "contact buffer full (nconmax): contacts would be dropped";
   if (d->warning[mjWARN_CNSTRFULL].number > 0)
-    throw MujocoError("constraint buffer full (njmax): constraints would be dropped");
-  if (d->warning[mjWARN_BADQPOS].number > 0 || d->warning[mjWARN_BADQVEL].number > 0 ||
-      d->warning[mjWARN_BADQACC].number > 0)
-    throw MujocoError("simulation diverged (bad number in qpos, qvel or qacc)");
+    return "constraint buffer full (njmax): constraints would be dropped";
+  for (const auto& [warning, what] : {std::pair{mjWARN_BADQPOS, "qpos"}, std::pair{mjWARN_BADQVEL, "qvel"},
+                                      std::pair{mjWARN_BADQACC, "qacc"}})
+    if (d->warning[warning].number > 0)
+      return fmt::format("simulation diverged: bad number in {} (at degree of freedom {})", what,
+                         d->warning[warning].lastinfo);
+  return "";
+}
+
+void checkSimulationWarnings(const mjData* d) {
+  if (std::string problem = simulationProblem(d); !problem.empty()) throw MujocoError(problem);
 }
 
 SimSnapshot SimSnapshot::capture(const mjModel* m, const mjData* d) {

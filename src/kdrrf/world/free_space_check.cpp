@@ -58,7 +58,7 @@ double segmentDistance2(const Vec3& p0, const Vec3& u, const Vec3& q0, const Vec
 }  // namespace
 
 FreeSpaceCheck::FreeSpaceCheck(const World& world) : world_(world), full_data_(world.makeData()) {
-  arm_data_.reset(mj_makeData(world.armModel()));
+  mujocoCall(nullptr, "mj_makeData", [&] { arm_data_.reset(mj_makeData(world.armModel())); });
   if (!arm_data_) throw MujocoError("mj_makeData failed");
   const mjModel* m = world.model();
   for (int g = 0; g < m->ngeom; ++g)
@@ -117,7 +117,7 @@ void FreeSpaceCheck::placeArm(const panda::Joints& q) {
   const mjModel* am = world_.armModel();
   mjData* ad = arm_data_.get();
   for (int j = 0; j < panda::kDof; ++j) ad->qpos[world_.armQpos(j)] = q[j];
-  mj_kinematics(am, ad);
+  mujocoCall(ad, "mj_kinematics", [&] { mj_kinematics(am, ad); });
   for (size_t k = 0; k < arm_geoms_.size(); ++k) {
     const int a = arm_geoms_[k];
     ArmVolume& v = volumes_[k];

@@ -14,7 +14,7 @@ double TcpPose::tilt() const {
 
 void setArm(const World& world, mjData* d, const panda::Joints& q) {
   for (int j = 0; j < panda::kDof; ++j) d->qpos[world.robotQpos(j)] = q[j];
-  mj_kinematics(world.model(), d);
+  mujocoCall(d, "mj_kinematics", [&] { mj_kinematics(world.model(), d); });
 }
 
 panda::Joints readArm(const World& world, const mjData* d) {
@@ -37,7 +37,7 @@ Jacobian tcpJacobian(const World& world, const mjData* d) {
   thread_local std::vector<mjtNum> jacp, jacr;
   jacp.resize(3 * m->nv);
   jacr.resize(3 * m->nv);
-  mj_jacSite(m, d, jacp.data(), jacr.data(), world.tcpSite());
+  mujocoCall(nullptr, "mj_jacSite", [&] { mj_jacSite(m, d, jacp.data(), jacr.data(), world.tcpSite()); });
   Jacobian j;
   for (int c = 0; c < panda::kDof; ++c) {
     const int dof = world.robotDof(c);
@@ -99,7 +99,7 @@ std::optional<panda::Joints> solvePlanarIk(const World& world, mjData* scratch, 
       const Eigen::Matrix<double, 6, 1> e = poseError(pose, goal_p, goal_r);
       if (e.head<3>().norm() < options.position_tolerance && e.tail<3>().norm() < options.angle_tolerance)
         return toJoints(q);
-      mj_comPos(m, scratch);
+      mujocoCall(scratch, "mj_comPos", [&] { mj_comPos(m, scratch); });
       const Jacobian jac = tcpJacobian(world, scratch);
       // Damped least squares step, then back inside the limits: the search stays in the valid box.
       const Eigen::Matrix<double, 6, 6> jjt = jac * jac.transpose() + lambda2 * Eigen::Matrix<double, 6, 6>::Identity();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -14,6 +15,7 @@ const char* toString(TransitionStatus s) {
     case TransitionStatus::Ok: return "ok";
     case TransitionStatus::Invalid: return "invalid state";
     case TransitionStatus::ProjectionFailed: return "projection failed";
+    case TransitionStatus::SimulationFailed: return "simulation failed";
   }
   return "unknown";
 }
@@ -104,10 +106,12 @@ namespace {
 // acceleration stages, mj_checkAcc, mj_Euler). The position stage is run once per step instead of
 // once for J and once more inside mj_step, with the same numbers.
 void finishStep(const mjModel* m, mjData* d) {
-  mj_checkVel(m, d);
-  mj_forwardSkip(m, d, mjSTAGE_POS, 0);
-  mj_checkAcc(m, d);
-  mj_Euler(m, d);
+  mujocoCall(d, "the step after the position stage", [&] {
+    mj_checkVel(m, d);
+    mj_forwardSkip(m, d, mjSTAGE_POS, 0);
+    mj_checkAcc(m, d);
+    mj_Euler(m, d);
+  });
 }
 
 }  // namespace
@@ -132,10 +136,14 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
   };
 
   mju_zero(d->qacc_warmstart, m->nv);
+  // The warnings read below are this rollout's own.
+  std::memset(d->warning, 0, sizeof(d->warning));
   for (int step = 0; step < steps; ++step) {
     // The position stage at the current configuration: J, the manifold error, the contacts.
-    mj_checkPos(m, d);
-    mj_fwdPosition(m, d);
+    mujocoCall(d, "the position stage", [&] {
+      mj_checkPos(m, d);
+      mj_fwdPosition(m, d);
+    });
     const TcpPose pose = tcpPose(world_, d);
     if (step == 0) {
       std::string off = manifoldErrorAt(pose, world_.scene().robot.push_height, params_);
@@ -147,7 +155,10 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     for (int j = 0; j < panda::kDof; ++j) d->qvel[world_.robotDof(j)] = (*u)[j];
 
     finishStep(m, d);
-    checkSimulationWarnings(d);
+    // A full buffer or a diverged step fails this rollout only: the planner drops the control,
+    // the executor refuses it (mj_checkAcc has reset d then, so the state is not the step's).
+    if (std::string problem = simulationProblem(d); !problem.empty())
+      return finish(TransitionStatus::SimulationFailed, std::move(problem));
     ++result.steps;
     result.max_contacts = std::max(result.max_contacts, d->ncon);
     result.max_constraint_rows = std::max(result.max_constraint_rows, d->nefc);
@@ -158,14 +169,19 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     for (int i : contacts.touched_objects) result.touched_objects.push_back(i);
     if (contacts.validity != Validity::Valid) {
       result.validity = contacts.validity;
-      mj_kinematics(m, d);
+      mujocoCall(d, "mj_kinematics", [&] { mj_kinematics(m, d); });
       return finish(TransitionStatus::Invalid, toString(contacts.validity));
     }
   }
 
   // The final configuration has not been collided yet.
-  mj_kinematics(m, d);
-  const ContactSummary last = world_.collide(d);
+  mujocoCall(d, "the final collision", [&] {
+    mj_kinematics(m, d);
+    mj_collision(m, d);
+  });
+  if (std::string problem = simulationProblem(d); !problem.empty())
+    return finish(TransitionStatus::SimulationFailed, std::move(problem));
+  const ContactSummary last = world_.summarizeContacts(d);
   for (int i : last.touched_objects) result.touched_objects.push_back(i);
   std::sort(result.touched_objects.begin(), result.touched_objects.end());
   result.touched_objects.erase(std::unique(result.touched_objects.begin(), result.touched_objects.end()),

@@ -34,6 +34,7 @@ enum class TransitionStatus {
   Ok,                // every step valid, projection succeeded throughout
   Invalid,           // a step left Q_valid (see TransitionResult::validity)
   ProjectionFailed,  // singular Jacobian, joint-velocity limit, or a start off the manifold
+  SimulationFailed,  // a full contact or constraint buffer, or a diverged step (bad qacc)
 };
 const char* toString(TransitionStatus s);
 

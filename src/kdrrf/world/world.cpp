@@ -88,7 +88,7 @@ World::World(Scene scene) : scene_(std::move(scene)) {
   // collide with some robot geom, conaffinity = that robot geom's contype bits: pairs of non-robot
   // geoms then never collide, and robot pairs collide exactly as before. The kinematic tree, sizes
   // and margins are the same, so an mjData of model_ serves both.
-  robot_pairs_model_.reset(mj_copyModel(nullptr, m));
+  mujocoCall(nullptr, "mj_copyModel", [&] { robot_pairs_model_.reset(mj_copyModel(nullptr, m)); });
   if (!robot_pairs_model_) throw MujocoError("mj_copyModel failed");
   int robot_contype = 0, robot_conaffinity = 0;
   for (int g = 0; g < m->ngeom; ++g)
@@ -102,7 +102,8 @@ World::World(Scene scene) : scene_(std::move(scene)) {
 }
 
 MjDataPtr World::makeData() const {
-  MjDataPtr d(mj_makeData(model_.get()));
+  MjDataPtr d;
+  mujocoCall(nullptr, "mj_makeData", [&] { d.reset(mj_makeData(model_.get())); });
   if (!d) throw MujocoError("mj_makeData failed");
   return d;
 }
@@ -128,7 +129,7 @@ void World::loadState(const State& q, mjData* d) const {
     qp[0] = p.x, qp[1] = p.y, qp[2] = p.yaw;
     qv[0] = v.vx, qv[1] = v.vy, qv[2] = v.omega;
   }
-  mj_kinematics(m, d);
+  mujocoCall(d, "mj_kinematics", [&] { mj_kinematics(m, d); });
 }
 
 State World::readState(const mjData* d) const {
@@ -217,13 +218,13 @@ bool World::robotInCollision(const State& q, mjData* scratch) const {
 }
 
 ContactSummary World::collide(mjData* d) const {
-  mj_collision(model_.get(), d);
+  mujocoCall(d, "mj_collision", [&] { mj_collision(model_.get(), d); });
   checkSimulationWarnings(d);
   return summarizeContacts(d);
 }
 
 ContactSummary World::collideRobot(mjData* d) const {
-  mj_collision(robot_pairs_model_.get(), d);
+  mujocoCall(d, "mj_collision", [&] { mj_collision(robot_pairs_model_.get(), d); });
   checkSimulationWarnings(d);
   return summarizeContacts(d);
 }
