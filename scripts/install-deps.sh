@@ -4,6 +4,8 @@
 # libboost-*-dev: ${OMPL_LIBRARIES} links these three by file name.
 # libcairo2-dev: the pictures of runs (viz/), found with pkg-config.
 # chromium: the replay page's browser test (tests/viewer/), headless.
+# clang, llvm: the libFuzzer harnesses (scripts/fuzz.sh; clang brings libFuzzer's runtime) and
+# llvm-symbolizer, which names the source lines in sanitizer reports (scripts/sanitize.sh too).
 # nodejs, npm: the replay page's script is bundled at build time (viewer/). They are installed only
 # when the commands are missing, so that a newer Node.js from elsewhere (whose nodejs package
 # conflicts with Debian's npm) is kept; Debian 12's Node.js 18 and npm 9 are enough.
@@ -16,6 +18,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
   chromium
+  clang llvm
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,5 +1,3 @@
-#include <malloc.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -7,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
+#include "heap_in_use.h"
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
 #include "kdrrf/execution/simulated_run.h"
@@ -343,8 +342,8 @@ TEST(Forest, GnatAndLinearNearestAgree) {
   }
 }
 
-// What a node really costs the heap at N = 36, measured by the allocator (glibc's mallinfo2: bytes
-// in use), the nearest-neighbour index included, over 2000 nodes of distinct states.
+// What a node really costs the heap at N = 36, measured by the allocator (bytes in use), the
+// nearest-neighbour index included, over 2000 nodes of distinct states.
 TEST(Forest, NodeIsUnderTwoKibibytesAt36Objects) {
   Rng rng(4);
   std::vector<State> states(2000, State(36));
@@ -353,10 +352,10 @@ TEST(Forest, NodeIsUnderTwoKibibytesAt36Objects) {
   Forest f({});
   f.addRoot(states[0], {}, 0, {});
   f.addNode(0, states[1], {}, {}, 0);
-  const size_t before = mallinfo2().uordblks;
+  const size_t before = testing::heapInUse();
   for (size_t k = 2; k < states.size(); ++k)
     f.addNode(uniformIndex(rng, f.size()), states[k], {uniform(rng, 0.3, 0.8), 0, 0}, {}, 0);
-  const size_t after = mallinfo2().uordblks;
+  const size_t after = testing::heapInUse();
   const double per_node = static_cast<double>(after - before) / static_cast<double>(states.size() - 2);
   std::printf("heap per forest node at N = 36: %.0f bytes\n", per_node);
   EXPECT_GT(per_node, 36 * 3 * sizeof(double));  // it holds the poses, at least

@@ -1,9 +1,8 @@
-#include <malloc.h>
-
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
+#include "heap_in_use.h"
 #include "kdrrf/model/mjcf_builder.h"
 
 namespace kdrrf {
@@ -36,12 +35,12 @@ TEST(World, StateRoundTripsThroughMjData) {
 // A state's heap cost at N = 36, measured by the allocator (mallinfo2), over 1000 copies.
 TEST(World, NodeStateIsCompact) {
   const State q(36);
-  const size_t before = mallinfo2().uordblks;
+  const size_t before = testing::heapInUse();
   std::vector<State> copies;
   copies.reserve(1000);
-  const size_t reserved = mallinfo2().uordblks;
+  const size_t reserved = testing::heapInUse();
   for (int k = 0; k < 1000; ++k) copies.push_back(q);
-  const double per_state = static_cast<double>(mallinfo2().uordblks - reserved) / 1000 + sizeof(State);
+  const double per_state = static_cast<double>(testing::heapInUse() - reserved) / 1000 + sizeof(State);
   EXPECT_GE(reserved - before, 1000 * sizeof(State));
   // 7 joints + 36 poses + 36 velocities as doubles is 1784 bytes; allocator headers on top.
   EXPECT_GE(per_state, (7 + 6 * 36) * sizeof(double));

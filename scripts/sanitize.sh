@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# ASan + UBSan (g++) build of the library, the kdrrf binary and the whole test suite in
+# build-sanitize/, then the suite under them. Any sanitizer report fails the run: UBSan does not
+# recover, ASan stops at its first error, and LeakSanitizer fails a test that leaks.
+# Usage: bash scripts/sanitize.sh [extra ctest arguments]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+build="$root/build-sanitize"
+start=$(date +%s)
+
+flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+# -O1: ASan's recommended level; the suite runs about twice as slow as in Release.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DKDRRF_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build "$build" -j"$(nproc)"
+
+# detect_leaks: on, with the suppressions for MuJoCo's and OMPL's own one-time allocations
+# (each entry says why). abort_on_error: a report ends the test with a failure, never a pass.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0"
+export LSAN_OPTIONS="suppressions=$root/scripts/lsan-suppressions.txt:print_suppressions=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+ctest --test-dir "$build" -j"$(nproc)" --output-on-failure "$@"
+echo "sanitize.sh: ASan + UBSan suite passed in $(( $(date +%s) - start )) s"
