@@ -114,6 +114,21 @@ if(KDRRF_BUILD_TESTS)
     ENVIRONMENT "KDRRF_BINARY=$<TARGET_FILE:kdrrf>;KDRRF_SOURCE_DIR=${CMAKE_SOURCE_DIR};KDRRF_BUILD_DIR=${CMAKE_BINARY_DIR};KDRRF_VIEWER_NODE_MODULES=${KDRRF_VIEWER_NODE_MODULES};KDRRF_CHROMIUM=${CHROMIUM_EXECUTABLE}")
 endif()
 
+# libFuzzer harnesses (fuzz/, scripts/fuzz.sh): with Debian's clang, the whole build instrumented
+# for coverage with ASan and UBSan (-fsanitize=fuzzer-no-link,address,undefined in CMAKE_CXX_FLAGS),
+# each harness linked with -fsanitize=fuzzer.
+option(KDRRF_BUILD_FUZZERS "Build the libFuzzer harnesses (clang only)" OFF)
+if(KDRRF_BUILD_FUZZERS)
+  file(GLOB KDRRF_FUZZ_SOURCES CONFIGURE_DEPENDS fuzz/fuzz_*.cpp)
+  foreach(src ${KDRRF_FUZZ_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE kdrrf_core)
+    target_compile_options(${name} PRIVATE -Wall -Wextra)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
+
 option(KDRRF_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
 if(KDRRF_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -365,6 +365,23 @@ TEST(RunFile, NotJsonOrMissingFile) {
   EXPECT_THROW(readRunFile("/nonexistent/run.json"), RunFileError);
 }
 
+// Found by fuzz/fuzz_run_file.cpp: a number too large for a double escaped as nlohmann's own
+// out_of_range error, without the file's name.
+TEST(RunFile, NumberBeyondADoubleNamesTheFile) {
+  json run = runJson(relocatingScene());
+  std::string text = run.dump();
+  const std::string budget = "\"budget_s\":" + run["budget_s"].dump();
+  ASSERT_NE(text.find(budget), std::string::npos);
+  text.replace(text.find(budget), budget.size(), "\"budget_s\":6.7e787460996673148");
+  try {
+    parseRunFile(text, "run.json");
+    FAIL() << "accepted a number beyond a double";
+  } catch (const RunFileError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("run.json: not valid JSON: ", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("number overflow"), std::string::npos) << e.what();
+  }
+}
+
 // --- The command line. ---
 
 TEST_F(RenderFiles, CliRendersAndReportsErrors) {

@@ -272,6 +272,14 @@ TEST(SceneIoErrors, YamlSyntaxErrorsNameTheLine) {
   expectError(kBase + "---\nname: u\n", 19, "", "a scene file holds one YAML document");
 }
 
+// Found by fuzz/fuzz_scene.cpp: yaml-cpp 0.7's LoadAll never returned on a ',' outside a flow
+// collection (the same empty document again and again, memory without bound). Now an error.
+TEST(SceneIoErrors, StrayCommaIsAnErrorNotAHang) {
+  expectError(",", 1, "", "unexpected ',' (commas separate items only inside [...] or {...})");
+  expectError("name: t\n---\n,\n", 3, "", "a scene file holds one YAML document");
+  expectError("  ,", 1, "", "");
+}
+
 TEST(SceneIoErrors, MissingFileIsASceneError) {
   try {
     loadScene("/nonexistent/scene.yaml");

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "kdrrf/model/atomic_file.h"
@@ -355,15 +356,60 @@ SceneError::SceneError(std::string source, int line, std::string field, std::str
       field_(std::move(field)),
       reason_(std::move(reason)) {}
 
+namespace {
+
+// Where each YAML document of a text starts, and its first node (the line a person would look at).
+struct DocumentStarts : YAML::EventHandler {
+  std::vector<YAML::Mark> starts, roots;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { node(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { node(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override { node(mark); }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    node(mark);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    node(mark);
+  }
+  void OnMapEnd() override {}
+  void node(const YAML::Mark& mark) {
+    if (roots.size() < starts.size()) roots.push_back(mark);
+  }
+};
+
+// A file holds one scene, so a second document is an error (YAML::Load would ignore it). Documents
+// are counted here rather than with YAML::LoadAll: yaml-cpp 0.7 does not consume a ',' outside a
+// flow collection and hands back the same empty document forever, so LoadAll never returned and
+// its memory grew without bound (found by fuzz/fuzz_scene.cpp).
+void requireOneDocument(const std::string& yaml_text, const std::string& source_name) {
+  std::istringstream in(yaml_text);
+  YAML::Parser parser(in);
+  DocumentStarts documents;
+  while (documents.starts.size() < 2 && parser.HandleNextDocument(documents)) {
+  }
+  if (documents.starts.size() < 2) return;
+  const YAML::Mark& second = documents.starts[1];
+  if (second.pos == documents.starts[0].pos) {
+    const bool comma = second.pos >= 0 && static_cast<size_t>(second.pos) < yaml_text.size() &&
+                       yaml_text[static_cast<size_t>(second.pos)] == ',';
+    throw SceneError(source_name, second.line + 1, "",
+                     comma ? "unexpected ',' (commas separate items only inside [...] or {...})"
+                           : "the YAML parser cannot get past this point");
+  }
+  const YAML::Mark& at = documents.roots.size() > 1 ? documents.roots[1] : second;
+  throw SceneError(source_name, at.line + 1, "", "a scene file holds one YAML document");
+}
+
+}  // namespace
+
 Scene parseScene(const std::string& yaml_text, const std::string& source_name) {
   SceneReader reader(source_name);
   Scene scene;
   try {
-    // A second document would be ignored by YAML::Load; a file holds one scene, so say so.
-    const std::vector<YAML::Node> documents = YAML::LoadAll(yaml_text);
-    if (documents.size() > 1)
-      throw SceneError(source_name, documents[1].Mark().line + 1, "", "a scene file holds one YAML document");
-    scene = reader.read(documents.empty() ? YAML::Node() : documents[0]);
+    requireOneDocument(yaml_text, source_name);
+    scene = reader.read(YAML::Load(yaml_text));
   } catch (const YAML::Exception& e) {
     throw SceneError(source_name, e.mark.is_null() ? 0 : e.mark.line + 1, "", e.msg);
   }

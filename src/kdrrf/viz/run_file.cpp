@@ -199,7 +199,8 @@ RunFile parseRunFile(const std::string& json_text, const std::string& source_nam
   json doc;
   try {
     doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, and out_of_range for a number beyond a double (1e999; found by fuzz_run_file).
     throw RunFileError(fmt::format("{}: not valid JSON: {}", source_name, e.what()));
   }
   const Field root(doc, "", source_name);
