@@ -71,7 +71,7 @@ void SimulatedExecutor::record(TrajectoryFrame::Phase phase) {
   const State q = trueState();
   f.robot = q.robot();
   for (int i = 0; i < q.numObjects(); ++i) f.objects.push_back(q.object(i));
-  mj_kinematics(world_->model(), data_.get());
+  mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(world_->model(), data_.get()); });
   const TcpPose p = tcpPose(*world_, data_.get());
   f.tcp[0] = p.position.x(), f.tcp[1] = p.position.y(), f.tcp[2] = p.position.z(), f.tcp[3] = p.yaw();
   frames_.push_back(std::move(f));
@@ -100,7 +100,7 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
   const mjModel* m = world_->model();
   const double dt = m->opt.timestep;
   const State start = trueState();
-  mj_kinematics(m, data_.get());
+  mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(m, data_.get()); });
   const Eigen::Vector3d tool_start = tcpPose(*world_, data_.get()).position;
   Eigen::Vector3d tool = tool_start;
   const double start_time = time_;
@@ -118,10 +118,11 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
         data_->qpos[world_->robotQpos(j)] = a[j] + (t - 1.0 / steps) * (b[j] - a[j]);
         data_->qvel[world_->robotDof(j)] = (b[j] - a[j]) / (steps * dt);
       }
-      mj_step(m, data_.get());
+      mujocoCall(data_.get(), "mj_step", [&] { mj_step(m, data_.get()); });
       checkSimulationWarnings(data_.get());
       time_ += dt;
-      mj_kinematics(m, data_.get());  // mj_step left the frames of the step's start
+      // mj_step left the frames of the step's start.
+      mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(m, data_.get()); });
       const Eigen::Vector3d now = tcpPose(*world_, data_.get()).position;
       report.tool_path_m += (now - tool).norm();
       tool = now;
@@ -155,7 +156,7 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
       data_->qpos[world_->robotQpos(j)] = path.back()[j];
       data_->qvel[world_->robotDof(j)] = 0;
     }
-    mj_kinematics(m, data_.get());
+    mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(m, data_.get()); });
   } else {
     for (int j = 0; j < panda::kDof; ++j) data_->qvel[world_->robotDof(j)] = 0;  // the guard halts the arm
   }
@@ -169,7 +170,7 @@ void SimulatedExecutor::holdArmStep(const panda::Joints& arm) {
     data_->qpos[world_->robotQpos(j)] = arm[j];
     data_->qvel[world_->robotDof(j)] = 0;
   }
-  mj_step(world_->model(), data_.get());
+  mujocoCall(data_.get(), "mj_step", [&] { mj_step(world_->model(), data_.get()); });
   checkSimulationWarnings(data_.get());
   time_ += world_->model()->opt.timestep;
 }
