@@ -435,9 +435,10 @@ TEST_F(SceneIoFiles, CliExportWritesAModelMujocoCompiles) {
       EXPECT_EQ(m->jnt_type[joint], hinge ? mjJNT_HINGE : mjJNT_SLIDE);
       // Square objects: the integral above is exact for them (the example's are).
       squares += o.size_x == o.size_y && hinge;
-      if (o.size_x == o.size_y)
+      if (o.size_x == o.size_y) {
         EXPECT_NEAR(m->dof_frictionloss[m->jnt_dofadr[joint]], hinge ? slide * r : slide, hinge ? 1e-3 * slide * r : 1e-12)
             << o.id << axis;
+      }
     }
   }
   EXPECT_GT(squares, 0);
