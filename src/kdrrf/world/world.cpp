@@ -226,8 +226,10 @@ double World::coastingDistance(int dof, double v) const {
 }
 
 int World::objectOffTable(const State& q) const {
-  for (int i = 0; i < q.numObjects(); ++i)
-    if (!onTable(q.object(i).x, q.object(i).y) || !onTable(coastingRest(q, i).x, coastingRest(q, i).y)) return i;
+  for (int i = 0; i < q.numObjects(); ++i) {
+    const Pose2 rest = coastingRest(q, i);
+    if (!onTable(q.object(i).x, q.object(i).y) || !onTable(rest.x, rest.y)) return i;
+  }
   return -1;
 }
 
