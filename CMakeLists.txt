@@ -69,21 +69,22 @@ add_custom_command(
 file(GLOB_RECURSE KDRRF_SOURCES CONFIGURE_DEPENDS src/kdrrf/*.cpp)
 list(FILTER KDRRF_SOURCES EXCLUDE REGEX ".*/cli/.*")
 add_library(kdrrf_core STATIC ${KDRRF_SOURCES} ${CMAKE_BINARY_DIR}/generated/panda_mjcf.cpp
-                              ${CMAKE_BINARY_DIR}/generated/viewer_bundle.cpp)
+                              ${CMAKE_BINARY_DIR}/generated/viewer_bundle.cpp
+                              ${CMAKE_BINARY_DIR}/generated/git_commit.cpp)
 target_include_directories(kdrrf_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(kdrrf_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_link_libraries(kdrrf_core PUBLIC mujoco::mujoco ${OMPL_LIBRARIES} Eigen3::Eigen yaml-cpp
                       nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::CAIRO)
 target_compile_options(kdrrf_core PRIVATE -Wall -Wextra)
-# Results lines carry the commit the build was configured from (bench/version.h), so that a report
-# can say which code produced its figures.
-execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty --abbrev=10
-                OUTPUT_VARIABLE KDRRF_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT KDRRF_GIT_COMMIT)
-  set(KDRRF_GIT_COMMIT unknown)
-endif()
-set_source_files_properties(src/kdrrf/bench/result_line.cpp PROPERTIES
-                            COMPILE_DEFINITIONS KDRRF_GIT_COMMIT="${KDRRF_GIT_COMMIT}")
+# Results lines carry the commit that was built (bench/version.h), so that a report can say which
+# code produced its figures. The target runs at every build; see cmake/git_commit.cmake.
+add_custom_target(kdrrf_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          -DOUTPUT=${CMAKE_BINARY_DIR}/generated/git_commit.cpp -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_commit.cpp
+  COMMENT "git: the built commit in generated/git_commit.cpp"
+  VERBATIM)
+add_dependencies(kdrrf_core kdrrf_git_commit)
 
 file(GLOB KDRRF_CLI_SOURCES CONFIGURE_DEPENDS src/kdrrf/cli/*.cpp)
 add_executable(kdrrf ${KDRRF_CLI_SOURCES})

@@ -30,8 +30,12 @@ for h in "${harnesses[@]}"; do
   # objects allowed would take, and some room.
   log="$build/$h.log"
   rc=0
-  "$build/$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=3072 -print_final_stats=1 \
-    -artifact_prefix="$build/artifacts/$h-" "$build/corpus/$h" "$root/fuzz/corpus/$h" >"$log" 2>&1 || rc=$?
+  # The harness's CPU time (user + sys), which is what "fuzzed for N CPU-minutes" means on shared
+  # cores: wall time overstates it when other work runs.
+  TIMEFORMAT="cpu: %U s user + %S s sys, %R s wall"
+  { time "$build/$h" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=3072 -print_final_stats=1 \
+    -artifact_prefix="$build/artifacts/$h-" "$build/corpus/$h" "$root/fuzz/corpus/$h" >"$log" 2>&1 || rc=$?; } 2>"$build/$h.time"
+  cat "$build/$h.time"
   grep -E "^#[0-9]+[[:space:]]+(INITED|DONE)|^stat::(number_of_executed_units|peak_rss_mb)" "$log" || true
   if [ "$rc" -ne 0 ]; then
     tail -n 60 "$log"

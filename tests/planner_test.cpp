@@ -10,6 +10,8 @@
 #include "kdrrf/execution/simulated_executor.h"
 #include "kdrrf/execution/simulated_run.h"
 #include "kdrrf/planners/planner_registry.h"
+#include "kdrrf/planners/root_sampler.h"
+#include "kdrrf/tasks/scene_generator.h"
 #include "kdrrf/tasks/task_registry.h"
 #include "kdrrf/world/kinematics.h"
 
@@ -227,6 +229,51 @@ TEST(Transit, BacksOffATouchedObjectWithoutMovingIt) {
   EXPECT_TRUE(r.ok) << r.reason;
   EXPECT_EQ(r.displaced_object, -1) << r.reason;
   EXPECT_LT(r.max_displacement_m, 1e-4);
+}
+
+// ExistsPath's answer for a root is a witness checked at the planning resolution only (a free
+// straight line costs about length / check_resolution checks, not four times that); the chosen
+// tree's refine() makes it fit to execute: free when re-checked ten times finer than it was built.
+TEST(Transit, WitnessIsCheckedCoarselyAndRefinedDensely) {
+  GeneratorOptions options;
+  options.setup = "sim";
+  options.num_objects = 20;
+  World world(generateScene("relocating", 1, options));
+  MjDataPtr d = world.makeData();
+  const State start = world.initialState();
+  TransitPlanner transit(world, {}, 3);
+  transit.setObstacles(start);
+  ASSERT_TRUE(transit.isFree(start.robot()));
+  const TransitParams params;
+  Rng rng(7);
+  int straight = 0, searched = 0;
+  for (int attempt = 0; attempt < 400 && (straight < 3 || searched < 3); ++attempt) {
+    const Pose2 pose = sampleToolPoseNear(start.object(uniformIndex(rng, world.numObjects())), {}, rng);
+    if (!world.onTable(pose.x, pose.y)) continue;
+    const auto root = solvePlanarIk(world, d.get(), pose, world.scene().robot.push_height, start.robot(), rng);
+    if (!root || !transit.isFree(*root)) continue;
+    const long before = transit.collisionChecks();
+    const auto witness = transit.plan(start.robot(), *root);
+    if (!witness) continue;
+    const long checks = transit.collisionChecks() - before;
+    for (size_t k = 1; k < witness->size(); ++k)
+      EXPECT_TRUE(transit.segmentFree((*witness)[k - 1], (*witness)[k], params.check_resolution)) << k;
+    if (witness->size() == 2) {
+      ++straight;
+      const double length = jointPathLength(*witness);
+      EXPECT_LE(checks, std::ceil(length / params.check_resolution) + 2) << "a straight line of " << length << " rad";
+    } else {
+      ++searched;
+    }
+    const auto refined = transit.refine(start.robot(), *witness);
+    ASSERT_TRUE(refined.has_value());
+    EXPECT_EQ(refined->front(), start.robot());
+    EXPECT_EQ(refined->back(), *root);
+    for (size_t k = 1; k < refined->size(); ++k)
+      EXPECT_TRUE(transit.segmentFree((*refined)[k - 1], (*refined)[k], params.final_check_resolution / 10)) << k;
+  }
+  EXPECT_GE(straight, 1);
+  EXPECT_GE(searched, 1);
 }
 
 // The controls of an extracted segment, replayed from its root in the planner's model, give the

@@ -11,11 +11,6 @@
 
 namespace kdrrf::bench {
 
-#ifndef KDRRF_GIT_COMMIT
-#define KDRRF_GIT_COMMIT "unknown"
-#endif
-const char* gitCommit() { return KDRRF_GIT_COMMIT; }
-
 using nlohmann::json;
 
 namespace {

@@ -5,8 +5,9 @@
 namespace kdrrf::bench {
 
 inline constexpr const char* kVersion = "0.2.0";
-// The git commit the build was configured from ("abc1234", "-dirty" when the tree had changes;
-// "unknown" outside a git checkout). CMakeLists.txt defines it for the one file that uses it.
+// The git commit that was built ("abc1234", "-dirty" when the tree had changes; "unknown" outside
+// a git checkout). Defined in the generated git_commit.cpp, refreshed at every build
+// (cmake/git_commit.cmake).
 const char* gitCommit();
 
 }  // namespace kdrrf::bench

@@ -162,6 +162,25 @@ Pose2 ForestPlanner::toolPose(const State& q) {
 std::optional<MotionSegment> ForestPlanner::plan(const State& current, const TerminationCondition& ptc) {
   stats_ = CycleStats{};
   const PhaseTimer whole(stats_.phases.total_s);
+  return growAndChoose(current, ptc);
+}
+
+// Only the chosen tree's transit is executed, so only it is worth a dense check and a good path:
+// the natural lift-move-descend primitive (transit_execution=natural) when it is free, else the
+// ExistsPath witness, shortcut and densely re-checked.
+bool ForestPlanner::executableTransit(const State& current, MotionSegment& segment, const TerminationCondition& ptc) {
+  const PhaseTimer timer(stats_.phases.transit_s);
+  double lift = 0;
+  std::optional<JointPath> path;
+  if (settings_.natural_transit) path = transit_.executedPath(current.robot(), segment.transit.back(), ptc, &lift);
+  if (!path) path = transit_.refine(current.robot(), segment.transit, ptc);
+  if (!path) return false;
+  segment.transit = std::move(*path);
+  segment.transit_lift_m = lift;
+  return true;
+}
+
+std::optional<MotionSegment> ForestPlanner::growAndChoose(const State& current, const TerminationCondition& ptc) {
   // Without transit motions every node descends from the current state, so it must be on M.
   if (!settings_.transit) {
     const std::string off = gamma_.manifoldError(data_.get(), current);
@@ -196,14 +215,16 @@ std::optional<MotionSegment> ForestPlanner::plan(const State& current, const Ter
   for (int t = 0; t < forest_.numTrees(); ++t) stats_.tree_sizes.push_back(forest_.treeSize(t));
   if (segment) {
     stats_.chosen_tree = segment->tree;
-    if (settings_.natural_transit && segment->transit.size() >= 2) {
-      // Only the chosen tree's transit is executed, so only it is worth a good path.
-      const PhaseTimer timer(stats_.phases.transit_s);
-      double lift = 0;
-      if (auto natural = transit_.executedPath(current.robot(), segment->transit.back(), ptc, &lift)) {
-        segment->transit = std::move(*natural);
-        segment->transit_lift_m = lift;
+    if (segment->transit.size() >= 2 && !executableTransit(current, *segment, ptc)) {
+      if (ptc()) {
+        stats_.timed_out = true;
+        return std::nullopt;
       }
+      // The chosen root is reachable at the planning resolution only: a thin contact lies between
+      // two of the witness path's checked states, and no dense path was found. Rare; the cycle
+      // starts over with a new forest rather than execute a path that touches something.
+      ++stats_.transits_unexecutable;
+      return growAndChoose(current, ptc);
     }
   } else {
     stats_.timed_out = true;

@@ -73,6 +73,9 @@ struct CycleStats {
   int rollouts = 0;           // calls of Gamma
   int root_attempts = 0;
   int roots_rejected_ik = 0, roots_rejected_collision = 0, roots_rejected_path = 0;
+  // Chosen segments whose root was reachable at the planning resolution only (the cycle then
+  // grew a new forest); see ForestPlanner::executableTransit.
+  int transits_unexecutable = 0;
   double heuristic_start = 0;
   double heuristic_best = 0;  // lowest h in the forest
   bool timed_out = false;
@@ -111,6 +114,10 @@ class ForestPlanner {
   Pose2 toolPose(const State& q);
 
  private:
+  // One forest for the current state, grown until a node is chosen (plan() without the stats reset).
+  std::optional<MotionSegment> growAndChoose(const State& current, const TerminationCondition& ptc);
+  // Replaces the chosen segment's ExistsPath witness by the path to execute; false when there is none.
+  bool executableTransit(const State& current, MotionSegment& segment, const TerminationCondition& ptc);
   void spawnForest(const State& current, const Pose2& tcp, const TerminationCondition& ptc);
   bool expandForest();
   std::optional<MotionSegment> evaluateProgress(int node);

@@ -224,22 +224,40 @@ std::optional<JointPath> TransitPlanner::plan(const panda::Joints& from, const p
   if (!isFree(to)) return std::nullopt;
   const JointPath& start = startOf(from);
   if (start.empty()) return std::nullopt;
-  auto rest = connect(start.back(), to, stop);
-  if (!rest || start.size() == 1) return rest;
+  // The straight line is the common case between nearby roots: no tree needed.
+  if (segmentFree(start.back(), to, params_.check_resolution)) return joined(start, {start.back(), to});
+  auto rest = rrtConnect(start.back(), to, stop, false, 0);
+  if (!rest) return std::nullopt;
+  return joined(start, std::move(*rest));
+}
+
+std::optional<JointPath> TransitPlanner::refine(const panda::Joints& from, const JointPath& path,
+                                                const std::function<bool()>& stop) {
+  const JointPath& start = startOf(from);
+  if (start.empty() || path.size() < start.size()) return std::nullopt;
+  JointPath rest(path.begin() + static_cast<long>(start.size()) - 1, path.end());
+  shortcut(rest, params_.shortcut_attempts);
+  if (denselyFree(rest)) return joined(start, std::move(rest));
+  auto again = rrtConnect(start.back(), path.back(), stop, true, params_.shortcut_attempts);
+  if (!again) return std::nullopt;
+  return joined(start, std::move(*again));
+}
+
+JointPath TransitPlanner::joined(const JointPath& start, JointPath rest) {
+  if (start.size() == 1) return rest;
   JointPath path = start;
-  path.insert(path.end(), rest->begin() + 1, rest->end());
+  path.insert(path.end(), rest.begin() + 1, rest.end());
   return path;
 }
 
-std::optional<JointPath> TransitPlanner::connect(const panda::Joints& from, const panda::Joints& to,
-                                                 const std::function<bool()>& stop) {
-  // The straight line is the common case between nearby roots: no tree needed.
-  if (segmentFree(from, to, params_.final_check_resolution)) return JointPath{from, to};
-  return rrtConnect(from, to, stop, params_.shortcut_attempts);
+bool TransitPlanner::denselyFree(const JointPath& path) {
+  for (size_t k = 1; k < path.size(); ++k)
+    if (!segmentFree(path[k - 1], path[k], params_.final_check_resolution)) return false;
+  return true;
 }
 
 std::optional<JointPath> TransitPlanner::rrtConnect(const panda::Joints& from, const panda::Joints& to,
-                                                    const std::function<bool()>& stop, int attempts) {
+                                                    const std::function<bool()>& stop, bool dense, int attempts) {
   ompl_->next_seed = static_cast<std::uint_fast32_t>(rng_() & 0xffffffffu);
   auto pdef = std::make_shared<ob::ProblemDefinition>(ompl_->si);
   ob::ScopedState<ob::RealVectorStateSpace> start(ompl_->space), goal(ompl_->space);
@@ -266,10 +284,10 @@ std::optional<JointPath> TransitPlanner::rrtConnect(const panda::Joints& from, c
   }
   path.front() = from;
   path.back() = to;
+  if (!dense) return path;
   shortcut(path, attempts);
   // Dense re-check at the final resolution: RRT-Connect checked only at the planning resolution.
-  for (size_t k = 1; k < path.size(); ++k)
-    if (!segmentFree(path[k - 1], path[k], params_.final_check_resolution)) return std::nullopt;
+  if (!denselyFree(path)) return std::nullopt;
   return path;
 }
 
@@ -300,8 +318,7 @@ std::optional<JointPath> TransitPlanner::liftMoveDescend(const panda::Joints& fr
     path = std::move(moved);
   }
   path.insert(path.end(), descent.rbegin(), descent.rend());
-  for (size_t k = 1; k < path.size(); ++k)
-    if (!segmentFree(path[k - 1], path[k], params_.final_check_resolution)) return std::nullopt;
+  if (!denselyFree(path)) return std::nullopt;
   return path;
 }
 
@@ -339,11 +356,9 @@ std::optional<JointPath> TransitPlanner::executedPath(const panda::Joints& from,
     }
   }
   if (!rest && segmentFree(start.back(), to, params_.final_check_resolution)) rest = JointPath{start.back(), to};
-  if (!rest) rest = rrtConnect(start.back(), to, stop, params_.executed_shortcut_attempts);
-  if (!rest || start.size() == 1) return rest;
-  JointPath path = start;
-  path.insert(path.end(), rest->begin() + 1, rest->end());
-  return path;
+  if (!rest) rest = rrtConnect(start.back(), to, stop, true, params_.executed_shortcut_attempts);
+  if (!rest) return std::nullopt;
+  return joined(start, std::move(*rest));
 }
 
 // Random shortcutting with our own generator (OMPL's PathSimplifier seeds itself globally).

@@ -53,15 +53,24 @@ class TransitPlanner {
   // Whether the straight joint-space segment a -> b is free, checked every `resolution` rad, in
   // bisection order (ends, middle, quarters, ...) so that a blocked segment fails early.
   bool segmentFree(const panda::Joints& a, const panda::Joints& b, double resolution);
-  // ExistsPath(q_a, q_b) of Alg. 2: a simplified, densely re-checked path, or nullopt when none was
-  // found within the limits or `to` is not free. A `from` that touches objects (as after a push)
-  // starts by backing off from them (or, where it cannot, a straight-up retreat); every other point of the path touches nothing. The start's
-  // check and its retreat are computed once per setObstacles and start, not once per query.
-  // A query ends after max_iterations RRT-Connect iterations, or early when `stop` (the planning
-  // budget, a cancel) fires: never on a clock of its own, so that its answer does not depend on
-  // the machine's load.
+  // ExistsPath(q_a, q_b) of Alg. 2: a witness path, checked at check_resolution only (RRT-Connect's
+  // own resolution; the straight line likewise), or nullopt when none was found within the limits
+  // or `to` is not free. It answers whether a root is reachable; only the chosen tree's path is
+  // worth the dense re-check and the shortcuts (refine, executedPath), so the forest's other roots
+  // do not pay for them. A `from` that touches objects (as after a push) starts by backing off from
+  // them (or, where it cannot, a straight-up retreat); every other point of the path touches
+  // nothing. The start's check and its retreat are computed once per setObstacles and start, not
+  // once per query. A query ends after max_iterations RRT-Connect iterations, or early when `stop`
+  // (the planning budget, a cancel) fires: never on a clock of its own, so that its answer does not
+  // depend on the machine's load.
   std::optional<JointPath> plan(const panda::Joints& from, const panda::Joints& to,
                                 const std::function<bool()>& stop = {});
+  // The witness `path` that plan(from, ...) returned, made fit to execute: shortcut
+  // (shortcut_attempts) and re-checked every final_check_resolution rad. Where the dense check
+  // finds a contact the coarse one stepped over, a new RRT-Connect path to the same end, densely
+  // checked; nullopt when that fails too.
+  std::optional<JointPath> refine(const panda::Joints& from, const JointPath& path,
+                                  const std::function<bool()>& stop = {});
 
   // The path the arm executes to reach `to` (computed for the chosen tree only, so it may cost more
   // than plan()): the lift-move-descend primitive when it is free, else an RRT-Connect path with
@@ -89,16 +98,18 @@ class TransitPlanner {
   // appended to `path` every waypoint_spacing; false when IK fails or jumps branch.
   bool appendToolLine(JointPath& path, const Pose2& target, double height, int steps);
   std::optional<JointPath> liftMoveDescend(const panda::Joints& from, const panda::Joints& to, double lift);
-  // RRT-Connect between two free configurations, shortcut `attempts` times and densely re-checked.
+  // RRT-Connect between two free configurations; with `dense`, shortcut `attempts` times and
+  // re-checked at final_check_resolution, else RRT-Connect's path as it is (checked at
+  // check_resolution).
   std::optional<JointPath> rrtConnect(const panda::Joints& from, const panda::Joints& to,
-                                      const std::function<bool()>& stop, int attempts);
+                                      const std::function<bool()>& stop, bool dense, int attempts);
+  // Whether every segment of `path` is free at final_check_resolution.
+  bool denselyFree(const JointPath& path);
   // The start as a path's first waypoints: {from} when it is free, {from, lifted} after a retreat,
   // empty when neither works. Cached for the current obstacles.
   const JointPath& startOf(const panda::Joints& from);
-  // A path between two free configurations: the straight line, else RRT-Connect, shortcut and
-  // densely re-checked.
-  std::optional<JointPath> connect(const panda::Joints& from, const panda::Joints& to,
-                                   const std::function<bool()>& stop);
+  // `start` followed by `rest` (whose first waypoint is start's last).
+  static JointPath joined(const JointPath& start, JointPath rest);
 
   const World& world_;
   TransitParams params_;
