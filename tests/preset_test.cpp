@@ -211,8 +211,8 @@ TEST(Determinism, TheSameRunUnderLoad) {
   }
 }
 
-// The C rollouts of an expansion run on the planner's threads; the run is the same, whole, for 1, 2
-// and 4 threads on every task.
+// The C rollouts of an expansion and the root attempts of SpawnForest run on the planner's threads;
+// the run is the same, whole, for 1, 2 and 4 threads on every task.
 TEST(Threads, TheSameRunForEveryThreadCount) {
   for (const Scene& scene : {testing::graspingScene(), relocatingScene(), testing::sortingScene(), sortingGoalsScene()}) {
     std::vector<RunResult> runs;
@@ -231,7 +231,24 @@ TEST(Threads, TheSameRunForEveryThreadCount) {
       for (size_t f = 0; f < runs[0].trajectory.size(); ++f)
         EXPECT_EQ(runs[0].trajectory[f].robot, runs[k].trajectory[f].robot) << scene.task.type << " frame " << f;
       EXPECT_EQ(runs[0].cycles.back().stats.rollouts, runs[k].cycles.back().stats.rollouts) << scene.task.type;
+      ASSERT_EQ(runs[0].cycles.size(), runs[k].cycles.size()) << scene.task.type;
+      for (size_t c = 0; c < runs[0].cycles.size(); ++c) {
+        const CycleStats& a = runs[0].cycles[c].stats;
+        const CycleStats& b = runs[k].cycles[c].stats;
+        EXPECT_EQ(a.root_attempts, b.root_attempts) << scene.task.type << " cycle " << c;
+        EXPECT_EQ(a.roots_rejected_ik + a.roots_rejected_collision + a.roots_rejected_path,
+                  b.roots_rejected_ik + b.roots_rejected_collision + b.roots_rejected_path)
+            << scene.task.type << " cycle " << c;
+        EXPECT_EQ(runs[0].cycles[c].transit_path, runs[k].cycles[c].transit_path) << scene.task.type << " cycle " << c;
+      }
     }
+    // Roots were attempted (and some rejected), so the parallel attempts were exercised.
+    int attempts = 0, rejected = 0;
+    for (const CycleRecord& c : runs[0].cycles)
+      attempts += c.stats.root_attempts,
+          rejected += c.stats.roots_rejected_ik + c.stats.roots_rejected_collision + c.stats.roots_rejected_path;
+    EXPECT_GT(attempts, 0) << scene.task.type;
+    EXPECT_GT(rejected, 0) << scene.task.type;
   }
 }
 

@@ -1,9 +1,11 @@
 #include "kdrrf/planners/forest_planner.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 
 #include "kdrrf/world/kinematics.h"
@@ -150,6 +152,8 @@ ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet para
       transit_(world, transitParams(params_), deriveSeed(seed, 1)),
       pool_(world, threads),
       forest_(metricParams(params_)) {
+  for (int w = 0; w < pool_.threads(); ++w)
+    root_transits_.push_back(std::make_unique<TransitPlanner>(world, transitParams(params_), 0));
   gamma_.stepsFor(controlDuration());  // throws if the duration is not a multiple of the timestep
 }
 
@@ -236,53 +240,117 @@ std::optional<MotionSegment> ForestPlanner::growAndChoose(const State& current, 
 // Alg. 2: the current state's root, then N_tree - 1 roots near objects that IK reaches, that are
 // collision-free and that a transit path connects to the current configuration. The paper's
 // "while True" is bounded by root_attempts per root so that a crowded scene cannot hang a cycle.
+// A root's attempts are independent draws (each from its own stream, derived from the cycle's seed,
+// the tree and the attempt's number), so they run on every thread at once, in order: the first
+// attempt that succeeds is the root, the later ones still running are stopped, and the result is
+// the same at any thread count.
 void ForestPlanner::spawnForest(const State& current, const Pose2& tcp, const TerminationCondition& ptc) {
   forest_.clear();
   forest_.addRoot(current, tcp, current_h_, {});
   if (!settings_.transit) return;
 
-  transit_.setObstacles(current);
-  PlanarIkOptions ik;
-  ik.random_restarts = settings_.ik_restarts;
-  const double height = world_.scene().robot.push_height;
-  for (int t = 1; t < settings_.trees; ++t) {
-    for (long a = 0; a < settings_.root_attempts && !ptc(); ++a) {
-      ++stats_.root_attempts;
-      const int object = sampleIndex(root_probabilities_, rng_);
-      Pose2 pose = sampleToolPoseBehind(current.object(object), gradients_[object], settings_.roots, rng_);
-      pose.yaw = nearestEquivalentYaw(pose.yaw, tcp.yaw);
-      if (!world_.onTable(pose.x, pose.y)) {
-        ++stats_.roots_rejected_ik;
-        continue;
-      }
-      std::optional<panda::Joints> joints;
-      {
-        const PhaseTimer timer(stats_.phases.ik_s);
-        joints = solvePlanarIk(world_, data_.get(), pose, height, current.robot(), rng_, ik);
-      }
-      if (!joints) {
-        ++stats_.roots_rejected_ik;
-        continue;
-      }
-      PhaseTimer transit_timer(stats_.phases.transit_s);
-      if (!transit_.isFree(*joints)) {
-        ++stats_.roots_rejected_collision;
-        continue;
-      }
-      auto path = transit_.plan(current.robot(), *joints, ptc);
-      if (!path) {
-        ++stats_.roots_rejected_path;
-        continue;
-      }
-      // The objects are where they were observed; after the transit they have settled.
-      State root = current;
-      root.setRobot(*joints);
-      root.clearVelocities();
-      const Pose2 root_tcp = toolPose(root);
-      forest_.addRoot(std::move(root), root_tcp, task_.heuristic(current, root_tcp), std::move(*path));
-      break;
+  const std::uint64_t cycle_seed = rng_();
+  {
+    const PhaseTimer timer(stats_.phases.transit_s);
+    transit_.setObstacles(current);
+    transit_.startOf(current.robot());
+    for (auto& worker : root_transits_) {
+      worker->setObstacles(current);
+      worker->adoptStart(transit_);
     }
   }
+  // OMPL and the IK poll the termination condition from every worker: one at a time, since a
+  // condition need not be thread-safe (a test's poll-counting clock is not).
+  std::mutex poll;
+  const auto polled = [&] {
+    const std::lock_guard<std::mutex> lock(poll);
+    return ptc();
+  };
+  const long n = settings_.root_attempts;
+  for (int t = 1; t < settings_.trees && !ptc(); ++t) {
+    attempts_.assign(n, RootAttempt{});
+    std::atomic<long> winner{n};
+    const auto before = std::chrono::steady_clock::now();
+    pool_.run(static_cast<int>(n), [&](int k, int worker, mjData* d) {
+      const auto superseded = [&] { return winner.load() < k; };
+      if (superseded() || polled()) return;
+      Rng rng(deriveSeed(deriveSeed(cycle_seed, static_cast<std::uint64_t>(t)), static_cast<std::uint64_t>(k)));
+      attempts_[k] = attemptRoot(current, tcp, rng, *root_transits_[worker], d,
+                                 [&] { return superseded() || polled(); });
+      if (attempts_[k].outcome != RootAttempt::Outcome::Found) return;
+      long w = winner.load();
+      while (k < w && !winner.compare_exchange_weak(w, k)) {
+      }
+    });
+    // The attempts up to the root (or all, when none succeeded) as if made one after another; the
+    // batch's wall time split between IK and transit checks as the attempts' own times split.
+    double ik_s = 0, transit_s = 0;
+    const long last = std::min(winner.load(), n - 1);
+    for (long k = 0; k <= last; ++k) {
+      const RootAttempt& a = attempts_[k];
+      if (a.outcome == RootAttempt::Outcome::Skipped) continue;
+      ++stats_.root_attempts;
+      ik_s += a.ik_s, transit_s += a.transit_s;
+      switch (a.outcome) {
+        case RootAttempt::Outcome::NoIk: ++stats_.roots_rejected_ik; break;
+        case RootAttempt::Outcome::Collision: ++stats_.roots_rejected_collision; break;
+        case RootAttempt::Outcome::NoPath: ++stats_.roots_rejected_path; break;
+        default: break;
+      }
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
+    const double measured = ik_s + transit_s;
+    stats_.phases.ik_s += measured > 0 ? wall * ik_s / measured : 0;
+    stats_.phases.transit_s += measured > 0 ? wall * transit_s / measured : wall;
+    if (winner.load() >= n) continue;
+    RootAttempt& found = attempts_[winner.load()];
+    // The objects are where they were observed; after the transit they have settled.
+    State root = current;
+    root.setRobot(found.joints);
+    root.clearVelocities();
+    const Pose2 root_tcp = toolPose(root);
+    forest_.addRoot(std::move(root), root_tcp, task_.heuristic(current, root_tcp), std::move(found.path));
+  }
+}
+
+// One root attempt: an object by P(i), a tool pose near it, the arm by IK, a free configuration and
+// an ExistsPath witness from the current one, with `transit`'s obstacles and start already set.
+ForestPlanner::RootAttempt ForestPlanner::attemptRoot(const State& current, const Pose2& tcp, Rng& rng,
+                                                      TransitPlanner& transit, mjData* d,
+                                                      const TerminationCondition& stop) const {
+  RootAttempt a;
+  const auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  const int object = sampleIndex(root_probabilities_, rng);
+  Pose2 pose = sampleToolPoseBehind(current.object(object), gradients_[object], settings_.roots, rng);
+  pose.yaw = nearestEquivalentYaw(pose.yaw, tcp.yaw);
+  if (!world_.onTable(pose.x, pose.y)) {
+    a.outcome = RootAttempt::Outcome::NoIk;
+    return a;
+  }
+  PlanarIkOptions ik;
+  ik.random_restarts = settings_.ik_restarts;
+  auto t0 = std::chrono::steady_clock::now();
+  const auto joints = solvePlanarIk(world_, d, pose, world_.scene().robot.push_height, current.robot(), rng, ik);
+  a.ik_s = since(t0);
+  if (!joints) {
+    a.outcome = RootAttempt::Outcome::NoIk;
+    return a;
+  }
+  t0 = std::chrono::steady_clock::now();
+  transit.reseed(rng());
+  if (!transit.isFree(*joints)) {
+    a.outcome = RootAttempt::Outcome::Collision;
+  } else if (auto path = transit.plan(current.robot(), *joints, stop)) {
+    a.outcome = RootAttempt::Outcome::Found;
+    a.joints = *joints;
+    a.path = std::move(*path);
+  } else {
+    a.outcome = RootAttempt::Outcome::NoPath;
+  }
+  a.transit_s = since(t0);
+  return a;
 }
 
 // SampleState of Alg. 3 (left open by the paper). q_rand keeps the objects where they are now except
@@ -342,7 +410,7 @@ bool ForestPlanner::expandForest() {
   {
     const PhaseTimer timer(stats_.phases.rollout_s);
     const State& from = forest_.node(near).state;
-    pool_.run(static_cast<int>(controls), [&](int c, mjData* d) {
+    pool_.run(static_cast<int>(controls), [&](int c, int, mjData* d) {
       outcomes_[c] = gamma_(d, from, controls_[c], settings_.control_duration);
     });
   }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -114,6 +115,15 @@ class ForestPlanner {
   Pose2 toolPose(const State& q);
 
  private:
+  // What one root attempt of SpawnForest found.
+  struct RootAttempt {
+    enum class Outcome { Skipped, NoIk, Collision, NoPath, Found } outcome = Outcome::Skipped;
+    panda::Joints joints{};
+    JointPath path;  // the ExistsPath witness, when Found
+    double ik_s = 0, transit_s = 0;
+  };
+  RootAttempt attemptRoot(const State& current, const Pose2& tcp, Rng& rng, TransitPlanner& transit, mjData* d,
+                          const TerminationCondition& stop) const;
   // One forest for the current state, grown until a node is chosen (plan() without the stats reset).
   std::optional<MotionSegment> growAndChoose(const State& current, const TerminationCondition& ptc);
   // Replaces the chosen segment's ExistsPath witness by the path to execute; false when there is none.
@@ -132,8 +142,10 @@ class ForestPlanner {
   Rng rng_;
   MjDataPtr data_;
   TransitionFunction gamma_;
-  TransitPlanner transit_;
+  TransitPlanner transit_;  // the chosen tree's executed path
   WorkerPool pool_;
+  std::vector<std::unique_ptr<TransitPlanner>> root_transits_;  // one per pool worker: root attempts
+  std::vector<RootAttempt> attempts_;
   Forest forest_;
   CycleStats stats_;
 

@@ -218,6 +218,12 @@ const JointPath& TransitPlanner::startOf(const panda::Joints& from) {
   return cached_start_;
 }
 
+void TransitPlanner::adoptStart(const TransitPlanner& other) {
+  start_cached_ = other.start_cached_;
+  cached_from_ = other.cached_from_;
+  cached_start_ = other.cached_start_;
+}
+
 std::optional<JointPath> TransitPlanner::plan(const panda::Joints& from, const panda::Joints& to,
                                               const std::function<bool()>& stop) {
   ++queries_;

@@ -79,6 +79,16 @@ class TransitPlanner {
   std::optional<JointPath> executedPath(const panda::Joints& from, const panda::Joints& to,
                                         const std::function<bool()>& stop, double* lift_m = nullptr);
 
+  // The start as a path's first waypoints: {from} when it is free, {from, backed off or lifted}
+  // after a push, empty when neither works. Cached for the current obstacles.
+  const JointPath& startOf(const panda::Joints& from);
+  // Takes `other`'s cached start (from the same obstacles), so that planners on other threads
+  // answer queries from the same start without computing it again.
+  void adoptStart(const TransitPlanner& other);
+  // Restarts the planner's random stream (the OMPL seeds, shortcuts, IK restarts): a query's answer
+  // then depends only on the seed, the obstacles and the start, not on earlier queries.
+  void reseed(std::uint64_t seed) { rng_ = Rng(seed); }
+
   const TransitParams& params() const { return params_; }
   long queries() const { return queries_; }
   long collisionChecks() const { return free_.checks(); }
@@ -105,9 +115,6 @@ class TransitPlanner {
                                       const std::function<bool()>& stop, bool dense, int attempts);
   // Whether every segment of `path` is free at final_check_resolution.
   bool denselyFree(const JointPath& path);
-  // The start as a path's first waypoints: {from} when it is free, {from, lifted} after a retreat,
-  // empty when neither works. Cached for the current obstacles.
-  const JointPath& startOf(const panda::Joints& from);
   // `start` followed by `rest` (whose first waypoint is start's last).
   static JointPath joined(const JointPath& start, JointPath rest);
 

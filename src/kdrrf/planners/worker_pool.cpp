@@ -22,7 +22,7 @@ WorkerPool::~WorkerPool() {
 void WorkerPool::run(int n, const Item& fn) {
   if (n <= 0) return;
   if (threads_.empty()) {
-    for (int i = 0; i < n; ++i) fn(i, data_[0].get());
+    for (int i = 0; i < n; ++i) fn(i, 0, data_[0].get());
     return;
   }
   {
@@ -51,7 +51,7 @@ void WorkerPool::drain(int worker) {
       fn = item_;
     }
     try {
-      (*fn)(i, data_[worker].get());
+      (*fn)(i, worker, data_[worker].get());
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!error_) error_ = std::current_exception();

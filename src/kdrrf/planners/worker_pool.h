@@ -1,6 +1,7 @@
 // A fixed set of threads, each with its own mjData (the model is shared read-only), that run the
-// items of a batch: run(n, fn) calls fn(i, data) for every i in [0, n) and returns when all are
-// done. Which thread runs which item is not fixed, so fn writes only item i's own result and draws
+// items of a batch: run(n, fn) calls fn(i, worker, data) for every i in [0, n), on worker number
+// `worker` (in [0, threads()); data is that worker's mjData), and returns when all are done. Items
+// are started in index order. Which thread runs which item is not fixed, so fn writes only item i's own result and draws
 // no random number: then the results do not depend on the number of threads. The calling thread
 // takes items too, so threads = 1 starts no thread at all.
 #pragma once
@@ -18,7 +19,7 @@ namespace kdrrf {
 
 class WorkerPool {
  public:
-  using Item = std::function<void(int index, mjData* data)>;
+  using Item = std::function<void(int index, int worker, mjData* data)>;
 
   // Throws std::invalid_argument for threads < 1.
   WorkerPool(const World& world, int threads);
