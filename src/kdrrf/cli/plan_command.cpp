@@ -14,6 +14,7 @@
 #include "kdrrf/model/atomic_file.h"
 #include "kdrrf/model/scene_io.h"
 #include "kdrrf/planners/planner_registry.h"
+#include "kdrrf/tasks/start_configuration.h"
 #include "kdrrf/tasks/task_registry.h"
 #include "kdrrf/viz/render_run.h"
 
@@ -48,7 +49,7 @@ void registerPlanCommand(CLI::App& app) {
     if (dir.empty()) dir = std::filesystem::path(*output).replace_extension("").string() + "-pictures";
     requireWritableFile("-o", *output);
     if (!*no_pictures) requireWritableFolder("--pictures", dir);
-    const Scene scene = loadScene(*scene_path);
+    const Scene scene = loadPlanningScene(*scene_path);  // solves robot.initial_joints when absent
     const StopSignals signals;
     opts->cancel = &signals.flag();
     const RunResult result = runPlanner(scene, *opts, isatty(STDERR_FILENO) != 0);

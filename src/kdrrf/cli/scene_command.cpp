@@ -11,6 +11,7 @@
 #include "kdrrf/model/mujoco_support.h"
 #include "kdrrf/model/scene_io.h"
 #include "kdrrf/tasks/scene_generator.h"
+#include "kdrrf/tasks/start_configuration.h"
 #include "kdrrf/tasks/task_registry.h"
 #include "kdrrf/world/world.h"
 
@@ -24,9 +25,10 @@ std::string summary(const Scene& scene) {
                      counted(scene.obstacles.size(), "obstacle"), scene.task.type);
 }
 
-// A scene is OK when it loads (every rule of scene_io) and MuJoCo compiles its model.
+// A scene is OK when it loads (every rule of scene_io), its start configuration exists (given, or
+// solved at its start tool pose) and MuJoCo compiles its model.
 void runCheck(const std::string& file) {
-  const Scene scene = loadScene(file);
+  const Scene scene = loadPlanningScene(file);
   const World world(scene);
   fmt::print("{}: OK\n", summary(scene));
 }
@@ -34,13 +36,38 @@ void runCheck(const std::string& file) {
 // The model is compiled before anything is written, so an exported file always loads in MuJoCo.
 void runExport(const std::string& file, const std::string& output) {
   requireWritableFile("-o", output);
-  const Scene scene = loadScene(file);
+  const Scene scene = loadPlanningScene(file);  // the keyframe needs the start joints
   const World world(scene);  // validates the scene and its model
   const std::string mjcf = buildSceneMjcf(scene, {.for_export = true});
   loadModelFromXml(mjcf, output);
   writeFileAtomically(output, mjcf);
   fmt::print("{}: wrote {} (objects at their poses; keyframe 'start' holds the arm's start joints)\n",
              summary(scene), output);
+}
+
+// Solves the start joints at the scene's start tool pose (robot.start_tool or the default), even
+// where the file already has initial_joints, and writes the scene with them (atomically; the file
+// is rewritten in the canonical format, so comments are not kept).
+void runSolveStart(const std::string& file, const std::string& output) {
+  requireWritableFile("-o", output);
+  SceneLines lines;
+  Scene scene = loadScene(file, &lines);
+  const panda::Joints q = solveStartJoints(scene, lines);
+  scene.robot.initial_joints = q;
+  saveScene(scene, output);
+  const Pose2 t = startTool(scene.robot);
+  fmt::print("{}: start tool [{}, {}, {}] (base frame) -> initial_joints [{:.4f}, {:.4f}, {:.4f}, {:.4f}, {:.4f}, "
+             "{:.4f}, {:.4f}]; wrote {}\n",
+             summary(scene), t.x, t.y, t.yaw, q[0], q[1], q[2], q[3], q[4], q[5], q[6], output);
+}
+
+void addSolveStartCommand(CLI::App& scene) {
+  CLI::App* cmd = scene.add_subcommand("solve-start", "Solve robot.initial_joints by IK at robot.start_tool and write them");
+  auto file = std::make_shared<std::string>();
+  auto output = std::make_shared<std::string>();
+  cmd->add_option("FILE", *file, "Scene file (YAML, docs/scene-format.md)")->required();
+  cmd->add_option("-o,--output", *output, "scene file to write (default: FILE itself)");
+  cmd->callback([file, output] { runSolveStart(*file, output->empty() ? *file : *output); });
 }
 
 void addCheckCommand(CLI::App& scene) {
@@ -88,11 +115,12 @@ void addGenerateCommand(CLI::App& scene) {
 
 // Each subcommand registers itself on `scene`.
 void registerSceneCommands(CLI::App& app) {
-  CLI::App* scene = app.add_subcommand("scene", "Work with scene files (check, export, generate)");
+  CLI::App* scene = app.add_subcommand("scene", "Work with scene files (check, export, generate, solve-start)");
   scene->require_subcommand(1);
   addCheckCommand(*scene);
   addExportCommand(*scene);
   addGenerateCommand(*scene);
+  addSolveStartCommand(*scene);
 }
 
 }  // namespace kdrrf::cli

@@ -98,6 +98,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
 
     // Alg. 1, lines 7-8: transit to the tree's root, execute the controls, observe.
     executor.setLabels(cycle, result.num_actions);
+    executor.beginSegment(*segment);
     ExecutionReport report;
     if (rec.transit) {
       report = executor.follow(segment->transit);

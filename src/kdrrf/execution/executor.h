@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "kdrrf/planners/motion_segment.h"
 #include "kdrrf/planners/transit_planner.h"
 #include "kdrrf/world/state.h"
 
@@ -46,6 +47,10 @@ class Executor {
   virtual ~Executor() = default;
   // The state as perceived: arm joints from proprioception, objects from (noisy) perception.
   virtual State observe() = 0;
+  // The closed loop hands over the whole segment before it calls follow() and execute() on its
+  // parts, for an executor that carries a segment out as one (the Python module's bridge gives a
+  // robot driver the transit, the controls and the states the planner predicts after each).
+  virtual void beginSegment(const MotionSegment& /*segment*/) {}
   // Moves the arm along a joint path in free space (Q^R_free), objects as physics has them. Stops
   // at the first step that leaves Q_valid (ok = false) or moves an object farther than
   // transitTolerance() from where the transit found it (displaced_object >= 0).

@@ -20,8 +20,6 @@ json toJson(const PhaseTimes& p) {
           {"nearest", p.nearest_s}, {"rest", p.rest_s()}, {"total", p.total_s}};
 }
 
-namespace {
-
 json toJson(const CycleRecord& c) {
   json controls = json::array();
   for (const Twist2& v : c.controls) controls.push_back({v.vx, v.vy, v.omega});
@@ -74,8 +72,6 @@ json toJson(const CycleRecord& c) {
   }
   return out;
 }
-
-}  // namespace
 
 json toJson(const RunResult& r) {
   json cycles = json::array();

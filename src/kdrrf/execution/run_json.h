@@ -11,6 +11,8 @@ namespace kdrrf {
 
 nlohmann::json toJson(const RunResult& r);
 nlohmann::json toJson(const State& q);
+// One element of the run's "cycles" (what a progress callback is given).
+nlohmann::json toJson(const CycleRecord& c);
 // {transit, ik, rollout, nearest, rest, total} in seconds.
 nlohmann::json toJson(const PhaseTimes& p);
 

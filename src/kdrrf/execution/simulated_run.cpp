@@ -1,19 +1,46 @@
 #include "kdrrf/execution/simulated_run.h"
 
+#include <functional>
+#include <memory>
+
+#include "kdrrf/tasks/start_configuration.h"
 #include "kdrrf/tasks/task_registry.h"
 
 namespace kdrrf {
 
-RunResult runSimulated(const Scene& scene, const ParamSet& params, const SimulatedRunSpec& spec) {
+namespace {
+
+// Task, planner world and planner for the scene, then the closed loop against the executor that
+// `executor_for` builds (it may use the planner: the simulated executor takes its Gamma bounds).
+RunResult runAssembled(const Scene& given, const ParamSet& params, std::uint64_t planner_seed, int threads,
+                       const std::function<Executor&(const Scene&, const World&, const ForestPlanner&)>& executor_for,
+                       const RunOptions& run) {
+  const Scene scene = withStartJoints(given);  // a scene without robot.initial_joints gets them by IK
   const std::unique_ptr<Task> task = makeTask(scene);
   World world(scene);
-  ForestPlanner planner(world, *task, params, spec.planner_seed, spec.threads);
-  // The executor's Gamma has the planner's bounds: the robot executes what was planned.
-  SimulatedExecutor executor(scene, world.initialState(), planner.transition().params(), spec.perturbation,
-                             spec.executor_seed);
-  RunResult result = runClosedLoop(planner, *task, executor, spec.run);
+  ForestPlanner planner(world, *task, params, planner_seed, threads);
+  RunResult result = runClosedLoop(planner, *task, executor_for(scene, world, planner), run);
   result.task = scene.task.type;
   return result;
+}
+
+}  // namespace
+
+RunResult runSimulated(const Scene& scene, const ParamSet& params, const SimulatedRunSpec& spec) {
+  std::unique_ptr<SimulatedExecutor> executor;
+  const auto make = [&](const Scene& s, const World& world, const ForestPlanner& planner) -> Executor& {
+    // The executor's Gamma has the planner's bounds: the robot executes what was planned.
+    executor = std::make_unique<SimulatedExecutor>(s, world.initialState(), planner.transition().params(),
+                                                   spec.perturbation, spec.executor_seed);
+    return *executor;
+  };
+  return runAssembled(scene, params, spec.planner_seed, spec.threads, make, spec.run);
+}
+
+RunResult runOnExecutor(const Scene& scene, const ParamSet& params, std::uint64_t planner_seed, int threads,
+                        Executor& executor, const RunOptions& run) {
+  const auto given = [&](const Scene&, const World&, const ForestPlanner&) -> Executor& { return executor; };
+  return runAssembled(scene, params, planner_seed, threads, given, run);
 }
 
 }  // namespace kdrrf

@@ -17,7 +17,13 @@ struct SimulatedRunSpec {
   int threads = 1;  // of the planner (the run is the same for every count)
 };
 
-// Throws for a scene the task cannot work on or parameters the planner refuses.
+// Throws for a scene the task cannot work on or parameters the planner refuses. A scene without
+// robot.initial_joints gets them from its start tool pose (tasks/start_configuration.h).
 RunResult runSimulated(const Scene& scene, const ParamSet& params, const SimulatedRunSpec& spec);
+
+// The same assembly against an executor the caller brings (the Python module's robot bridge, a
+// simulated executor built beforehand): its observations must have the scene's objects.
+RunResult runOnExecutor(const Scene& scene, const ParamSet& params, std::uint64_t planner_seed, int threads,
+                        Executor& executor, const RunOptions& run);
 
 }  // namespace kdrrf

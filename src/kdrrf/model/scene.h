@@ -23,7 +23,10 @@ struct TableSpec {
 
 struct RobotSpec {
   Pose2 base;                                 // base frame on the plane z = 0
-  std::optional<panda::Joints> initial_joints;  // if absent: IK at the home pose (World::homeState)
+  std::optional<panda::Joints> initial_joints;  // if absent: solved by IK at start_tool (tasks/start_configuration.h)
+  // The tool centre point's start pose (x, y, yaw) in the base's frame, for the IK that finds
+  // initial_joints when they are not given; absent: kDefaultStartTool, in front of the base.
+  std::optional<Pose2> start_tool;
   double push_height = 0.01;                  // tool centre point height above the table (m)
   bool operator==(const RobotSpec&) const = default;
 };

@@ -70,6 +70,16 @@ std::optional<double> yamlSpecialFloat(std::string_view s) {
   return std::nullopt;
 }
 
+// The line of a field path, or of the nearest enclosing field that has one, else `root_line`.
+int lineOfField(const std::map<std::string, int>& lines, int root_line, std::string path) {
+  while (!path.empty()) {
+    if (const auto it = lines.find(path); it != lines.end()) return it->second;
+    const size_t cut = path.find_last_of(".[");
+    path.resize(cut == std::string::npos ? 0 : cut);
+  }
+  return root_line;
+}
+
 // Reads one YAML document into a Scene, throwing SceneError at the first value of the wrong shape,
 // and remembers the line of every field it reads, so that the checks that run on the finished
 // Scene (findSceneProblem) can point at the line too.
@@ -79,16 +89,15 @@ class SceneReader {
 
   Scene read(const YAML::Node& document);
 
+  // Hands the lines read so far to `out` (what parseScene's SceneLines keeps).
+  void moveLines(std::map<std::string, int>& out, int& root_line) {
+    out = std::move(lines_);
+    root_line = root_line_;
+  }
+
   // The line of a field path, or of the nearest enclosing field the file spells out (an omitted
   // optional field takes its default and has no line of its own).
-  int lineOf(std::string path) const {
-    while (!path.empty()) {
-      if (const auto it = lines_.find(path); it != lines_.end()) return it->second;
-      const size_t cut = path.find_last_of(".[");
-      path.resize(cut == std::string::npos ? 0 : cut);
-    }
-    return root_line_;
-  }
+  int lineOf(std::string path) const { return lineOfField(lines_, root_line_, std::move(path)); }
 
  private:
   [[noreturn]] void fail(const Located& at, const std::string& reason) const {
@@ -244,10 +253,11 @@ TableSpec SceneReader::table(const Located& at) {
 }
 
 RobotSpec SceneReader::robot(const Located& at) {
-  const Entries f = entries(at, {"base", "initial_joints", "push_height"});
+  const Entries f = entries(at, {"base", "initial_joints", "start_tool", "push_height"});
   RobotSpec r;
   r.base = pose(require(at, f, "base"));
   if (const auto q = get(f, "initial_joints")) r.initial_joints = numbers<panda::kDof>(*q, "(joint angles, rad)");
+  if (const auto t = get(f, "start_tool")) r.start_tool = pose(*t);
   if (const auto h = get(f, "push_height")) r.push_height = number(*h);
   return r;
 }
@@ -404,7 +414,9 @@ void requireOneDocument(const std::string& yaml_text, const std::string& source_
 
 }  // namespace
 
-Scene parseScene(const std::string& yaml_text, const std::string& source_name) {
+int SceneLines::lineOf(std::string field) const { return lineOfField(lines_, root_line_, std::move(field)); }
+
+Scene parseScene(const std::string& yaml_text, const std::string& source_name, SceneLines* lines) {
   SceneReader reader(source_name);
   Scene scene;
   try {
@@ -415,10 +427,14 @@ Scene parseScene(const std::string& yaml_text, const std::string& source_name) {
   }
   if (const auto problem = findSceneProblem(scene))
     throw SceneError(source_name, reader.lineOf(problem->field), problem->field, problem->reason);
+  if (lines) {
+    lines->source_ = source_name;
+    reader.moveLines(lines->lines_, lines->root_line_);
+  }
   return scene;
 }
 
-Scene loadScene(const std::string& path) {
+std::string readSceneFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw SceneError(path, 0, "", "is a directory, not a scene file");
   std::ifstream in(path, std::ios::binary);
@@ -426,8 +442,10 @@ Scene loadScene(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw SceneError(path, 0, "", "cannot read the file");
-  return parseScene(text.str(), path);
+  return text.str();
 }
+
+Scene loadScene(const std::string& path, SceneLines* lines) { return parseScene(readSceneFile(path), path, lines); }
 
 std::string sceneToYaml(const Scene& s) {
   std::string out = "# kdrrf scene; the format is described in docs/scene-format.md\n";
@@ -439,6 +457,7 @@ std::string sceneToYaml(const Scene& s) {
   out += fmt::format("  base: {}\n", numList({s.robot.base.x, s.robot.base.y, s.robot.base.yaw}));
   if (const auto& q = s.robot.initial_joints)
     out += fmt::format("  initial_joints: {}\n", numList({(*q)[0], (*q)[1], (*q)[2], (*q)[3], (*q)[4], (*q)[5], (*q)[6]}));
+  if (const auto& t = s.robot.start_tool) out += fmt::format("  start_tool: {}\n", numList({t->x, t->y, t->yaw}));
   out += fmt::format("  push_height: {}\n", num(s.robot.push_height));
 
   out += fmt::format("physics: {{timestep: {}, contact_friction: {}}}\n", num(s.physics.timestep),

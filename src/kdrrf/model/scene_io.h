@@ -3,6 +3,7 @@
 // and line it sits on; writing prints every number exactly, so load -> save -> load is lossless.
 #pragma once
 
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -30,9 +31,28 @@ class SceneError : public std::runtime_error {
   std::string reason_;
 };
 
-// Parses a scene from YAML text; `source_name` is the file name used in error messages.
-Scene parseScene(const std::string& yaml_text, const std::string& source_name);
-Scene loadScene(const std::string& path);
+// Where each field of a parsed file sits, so that checks made after parsing (the start
+// configuration's IK, tasks/start_configuration.h) can report "file:line: field: reason" too.
+class SceneLines {
+ public:
+  const std::string& source() const { return source_; }
+  // The line of a field path ("robot.start_tool"), or of the nearest enclosing field the file
+  // spells out; the document's first line when none is.
+  int lineOf(std::string field) const;
+
+ private:
+  friend Scene parseScene(const std::string&, const std::string&, SceneLines*);
+  std::string source_;
+  std::map<std::string, int> lines_;
+  int root_line_ = 1;
+};
+
+// Parses a scene from YAML text; `source_name` is the file name used in error messages. With
+// `lines`, also records where each field sits.
+Scene parseScene(const std::string& yaml_text, const std::string& source_name, SceneLines* lines = nullptr);
+Scene loadScene(const std::string& path, SceneLines* lines = nullptr);
+// A scene file's text; SceneError (no line) when it cannot be read.
+std::string readSceneFile(const std::string& path);
 
 // The scene as YAML in the documented format, every field written out (defaults included).
 std::string sceneToYaml(const Scene& scene);

@@ -85,6 +85,7 @@ void checkValues(const Scene& s) {
                                 panda::kJointUpper[j]));
     }
   }
+  if (const auto& t = s.robot.start_tool) requireFiniteAll("robot.start_tool", {t->x, t->y, t->yaw});
   requirePositive("robot.push_height", s.robot.push_height);
 
   requirePositive("physics.timestep", s.physics.timestep);

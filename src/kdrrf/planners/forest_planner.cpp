@@ -115,14 +115,6 @@ class PhaseTimer {
   std::chrono::steady_clock::time_point start_;
 };
 
-TransitionParams transitionParams(const ForestSettings& s, const ParamSet& p) {
-  TransitionParams t;
-  t.max_linear_speed = s.max_linear_speed;
-  t.max_angular_speed = s.max_angular_speed;
-  t.min_manipulability = p.real("min_manipulability");
-  return t;
-}
-
 TransitParams transitParams(const ParamSet& p) {
   TransitParams t;
   t.max_iterations = p.integer("transit_iterations");
@@ -138,6 +130,18 @@ StateMetric metricParams(const ParamSet& p) {
 }
 
 }  // namespace
+
+namespace {
+TransitionParams transitionParams(const ForestSettings& s, const ParamSet& p) {
+  TransitionParams t;
+  t.max_linear_speed = s.max_linear_speed;
+  t.max_angular_speed = s.max_angular_speed;
+  t.min_manipulability = p.real("min_manipulability");
+  return t;
+}
+}  // namespace
+
+TransitionParams transitionParams(const ParamSet& p) { return transitionParams(ForestSettings::from(p), p); }
 
 ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet params, std::uint64_t seed, int threads)
     : world_(world),

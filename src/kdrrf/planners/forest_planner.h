@@ -85,6 +85,9 @@ struct CycleStats {
   std::vector<int> node_parent, node_tree, chosen_branch;
 };
 
+// The bounds of Gamma a planner with these parameters plans with (an executor executes with them).
+TransitionParams transitionParams(const ParamSet& params);
+
 class ForestPlanner {
  public:
   // `threads` roll out the C controls of an expansion at once; the result is the same for every

@@ -117,6 +117,22 @@ nlohmann::json ParamSet::toJson() const {
   return j;
 }
 
+nlohmann::json ParamSet::declarations() const {
+  const nlohmann::json values = toJson();
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [name, p] : params_) {
+    nlohmann::json d = {{"value", values[name]}, {"help", p.help}};
+    switch (p.kind) {
+      case Kind::Real: d["type"] = "real", d["min"] = p.lo, d["max"] = p.hi; break;
+      case Kind::Int: d["type"] = "int", d["min"] = static_cast<long>(p.lo), d["max"] = static_cast<long>(p.hi); break;
+      case Kind::Bool: d["type"] = "bool"; break;
+      case Kind::Choice: d["type"] = "choice", d["choices"] = p.choices; break;
+    }
+    j[name] = d;
+  }
+  return j;
+}
+
 std::string ParamSet::describe() const {
   std::string out;
   for (const auto& [name, p] : params_) {

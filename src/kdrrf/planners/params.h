@@ -43,6 +43,8 @@ class ParamSet {
 
   // All parameters with their current values (numbers as numbers, words as strings).
   nlohmann::json toJson() const;
+  // Every parameter's declaration: {name: {type, value, min, max (numbers) or choices, help}}.
+  nlohmann::json declarations() const;
   // One line per parameter: name, value, range, help.
   std::string describe() const;
 

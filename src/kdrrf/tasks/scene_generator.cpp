@@ -335,8 +335,6 @@ bool startStateIsValid(const Scene& s, const std::vector<Sphere>& arm) {
   return world.validity(q, d.get()) == Validity::Valid && !world.robotInCollision(q, d.get());
 }
 
-// A reasonable elbow-up configuration with the hand low in front of the robot: the IK's first guess.
-constexpr panda::Joints kIkSeed = {0.0, 0.3, 0.0, -2.4, 0.0, 2.7, 0.8};
 
 }  // namespace
 
@@ -359,7 +357,7 @@ Scene generateScene(const std::string& task_type, std::uint64_t seed, const Gene
     World world(base);
     MjDataPtr d = world.makeData();
     Rng ik_rng(deriveSeed(seed, kIkStream));
-    const auto joints = solvePlanarIk(world, d.get(), options.start_tcp, base.robot.push_height, kIkSeed, ik_rng);
+    const auto joints = solvePlanarIk(world, d.get(), options.start_tcp, base.robot.push_height, kStartIkSeed, ik_rng);
     if (!joints)
       throw std::runtime_error(fmt::format("generateScene: no IK solution for the start tool pose ({}, {}, {})",
                                            options.start_tcp.x, options.start_tcp.y, options.start_tcp.yaw));

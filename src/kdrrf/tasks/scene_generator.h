@@ -10,6 +10,7 @@
 #include <string>
 
 #include "kdrrf/model/scene.h"
+#include "kdrrf/tasks/start_configuration.h"
 
 namespace kdrrf {
 
@@ -25,7 +26,7 @@ struct GeneratorOptions {
   std::map<std::string, double> task_params;
   // Tool centre point of the start configuration, at scene.robot.push_height: near the table
   // edge closest to the robot, fingers side by side along world x.
-  Pose2 start_tcp{0.35, 0.0, kPi / 2};
+  Pose2 start_tcp = kDefaultStartTool;
   int max_attempts = 100;  // layouts tried before giving up (std::runtime_error)
 };
 
