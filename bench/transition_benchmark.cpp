@@ -1,9 +1,12 @@
 // Cost of the transition function Gamma per simulated second, for N = 9, 20 and 36 objects in a
-// grid on the table, with the tool pushing into the clutter (contacts) or moving beside it.
+// grid on the table, with the tool pushing into the clutter (contacts) or moving beside it; and,
+// next to it, the full-physics executor's world (issue #13) doing the same push.
 // Run: ./build/transition_benchmark  (reports real time per simulated second as "time").
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
+#include "kdrrf/execution/full_executor.h"
+#include "kdrrf/model/mjcf_builder.h"
 #include "kdrrf/world/kinematics.h"
 #include "kdrrf/world/transition.h"
 
@@ -58,6 +61,46 @@ void runGamma(benchmark::State& st, bool into_clutter) {
   st.counters["touched"] = static_cast<double>(contacts) / static_cast<double>(st.iterations());
   st.counters["steps"] = gamma.stepsFor(duration);
 }
+
+// The same push in the full-physics world: free boxes under gravity with table contacts at a
+// 2 ms step, the arm torque-driven by its servo. A fresh executor per iteration (not timed), so
+// that every iteration pushes the same clutter.
+void runFull(benchmark::State& st, bool into_clutter) {
+  const int n = static_cast<int>(st.range(0));
+  Scene scene = gridScene(n);
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  Rng rng(1);
+  const Pose2 start = into_clutter ? Pose2{0.43, 0.035, kPi / 2} : Pose2{0.35, 0.0, 0.0};
+  const auto joints = solvePlanarIk(world, d.get(), start, scene.robot.push_height, {0, 0.3, 0, -2.2, 0, 2.5, 0.8}, rng);
+  if (!joints) {
+    st.SkipWithError("no IK solution for the start pose");
+    return;
+  }
+  scene.robot.initial_joints = *joints;
+  const State q = World(scene).initialState();
+  const Twist2 v = into_clutter ? Twist2{0.15, 0.0, 0.0} : Twist2{0.0, 0.15, 0.0};
+  const double duration = 0.4;
+  for (auto _ : st) {
+    st.PauseTiming();
+    FullExecutor exec(scene, q, {}, {}, 1, 1e9);
+    st.ResumeTiming();
+    const ExecutionReport r = exec.execute({v}, duration);
+    if (!r.ok || r.aborted) {
+      st.SkipWithError(r.reason.c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(exec.time());
+  }
+  st.counters["sim_s_per_wall_s"] =
+      benchmark::Counter(duration * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters["steps"] = std::lround(duration / fullPhysicsTimestep(scene));
+}
+
+void BM_FullWorldIntoClutter(benchmark::State& st) { runFull(st, true); }
+void BM_FullWorldFreeMotion(benchmark::State& st) { runFull(st, false); }
+BENCHMARK(BM_FullWorldIntoClutter)->Arg(9)->Arg(20)->Arg(36)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FullWorldFreeMotion)->Arg(9)->Arg(20)->Arg(36)->Unit(benchmark::kMillisecond);
 
 void BM_GammaIntoClutter(benchmark::State& st) { runGamma(st, true); }
 void BM_GammaFreeMotion(benchmark::State& st) { runGamma(st, false); }

@@ -137,6 +137,10 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
                                           r->jobs == 1 ? "" : "s", r->threads, r->threads == 1 ? "" : "s"));
       addDistinct(g.versions, r->version);
       g.refused_controls += r->num_refused_controls;
+      g.reflex_stops += r->reflex_stops;
+      g.gap_object_mm.insert(g.gap_object_mm.end(), r->gap_object_mm.begin(), r->gap_object_mm.end());
+      g.gap_yaw_rad.insert(g.gap_yaw_rad.end(), r->gap_yaw_rad.begin(), r->gap_yaw_rad.end());
+      g.gap_tool_mm.insert(g.gap_tool_mm.end(), r->gap_tool_mm.begin(), r->gap_tool_mm.end());
       g.phases += r->phases;
       if (r->outcome == "budget")
         g.max_overrun_s = std::isfinite(g.max_overrun_s) ? std::max(g.max_overrun_s, r->planning_time_s - r->budget_s)
@@ -286,6 +290,31 @@ std::string motionTable(const std::vector<const GroupSummary*>& groups) {
                "decrease over the run per executed action, in the task heuristic's units.\n\n";
 }
 
+// The model gap (issue #13): the planner's predicted state after each executed rearranging
+// segment against the executor's true one, over every trial.
+std::string modelGapTable(const std::vector<const GroupSummary*>& groups) {
+  bool any = false;
+  for (const GroupSummary* g : groups) any = any || !g->gap_object_mm.empty();
+  if (!any) return "";
+  const auto spread = [](const std::vector<double>& x, double scale) {
+    if (x.empty()) return std::string("--");
+    std::vector<double> s;
+    for (double v : x) s.push_back(scale * v);
+    return fmt::format("{} / {} / {}", number(median(s)), number(quantile(s, 0.9)), number(quantile(s, 1.0)));
+  };
+  std::string out =
+      "| Task | Planner | Segments | Object position error (mm) | Object yaw error (deg) | Tool position error (mm) | "
+      "Reflex stops |\n|---|---|--:|--:|--:|--:|--:|\n";
+  for (const GroupSummary* g : groups)
+    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", g->task, g->planner, g->gap_object_mm.size(),
+                       spread(g->gap_object_mm, 1), spread(g->gap_yaw_rad, 180 / kPi), spread(g->gap_tool_mm, 1),
+                       g->reflex_stops);
+  return out + "\nModel gap: median / p90 / max over every executed rearranging segment of every trial: the largest "
+               "object position and yaw error and the tool's planar position error between the planner's prediction "
+               "after the segment's last executed control and the executor's true state then. Rows ending in @full "
+               "ran on the full-physics executor. Reflex stops: motions the collision reflex stopped, summed.\n\n";
+}
+
 std::string signedNumber(double v) { return std::isfinite(v) ? fmt::format("{:+.1f}", v) : "--"; }
 
 // Each variant against the suite's full configuration (its first planner), task by task.
@@ -371,6 +400,7 @@ std::string markdownReport(const std::vector<GroupSummary>& groups) {
     out += rankTests(members);
     out += executionTable(members);
     out += motionTable(members);
+    out += modelGapTable(members);
     if (known && !findSuite(suite).variants.empty()) out += ablationTable(findSuite(suite), members);
   }
   return out;

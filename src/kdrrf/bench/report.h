@@ -25,6 +25,9 @@ struct GroupSummary {
   std::vector<double> success_times_s, success_actions;                       // the samples themselves
   std::uint64_t seed_min = 0, seed_max = 0;
   int refused_controls = 0;            // summed over the trials
+  int reflex_stops = 0;                // summed over the trials (full executor)
+  // The model gap of every executed rearranging segment of every trial (issue #13), pooled.
+  std::vector<double> gap_object_mm, gap_yaw_rad, gap_tool_mm;
   double max_transit_displacement_m = 0;  // over the trials that recorded it (NaN: none did)
   double budget_min_s = 0, budget_max_s = 0;
   std::string scene;        // "sim, N = 36", "real, N = 6, L = 3", ...

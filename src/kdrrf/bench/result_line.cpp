@@ -37,6 +37,7 @@ json lineHead(const Trial& trial, const TrialCost& cost, const Provenance& where
           {"budget_s", trial.budget_s},
           {"params", trial.params.toJson()},
           {"perturbation", toJson(trial.perturbation)},
+          {"executor", toString(trial.executor)},
           {"wall_time_s", cost.wall_time_s},
           {"cpu_time_s", cost.cpu_time_s},
           {"host", where.host},
@@ -68,6 +69,12 @@ json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, co
   line["num_actions"] = run.num_actions;
   line["num_transit_motions"] = run.num_transit_motions;
   line["num_refused_controls"] = run.num_refused_controls;
+  line["reflex_stops"] = run.reflex_stops;
+  // The model gap of each executed rearranging segment (issue #13), in cycle order.
+  json gap_object = json::array(), gap_yaw = json::array(), gap_tool = json::array();
+  for (const CycleRecord& c : run.cycles)
+    if (c.gap) gap_object.push_back(c.gap->object_mm), gap_yaw.push_back(c.gap->yaw_rad), gap_tool.push_back(c.gap->tool_mm);
+  line["model_gap"] = {{"object_mm", gap_object}, {"yaw_rad", gap_yaw}, {"tool_mm", gap_tool}};
   line["max_transit_displacement_m"] = run.max_transit_displacement_m;
   line["num_transits_over_tolerance"] = run.num_transits_over_tolerance;
   line["transit_time_s"] = run.transit_time_s;
@@ -170,6 +177,24 @@ TrialRecord parseRecord(const json& line) {
   r.num_transit_motions = integer<int>(line, "num_transit_motions");
   r.num_cycles = integer<int>(line, "num_cycles");
   r.num_refused_controls = line.contains("num_refused_controls") ? integer<int>(line, "num_refused_controls") : 0;
+  r.executor = line.contains("executor") ? text(line, "executor") : "simple";
+  if (r.executor != "simple" && r.executor != "full")
+    throw RecordError("field 'executor' is \"" + r.executor + "\", expected \"simple\" or \"full\"");
+  r.reflex_stops = line.contains("reflex_stops") ? integer<int>(line, "reflex_stops") : 0;
+  if (line.contains("model_gap")) {
+    const json& g = field(line, "model_gap");
+    const auto values = [&g](const char* name) {
+      const json& a = field(g, name);
+      if (!a.is_array()) throw RecordError(fmt::format("field 'model_gap.{}' is not an array", name));
+      std::vector<double> out;
+      for (const json& v : a) {
+        if (!v.is_number()) throw RecordError(fmt::format("field 'model_gap.{}' holds a non-number", name));
+        out.push_back(v.get<double>());
+      }
+      return out;
+    };
+    r.gap_object_mm = values("object_mm"), r.gap_yaw_rad = values("yaw_rad"), r.gap_tool_mm = values("tool_mm");
+  }
   r.max_transit_displacement_m = line.contains("max_transit_displacement_m")
                                      ? number(line, "max_transit_displacement_m")
                                      : std::numeric_limits<double>::quiet_NaN();

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -53,6 +54,10 @@ struct TrialRecord {
   double budget_s = 0, planning_time_s = 0, execution_time_s = 0, wall_time_s = 0, cpu_time_s = 0;
   int num_actions = 0, num_transit_motions = 0, num_cycles = 0;
   int num_refused_controls = 0;           // 0 in lines written before it was recorded
+  std::string executor = "simple";        // "simple" in lines written before it was recorded
+  int reflex_stops = 0;
+  // Per executed rearranging segment: the model gap (closed_loop.h ModelGap); empty before #13.
+  std::vector<double> gap_object_mm, gap_yaw_rad, gap_tool_mm;
   double max_transit_displacement_m = 0;  // NaN in lines written before it was recorded
   // Transits: how many moved an object past the executor's tolerance, their executed time, and the
   // straight distances and lifts that bound their tool path (NaN in lines before issue #12).
@@ -67,7 +72,11 @@ struct TrialRecord {
   int jobs = 1, threads = 1;
 
   // The row a report gives the trial: the variant's name, else the planner's.
-  const std::string& label() const { return variant.empty() ? planner : variant; }
+  // Full-executor trials are rows of their own: "<label>@full".
+  std::string label() const {
+    const std::string& base = variant.empty() ? planner : variant;
+    return executor == "full" ? base + "@full" : base;
+  }
 };
 
 // Throws RecordError naming the missing or mistyped field.

@@ -73,6 +73,12 @@ double median(std::vector<double> x) {
   return n % 2 == 1 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
+double quantile(std::vector<double> x, double q) {
+  if (x.empty()) return kNaN;
+  std::sort(x.begin(), x.end());
+  return quantileSorted(x, q);
+}
+
 Summary summarize(const std::vector<double>& x) {
   Summary s;
   s.n = static_cast<int>(x.size());

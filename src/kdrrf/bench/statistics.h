@@ -19,6 +19,8 @@ double mean(const std::vector<double>& x);
 double populationStd(const std::vector<double>& x);
 // The middle value; the mean of the two middle values when n is even.
 double median(std::vector<double> x);
+// Quantile q in [0, 1] by linear interpolation between order statistics (type 7); NaN when empty.
+double quantile(std::vector<double> x, double q);
 Summary summarize(const std::vector<double>& x);
 
 // A two-sided confidence interval [lo, hi]; both NaN when it is undefined (no data).

@@ -29,7 +29,10 @@ std::string trialKey(const std::string& suite, const std::string& task, const st
   return fmt::format("{}/{}/{}/seed-{}", suite, task, planner, scene_seed);
 }
 
-std::string Trial::key() const { return trialKey(suite, task, variant.empty() ? planner : variant, scene_seed); }
+std::string Trial::key() const {
+  const std::string label = variant.empty() ? planner : variant;
+  return trialKey(suite, task, executor == ExecutorKind::Full ? label + "@full" : label, scene_seed);
+}
 
 std::uint64_t Trial::plannerSeed() const { return deriveSeed(trialSeed(task, scene_seed), 0); }
 
@@ -52,15 +55,18 @@ nlohmann::json toJson(const ExecutorPerturbation& p) {
 }
 
 nlohmann::json Trial::settings() const {
-  return {{"suite", suite},
-          {"task", task},
-          {"planner", planner},
-          {"variant", variant},
-          {"scene_seed", scene_seed},
-          {"scene", toJson(scene)},
-          {"budget_s", budget_s},
-          {"params", params.toJson()},
-          {"perturbation", toJson(perturbation)}};
+  nlohmann::json s = {{"suite", suite},
+                       {"task", task},
+                       {"planner", planner},
+                       {"variant", variant},
+                       {"scene_seed", scene_seed},
+                       {"scene", toJson(scene)},
+                       {"budget_s", budget_s},
+                       {"params", params.toJson()},
+                       {"perturbation", toJson(perturbation)}};
+  // Only when not the default, so that the fingerprints of simple-executor trials are unchanged.
+  if (executor != ExecutorKind::Simple) s["executor"] = toString(executor);
+  return s;
 }
 
 std::string Trial::fingerprint() const { return fmt::format("{:016x}", fnv1a(settings().dump())); }
@@ -133,6 +139,7 @@ std::vector<Trial> planTrials(const Suite& suite, const TrialRequest& request) {
         trial.budget_s = t->budget_s * request.budget_scale;
         trial.params = params[k];
         trial.perturbation = suite.perturbation;
+        trial.executor = request.executor;
         out.push_back(std::move(trial));
       }
     }

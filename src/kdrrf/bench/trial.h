@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "kdrrf/bench/suite.h"
+#include "kdrrf/execution/simulated_run.h"
 #include "kdrrf/planners/params.h"
 
 namespace kdrrf::bench {
@@ -25,6 +26,7 @@ struct Trial {
   double budget_s = 0;
   ParamSet params;               // the planner's parameters with the suite's and the user's overrides
   ExecutorPerturbation perturbation;
+  ExecutorKind executor = ExecutorKind::Simple;  // a full-executor trial's key and row end in "@full"
 
   // "suite/task/L/seed-S" with L the variant's name, else the planner's.
   std::string key() const;
@@ -49,6 +51,7 @@ struct TrialRequest {
   double budget_scale = 1;
   std::uint64_t first_seed = 1;
   std::vector<std::string> params;    // name=value, applied after the suite's
+  ExecutorKind executor = ExecutorKind::Simple;
 };
 
 // The trials in a fixed order: task (suite order), then trial index, then planner (request

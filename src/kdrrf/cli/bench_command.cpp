@@ -70,6 +70,7 @@ struct RunArgs {
   std::string shard = "1/1";
   std::string runs_dir;
   bool dry_run = false;
+  std::string executor = "simple";
 };
 
 // The trials of the request that the results file does not hold yet. A key that is there with
@@ -103,7 +104,9 @@ std::vector<Trial> trialsToRun(const std::vector<Trial>& wanted, const ResultsTe
 void runBench(const RunArgs& args) {
   const Suite& suite = findSuite(args.suite);
   const Shard shard = parseShard(args.shard);
-  const std::vector<Trial> all = planTrials(suite, args.request);
+  TrialRequest request = args.request;
+  request.executor = parseExecutorKind(args.executor);
+  const std::vector<Trial> all = planTrials(suite, request);
   std::vector<Trial> mine;
   for (size_t i : shardPositions(all.size(), shard)) mine.push_back(all[i]);
 
@@ -200,6 +203,11 @@ void addRunCommand(CLI::App& bench) {
   run->add_option("--shard", args->shard, "run only the K-th of N slices of the trial list (K/N)")
       ->capture_default_str();
   run->add_option("--param", args->request.params, "planner parameter name=value for every planner (repeatable)");
+  run->add_option("--executor", args->executor,
+                  "simple (the planner's model, perturbed) or full (free boxes under gravity, a torque-limited "
+                  "arm with a collision reflex); full trials are keyed and reported as <planner>@full")
+      ->check(CLI::IsMember({"simple", "full"}))
+      ->capture_default_str();
   run->add_option("--runs-dir", args->runs_dir, "also write each trial's full run JSON (with trajectory) here");
   run->add_flag("--dry-run", args->dry_run, "print how many trials would run, run none");
   run->callback([args] { runBench(*args); });

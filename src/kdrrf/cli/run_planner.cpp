@@ -20,6 +20,11 @@ void addPlanOptions(CLI::App& cmd, PlanOptions& opts) {
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   cmd.add_option("--param", opts.params, "planner parameter name=value (repeatable); see docs/planners.md");
+  cmd.add_option("--executor", opts.executor,
+                 "the world that carries the plan out: simple (the planner's model, perturbed) or full "
+                 "(free boxes under gravity, a torque-limited arm with a collision reflex; docs/run-format.md)")
+      ->check(CLI::IsMember({"simple", "full"}))
+      ->capture_default_str();
   cmd.add_option("--friction-spread", opts.perturbation.friction_spread, "executor: relative friction mismatch")
       ->check(CLI::Range(0.0, 0.9));
   cmd.add_option("--mass-spread", opts.perturbation.mass_spread, "executor: relative mass mismatch")
@@ -42,6 +47,7 @@ RunResult runPlanner(const Scene& scene, const PlanOptions& opts, bool progress)
   spec.planner_seed = deriveSeed(opts.seed, 0);
   spec.executor_seed = deriveSeed(opts.seed, 1);
   spec.perturbation = opts.perturbation;
+  spec.executor = parseExecutorKind(opts.executor);
   spec.run.budget_s = opts.budget;
   spec.run.cancel = opts.cancel;
   spec.threads = opts.threads;

@@ -32,15 +32,17 @@ void runCheck(const std::string& file) {
 }
 
 // The model is compiled before anything is written, so an exported file always loads in MuJoCo.
-void runExport(const std::string& file, const std::string& output) {
+// `model`: "planner" (the planner's simple model) or "full" (the full-physics executor's world).
+void runExport(const std::string& file, const std::string& output, const std::string& model) {
   requireWritableFile("-o", output);
   const Scene scene = loadScene(file);
   const World world(scene);  // validates the scene and its model
-  const std::string mjcf = buildSceneMjcf(scene, {.for_export = true});
+  const bool full = model == "full";
+  const std::string mjcf = buildSceneMjcf(scene, {.for_export = true, .full_physics = full});
   loadModelFromXml(mjcf, output);
   writeFileAtomically(output, mjcf);
-  fmt::print("{}: wrote {} (objects at their poses; keyframe 'start' holds the arm's start joints)\n",
-             summary(scene), output);
+  fmt::print("{}: wrote {} ({}objects at their poses; keyframe 'start' holds the arm's start joints)\n",
+             summary(scene), output, full ? "full-physics world: free boxes under gravity, torque motors; " : "");
 }
 
 void addCheckCommand(CLI::App& scene) {
@@ -55,8 +57,12 @@ void addExportCommand(CLI::App& scene) {
   auto file = std::make_shared<std::string>();
   auto output = std::make_shared<std::string>();
   exp->add_option("FILE", *file, "Scene file (YAML, docs/scene-format.md)")->required();
+  auto model = std::make_shared<std::string>("planner");
   exp->add_option("-o,--output", *output, "MJCF file to write")->required();
-  exp->callback([file, output] { runExport(*file, *output); });
+  exp->add_option("--model", *model, "planner (the planner's model) or full (the full-physics executor's world)")
+      ->check(CLI::IsMember({"planner", "full"}))
+      ->capture_default_str();
+  exp->callback([file, output, model] { runExport(*file, *output, *model); });
 }
 
 void addGenerateCommand(CLI::App& scene) {

@@ -34,6 +34,21 @@ void measurePaths(RunResult& r) {
   }
 }
 
+// The prediction after the last executed control against the truth.
+ModelGap modelGap(ForestPlanner& planner, const State& predicted, const State& truth) {
+  ModelGap g;
+  for (int i = 0; i < truth.numObjects(); ++i) {
+    const Pose2 a = predicted.object(i), b = truth.object(i);
+    const double mm = 1000 * std::hypot(a.x - b.x, a.y - b.y);
+    if (mm > g.object_mm || g.object < 0) g.object_mm = mm, g.object = i;
+    g.yaw_rad = std::max(g.yaw_rad, std::abs(wrapAngle(a.yaw - b.yaw)));
+  }
+  const Pose2 ta = planner.toolPose(predicted), tb = planner.toolPose(truth);
+  g.tool_mm = 1000 * std::hypot(ta.x - tb.x, ta.y - tb.y);
+  g.tool_yaw_rad = std::abs(wrapAngle(ta.yaw - tb.yaw));
+  return g;
+}
+
 }  // namespace
 
 RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& executor, const RunOptions& options) {
@@ -47,6 +62,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
 
   const World& world = planner.world();
   result.transit_tolerance_m = executor.transitTolerance();
+  result.executor = executor.kind();
   // The goal counts on a state whose objects are all on the table: one pushed off is lost.
   const auto reached = [&](const State& s) { return world.objectOffTable(s) < 0 && task.goal(s, planner.toolPose(s)); };
   State q = executor.observe();
@@ -109,17 +125,24 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
       result.transit_lift_total_m += segment->transit_lift_m;
       result.max_transit_displacement_m = std::max(result.max_transit_displacement_m, report.max_displacement_m);
       if (report.displaced_object >= 0) ++result.num_transits_over_tolerance;
-      if (report.displaced_object >= 0 || !report.ok) rec.transit_stopped = report.reason;
+      if (report.displaced_object >= 0 || !report.ok || report.reflex) rec.transit_stopped = report.reason;
+      if (report.reflex) rec.reflex = true, ++result.reflex_stops;
     }
-    // A transit stopped for moving an object leaves the segment's controls without the state they
-    // were planned from: observe and replan.
-    if (report.ok && report.displaced_object < 0) {
+    // A transit stopped for moving an object (or by the reflex) leaves the segment's controls
+    // without the state they were planned from: observe and replan.
+    if (report.ok && report.displaced_object < 0 && !report.reflex) {
       report = executor.execute(segment->controls, segment->control_duration);
       rec.executed_controls = report.executed_controls;
       if (report.aborted) rec.aborted = report.reason, ++result.num_refused_controls;
+      if (report.reflex) rec.reflex = true, ++result.reflex_stops;
+      const size_t done = static_cast<size_t>(rec.executed_controls);
+      if (const std::optional<State> truth = executor.groundTruth(); truth && done > 0 && done <= segment->predicted.size())
+        rec.gap = modelGap(planner, segment->predicted[done - 1], *truth);
     }
     result.num_actions += rec.executed_controls;
     executor.settle();
+    // An object that fell off the table or tipped over meanwhile ends the run, named.
+    if (const std::string lost = executor.lost(); !lost.empty() && report.ok) report.ok = false, report.reason = lost;
     q = executor.observe();
     const Pose2 tcp = planner.toolPose(q);
     rec.heuristic_observed = task.heuristic(q, tcp);

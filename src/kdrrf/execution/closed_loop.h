@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,16 @@ namespace kdrrf {
 
 enum class RunOutcome { Goal, Budget, OpenLoopMiss, ExecutionFailed, Cancelled };
 const char* toString(RunOutcome o);
+
+// The model gap of one executed rearranging segment: the planner's predicted state after the last
+// executed control against the executor's true state at that instant (issue #13).
+struct ModelGap {
+  double object_mm = 0;     // largest object position error
+  int object = -1;          // the object it is
+  double yaw_rad = 0;       // largest object yaw error
+  double tool_mm = 0;       // tool centre point position error (planar, from the arm's joints)
+  double tool_yaw_rad = 0;
+};
 
 // One planning cycle as it happened.
 struct CycleRecord {
@@ -37,6 +48,8 @@ struct CycleRecord {
   ExecutionReport transit_report;
   double transit_lift_m = 0;      // of a lift-move-descend path; 0 for any other
   std::string transit_stopped;
+  bool reflex = false;            // the collision reflex stopped this cycle's motion
+  std::optional<ModelGap> gap;    // when controls were executed and the executor knows the truth
   // Heuristic decrease per executed action, observed (0 without actions).
   double progressPerAction() const {
     return executed_controls > 0 ? (stats.heuristic_start - heuristic_observed) / executed_controls : 0;
@@ -46,6 +59,7 @@ struct CycleRecord {
 struct RunResult {
   std::string planner, task, scene;
   std::string scene_yaml;              // the planner's scene, so that a run file is self-contained
+  std::string executor = "simple";     // the executor's kind (Executor::kind)
   std::uint64_t seed = 0;
   nlohmann::json params;
   // The outcome is Goal: the goal holds on the last observed state (the loop stops on what it
@@ -61,6 +75,7 @@ struct RunResult {
   double execution_time_s = 0;         // simulated seconds of executed motion
   int num_actions = 0;                 // executed controls
   int num_refused_controls = 0;        // controls the executor refused (they would leave Q_valid)
+  int reflex_stops = 0;                // motions the collision reflex stopped (full executor)
   int num_transit_motions = 0;
   double transit_path_length_m = 0;    // tool centre point path length in transit
   double rearrange_path_length_m = 0;  // tool centre point path length while rearranging

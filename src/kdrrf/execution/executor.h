@@ -3,6 +3,7 @@
 // implement the same interface.
 #pragma once
 
+#include <array>
 #include <limits>
 #include <optional>
 #include <string>
@@ -22,6 +23,9 @@ struct TrajectoryFrame {
   panda::Joints robot{};
   double tcp[4] = {0, 0, 0, 0};  // x, y, z, yaw of the tool centre point
   std::vector<Pose2> objects;
+  // Each object's full pose [x, y, z, qw, qx, qy, qz], from an executor whose objects leave the
+  // plane (the full-physics one); empty otherwise.
+  std::vector<std::array<double, 7>> objects_3d;
 };
 const char* toString(TrajectoryFrame::Phase p);
 
@@ -39,6 +43,10 @@ struct ExecutionReport {
   // The object that moved farther than the transit tolerance; the transit stopped there (ok stays
   // true: nothing invalid happened, but the segment's controls no longer fit) and the loop replans.
   int displaced_object = -1;
+  // The collision reflex stopped the motion (the full-physics executor): an external joint torque
+  // or contact force above the robot's thresholds, or a tracking error above its bound. ok stays
+  // true and the loop replans from the observed state.
+  bool reflex = false;
 };
 
 class Executor {
@@ -55,6 +63,11 @@ class Executor {
   // Holds the arm still until the objects have come to rest, so that the next observation (and a
   // transit planned on it) sees where they stay. The closed loop calls it after every segment.
   virtual void settle() {}
+  // Why the world can no longer be rearranged (an object left the table or tipped over, naming
+  // it), or "": the loop stops there. Executors whose objects cannot leave the plane return "".
+  virtual std::string lost() const { return ""; }
+  // "simple" or "full": the kind of world the plan is carried out in, for the run file.
+  virtual const char* kind() const { return "simple"; }
   // m: how far a transit may move an object before it is stopped; infinity: never stopped.
   virtual double transitTolerance() const { return std::numeric_limits<double>::infinity(); }
   // The frames recorded so far, and the labels for the next ones.

@@ -55,6 +55,13 @@ json toJson(const CycleRecord& c) {
               {"controls", controls},
               {"transit_path", c.transit_path},
               {"progress_per_action", c.progressPerAction()},
+              {"reflex", c.reflex},
+              {"model_gap", c.gap ? json{{"object_mm", c.gap->object_mm},
+                                         {"object", c.gap->object},
+                                         {"yaw_rad", c.gap->yaw_rad},
+                                         {"tool_mm", c.gap->tool_mm},
+                                         {"tool_yaw_rad", c.gap->tool_yaw_rad}}
+                                  : json(nullptr)},
               {"forest", stats}};
   if (c.transit) {
     const ExecutionReport& t = c.transit_report;
@@ -84,13 +91,15 @@ json toJson(const RunResult& r) {
   for (const TrajectoryFrame& f : r.trajectory) {
     json objects = json::array();
     for (const Pose2& p : f.objects) objects.push_back({p.x, p.y, p.yaw});
-    frames.push_back({{"t", f.time},
-                      {"phase", toString(f.phase)},
-                      {"cycle", f.cycle},
-                      {"action", f.action},
-                      {"robot", f.robot},
-                      {"tcp", {f.tcp[0], f.tcp[1], f.tcp[2], f.tcp[3]}},
-                      {"objects", objects}});
+    json frame = {{"t", f.time},
+                  {"phase", toString(f.phase)},
+                  {"cycle", f.cycle},
+                  {"action", f.action},
+                  {"robot", f.robot},
+                  {"tcp", {f.tcp[0], f.tcp[1], f.tcp[2], f.tcp[3]}},
+                  {"objects", objects}};
+    if (!f.objects_3d.empty()) frame["objects_3d"] = f.objects_3d;
+    frames.push_back(std::move(frame));
   }
   return {{"format", "kdrrf-run/1"},
           {"success", r.success},
@@ -109,6 +118,8 @@ json toJson(const RunResult& r) {
           {"num_actions", r.num_actions},
           {"num_transit_motions", r.num_transit_motions},
           {"num_refused_controls", r.num_refused_controls},
+          {"executor", r.executor},
+          {"reflex_stops", r.reflex_stops},
           {"num_cycles", r.cycles.size()},
           {"ee_path_length_m", {{"transit", r.transit_path_length_m}, {"rearrange", r.rearrange_path_length_m}}},
           {"transit_joint_length_rad", r.transit_joint_length_rad},

@@ -42,23 +42,30 @@ SimulatedExecutor::SimulatedExecutor(const Scene& scene, const State& initial, T
 
 State SimulatedExecutor::trueState() const { return world_->readState(data_.get()); }
 
+namespace {
+
 // Box-Muller on our own uniform draws (std::normal_distribution's output is library-defined).
-double SimulatedExecutor::gaussian() {
-  const double u1 = uniform(rng_, 0.0, 1.0), u2 = uniform(rng_, 0.0, 1.0);
+double gaussian(Rng& rng) {
+  const double u1 = uniform(rng, 0.0, 1.0), u2 = uniform(rng, 0.0, 1.0);
   return std::sqrt(-2.0 * std::log(1.0 - u1)) * std::cos(2 * kPi * u2);
+}
+
+}  // namespace
+
+void addObservationNoise(State& q, const ExecutorPerturbation& perturbation, Rng& rng) {
+  if (perturbation.position_noise <= 0 && perturbation.yaw_noise <= 0) return;
+  for (int i = 0; i < q.numObjects(); ++i) {
+    Pose2 p = q.object(i);
+    p.x += perturbation.position_noise * gaussian(rng);
+    p.y += perturbation.position_noise * gaussian(rng);
+    p.yaw = wrapAngle(p.yaw + perturbation.yaw_noise * gaussian(rng));
+    q.setObject(i, p);
+  }
 }
 
 State SimulatedExecutor::observe() {
   State q = trueState();
-  if (perturbation_.position_noise > 0 || perturbation_.yaw_noise > 0) {
-    for (int i = 0; i < q.numObjects(); ++i) {
-      Pose2 p = q.object(i);
-      p.x += perturbation_.position_noise * gaussian();
-      p.y += perturbation_.position_noise * gaussian();
-      p.yaw = wrapAngle(p.yaw + perturbation_.yaw_noise * gaussian());
-      q.setObject(i, p);
-    }
-  }
+  addObservationNoise(q, perturbation_, rng_);
   return q;
 }
 

@@ -40,6 +40,8 @@ struct ExecutorPerturbation {
 
 // The scene with each object's friction, mass and size drawn as the perturbation says.
 Scene perturbScene(const Scene& scene, const ExecutorPerturbation& p, Rng& rng);
+// Perception: Gaussian noise on each object's observed position and yaw, drawn from rng.
+void addObservationNoise(State& q, const ExecutorPerturbation& p, Rng& rng);
 
 class SimulatedExecutor : public Executor {
  public:
@@ -68,7 +70,6 @@ class SimulatedExecutor : public Executor {
   void maybeDisturb();
   // One physics step with the arm held at its joints, at rest.
   void holdArmStep(const panda::Joints& arm);
-  double gaussian();
 
   Rng rng_;
   ExecutorPerturbation perturbation_;

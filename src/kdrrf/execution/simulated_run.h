@@ -3,13 +3,22 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
 
 namespace kdrrf {
 
+// Which world carries the plan out: the planner's own model perturbed (SimulatedExecutor), or the
+// full-physics world (FullExecutor, issue #13).
+enum class ExecutorKind { Simple, Full };
+const char* toString(ExecutorKind k);
+// "simple" or "full"; throws std::invalid_argument naming the value otherwise.
+ExecutorKind parseExecutorKind(const std::string& name);
+
 struct SimulatedRunSpec {
+  ExecutorKind executor = ExecutorKind::Simple;
   std::uint64_t planner_seed = 0;
   std::uint64_t executor_seed = 1;
   ExecutorPerturbation perturbation;

@@ -1,5 +1,6 @@
 #include "kdrrf/model/mjcf_builder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -30,6 +31,11 @@ double estimatedMjDataBytes(int objects) {
   return 61.15 * njmax * njmax - 926 * njmax;
 }
 
+int fullPhysicsSubsteps(const Scene& scene) {
+  return std::max(1, static_cast<int>(std::ceil(scene.physics.timestep / 0.002 - 1e-9)));
+}
+double fullPhysicsTimestep(const Scene& scene) { return scene.physics.timestep / fullPhysicsSubsteps(scene); }
+
 std::string objectBodyName(int i) { return fmt::format("obj{}", i); }
 std::string obstacleGeomName(int i) { return fmt::format("obstacle{}", i); }
 
@@ -43,19 +49,36 @@ std::string obstacleGeomName(int i) { return fmt::format("obstacle{}", i); }
 // axis (a square friction limit instead of a circle), within 30% of Coulomb's in any direction.
 std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
   const int n = static_cast<int>(scene.objects.size());
+  const bool full = options.full_physics;
   // MuJoCo 2.2.2 keeps dense njmax x njmax matrices in mjData (efc_AR), so the buffers are sized for
   // what a scene can use, not generously: frictionloss rows (3 per object) plus 4 rows per
   // pyramidal contact, with room for about 8 contacts per object. A full buffer is reported as an
   // error (checkSimulationWarnings), never silently truncated.
-  const int nconmax = contactBufferSize(n);
-  const int njmax = constraintBufferSize(n);
+  // The full world adds each box's table contacts (up to 8 from MuJoCo's box-box test, 4 at rest)
+  // and its rows (3 per elliptic condim-3 contact, fewer than the 4 of a pyramidal one).
+  const int nconmax = contactBufferSize(n) + (full ? 8 * n : 0);
+  const int njmax = constraintBufferSize(n) + (full ? 3 * 8 * n : 0);
   std::string xml;
   xml += fmt::format("<mujoco model=\"{}\">\n", scene.name);
   xml += "  <compiler angle=\"radian\"/>\n";
-  xml += fmt::format(
-      "  <option timestep=\"{:.17g}\" gravity=\"0 0 0\" integrator=\"Euler\" cone=\"pyramidal\" "
-      "solver=\"Newton\" jacobian=\"sparse\" iterations=\"50\" tolerance=\"1e-10\"/>\n",
-      scene.physics.timestep);
+  if (!full) {
+    xml += fmt::format(
+        "  <option timestep=\"{:.17g}\" gravity=\"0 0 0\" integrator=\"Euler\" cone=\"pyramidal\" "
+        "solver=\"Newton\" jacobian=\"sparse\" iterations=\"50\" tolerance=\"1e-10\"/>\n",
+        scene.physics.timestep);
+  } else {
+    // Resting and stacked boxes: a step of at most 2 ms (a tenth of the contacts' 20 ms time
+    // constant), elliptic friction cones (Coulomb's circle, where pyramids let a resting box creep
+    // along their edges), the Newton solver run to a tight tolerance with enough iterations for
+    // dozens of touching boxes, and Euler integration: the arm's stiffness is in our own servo
+    // (full_executor.cpp), and the only passive damping is the objects' none, so the implicit
+    // integrator would buy nothing. No noslip pass: at this step a resting box creeps less than
+    // 0.1 mm in 10 s (tests/full_world_test.cpp), and noslip would triple the solver's cost.
+    xml += fmt::format(
+        "  <option timestep=\"{:.17g}\" gravity=\"0 0 {:.17g}\" integrator=\"Euler\" cone=\"elliptic\" "
+        "solver=\"Newton\" jacobian=\"sparse\" iterations=\"100\" tolerance=\"1e-10\"/>\n",
+        fullPhysicsTimestep(scene), -kGravity);
+  }
   xml += fmt::format("  <size nconmax=\"{}\" njmax=\"{}\"/>\n", nconmax, njmax);
   xml += "  <visual><global offwidth=\"1280\" offheight=\"960\"/></visual>\n";
   xml += "  <asset>\n"
@@ -71,7 +94,17 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
   // The robot comes first so that qpos and qvel start with its 7 joints.
   xml += fmt::format("    <body name=\"robot_base\" pos=\"{:.17g} {:.17g} 0\" quat=\"{}\">\n", scene.robot.base.x,
                      scene.robot.base.y, yawQuat(scene.robot.base.yaw));
-  xml += panda::bodyMjcf();
+  if (!full) {
+    xml += panda::bodyMjcf();
+  } else {
+    // The planner's arm is made heavy (armature 5) so that contacts cannot move it; the full world's
+    // arm has a rotor inertia of the order of the real Panda's reflected motor inertia (0.1 kg m^2,
+    // as in common MuJoCo Panda models) and yields to what it meets, within its torque limits.
+    std::string body = panda::bodyMjcf();
+    for (size_t at = body.find("armature=\"5\""); at != std::string::npos; at = body.find("armature=\"5\"", at))
+      body.replace(at, 12, "armature=\"0.1\"");
+    xml += body;
+  }
   xml += "\n    </body>\n";
 
   // Table: a slab whose top face is z = 0.
@@ -80,6 +113,8 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
       "    <geom name=\"table\" type=\"box\" pos=\"{:.17g} {:.17g} -0.025\" size=\"{:.17g} {:.17g} 0.025\" "
       "rgba=\"0.76 0.62 0.45 1\" contype=\"{}\" conaffinity=\"0\"/>\n",
       t.center_x, t.center_y, t.size_x / 2, t.size_y / 2, kBitTable);
+  // In the full world the table carries the objects through explicit contact pairs (below), each
+  // with that object's own table friction; its contype/conaffinity keep only the robot.
 
   // Goal regions: markers only, they collide with nothing.
   for (size_t g = 0; g < scene.goal_regions.size(); ++g) {
@@ -107,10 +142,12 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
     const double damping = 0.5 * o.mass;
     // The joints' zero is the world origin, so qpos holds the world pose (x, y, yaw) directly. An
     // exported model places the body at the pose with references equal to it: the same qpos.
-    const Pose2 at = options.for_export ? o.pose : Pose2{0, 0, 0};
+    const Pose2 at = options.for_export || full ? o.pose : Pose2{0, 0, 0};
     xml += fmt::format("    <body name=\"{}\" pos=\"{:.17g} {:.17g} {:.17g}\" quat=\"{}\">\n", objectBodyName(i), at.x, at.y,
-                       o.size_z / 2 + 1e-4, yawQuat(at.yaw));
-    xml += fmt::format(
+                       full ? restingHeight(o) : o.size_z / 2 + 1e-4, yawQuat(at.yaw));
+    // A free body starts where its body is placed (qpos0 is the body's pose).
+    if (full) xml += fmt::format("      <freejoint name=\"obj{}\"/>\n", i);
+    if (!full) xml += fmt::format(
         "      <joint name=\"obj{0}_x\" type=\"slide\" axis=\"1 0 0\" frictionloss=\"{1:.17g}\" damping=\"{3:.17g}\" "
         "ref=\"{5:.17g}\"/>\n"
         "      <joint name=\"obj{0}_y\" type=\"slide\" axis=\"0 1 0\" frictionloss=\"{1:.17g}\" damping=\"{3:.17g}\" "
@@ -138,12 +175,33 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
   for (const auto& [a, b] : kExcluded) {
     xml += fmt::format("    <exclude body1=\"{}\" body2=\"{}\"/>\n", a, b);
   }
+  // The table-object contacts of the full world, at the object's own table friction (the mu of the
+  // planner's friction loss), sliding friction only (condim 3): a box's several corner contacts
+  // resist its turning as the pressure under a real box does.
+  for (int i = 0; full && i < n; ++i) {
+    const ObjectSpec& o = scene.objects[i];
+    xml += fmt::format(
+        "    <pair geom1=\"table\" geom2=\"obj{}_geom\" condim=\"3\" friction=\"{:.17g} {:.17g} 0.005 0.0001 0.0001\"/>\n", i,
+        o.friction, o.friction);
+  }
   xml += "  </contact>\n";
-  if (options.for_export && scene.robot.initial_joints) {
-    // The start: the arm's joints, then each object's (x, y, yaw), in qpos order.
+  if (full) {
+    // Joint torque motors (ctrl = Nm) clamped at the published limits; the servo is ours.
+    xml += "  <actuator>\n";
+    for (int j = 0; j < 7; ++j)
+      xml += fmt::format("    <motor name=\"motor{0}\" joint=\"joint{0}\" ctrllimited=\"true\" ctrlrange=\"{1} {2}\"/>\n", j + 1,
+                         -kPandaTorqueLimit[j], kPandaTorqueLimit[j]);
+    xml += "  </actuator>\n";
+  }
+  if ((options.for_export || full) && scene.robot.initial_joints) {
+    // The start: the arm's joints, then each object's (x, y, yaw) or free pose, in qpos order.
     std::string qpos;
     for (double q : *scene.robot.initial_joints) qpos += fmt::format("{}{:.17g}", qpos.empty() ? "" : " ", q);
-    for (const ObjectSpec& o : scene.objects) qpos += fmt::format(" {:.17g} {:.17g} {:.17g}", o.pose.x, o.pose.y, o.pose.yaw);
+    for (const ObjectSpec& o : scene.objects) {
+      if (!full) qpos += fmt::format(" {:.17g} {:.17g} {:.17g}", o.pose.x, o.pose.y, o.pose.yaw);
+      else
+        qpos += fmt::format(" {:.17g} {:.17g} {:.17g} {}", o.pose.x, o.pose.y, restingHeight(o), yawQuat(o.pose.yaw));
+    }
     xml += fmt::format("  <keyframe>\n    <key name=\"start\" qpos=\"{}\"/>\n  </keyframe>\n", qpos);
   }
   xml += "</mujoco>\n";

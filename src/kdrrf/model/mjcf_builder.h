@@ -43,7 +43,24 @@ struct MjcfOptions {
   // initial joints and the objects' poses. The planner's model keeps bodies at the origin (qpos0 =
   // 0), which keeps its arithmetic, and so its rollouts, exactly as they are.
   bool for_export = false;
+  // The full-physics world (issue #13, execution/full_executor.h) instead of the planner's model:
+  // objects are free bodies resting on the table under gravity with table contacts, the arm is
+  // torque-driven through motors with the Franka's joint torque limits and a realistic rotor
+  // inertia, and the step is fullPhysicsTimestep(). Joint names stay; object i's free joint is
+  // named obj<i> and its qpos is (x, y, z, qw, qx, qy, qz).
+  bool full_physics = false;
 };
+
+// The published Franka Emika Panda joint torque limits (Nm): 87 on joints 1-4, 12 on joints 5-7
+// ("Robot and interface specifications", Franka Control Interface documentation).
+inline constexpr double kPandaTorqueLimit[7] = {87, 87, 87, 87, 12, 12, 12};
+// The full world's physics step: the planner's step split into equal parts of at most 2 ms (MuJoCo's
+// recommendation for stiff resting contacts), so that every control duration, a multiple of the
+// planner's step, is a whole number of full-world steps.
+double fullPhysicsTimestep(const Scene& scene);
+int fullPhysicsSubsteps(const Scene& scene);
+// Height of object i's centre when it rests on the table top (z = 0).
+inline double restingHeight(const ObjectSpec& o) { return o.size_z / 2; }
 
 // The full MJCF of the scene. Contact and constraint buffers are sized for the number of objects.
 std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options = {});

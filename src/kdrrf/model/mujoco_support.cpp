@@ -131,4 +131,10 @@ void SimSnapshot::restore(const mjModel* m, mjData* d) const {
   copyIn(d->mocap_quat, mocap_quat, 4 * m->nmocap, "mocap_quat");
 }
 
+int requireId(const mjModel* m, mjtObj type, const std::string& name) {
+  const int id = mj_name2id(m, type, name.c_str());
+  if (id < 0) throw MujocoError("model has no element named '" + name + "'");
+  return id;
+}
+
 }  // namespace kdrrf

@@ -66,6 +66,8 @@ void mujocoCall(mjData* d, const char* what, F&& calls) {
 
 // Compiles an MJCF document held in memory. `name` is used in error messages.
 MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name);
+// The id of the named element; throws MujocoError when the model has none.
+int requireId(const mjModel* m, mjtObj type, const std::string& name);
 
 // What went wrong in the steps since d's warnings were last cleared, "" when nothing: a full contact
 // or constraint buffer (MuJoCo 2.2.2 only warns and drops contacts; a dropped contact is a wrong

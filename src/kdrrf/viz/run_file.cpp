@@ -179,6 +179,14 @@ RunFrame readFrame(const Field& f, size_t num_objects) {
   r.robot = f["robot"].numbers<panda::kDof>();
   r.tcp = f["tcp"].numbers<4>();
   r.objects = f["objects"].poses(num_objects);
+  if (f.has("objects_3d")) {
+    const Field full = f["objects_3d"];
+    const std::vector<Field> items = full.elements();
+    if (items.size() != num_objects)
+      full.fail(fmt::format("expected {} poses [x, y, z, qw, qx, qy, qz] (one per scene object), got {}", num_objects,
+                            items.size()));
+    for (const Field& e : items) r.objects_3d.push_back(e.numbers<7>());
+  }
   return r;
 }
 
@@ -224,6 +232,13 @@ RunFile parseRunFile(const std::string& json_text, const std::string& source_nam
   r.execution_time_s = root["execution_time_s"].number();
   r.num_actions = root["num_actions"].integer();
   r.num_transit_motions = root["num_transit_motions"].integer();
+  if (root.has("executor")) {
+    const Field e = root["executor"];
+    r.executor = e.string();
+    if (r.executor != "simple" && r.executor != "full")
+      e.fail(fmt::format("expected \"simple\" or \"full\", got \"{}\"", r.executor));
+  }
+  if (root.has("reflex_stops")) r.reflex_stops = root["reflex_stops"].integer();
   r.transit_path_m = root["ee_path_length_m"]["transit"].number();
   r.rearrange_path_m = root["ee_path_length_m"]["rearrange"].number();
   r.heuristic_start = root["heuristic_start"].numberOrNaN();

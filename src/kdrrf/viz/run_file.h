@@ -32,6 +32,8 @@ struct RunFrame {
   panda::Joints robot{};        // arm joint angles (rad), joint1 to joint7
   std::array<double, 4> tcp{};  // x, y, z, yaw of the tool centre point
   std::vector<Pose2> objects;   // one per scene object
+  // [x, y, z, qw, qx, qy, qz] per scene object, from the full-physics executor; empty otherwise.
+  std::vector<std::array<double, 7>> objects_3d;
 };
 
 // The forest of one planning cycle: each node's tool position, its parent (-1 at a root) and tree,
@@ -60,6 +62,8 @@ struct RunFile {
   std::string source;  // the file name errors were reported against
   bool success = false;
   std::string outcome, planner, task, scene_name;
+  std::string executor = "simple";  // "simple" when the file predates the field
+  int reflex_stops = 0;
   Scene scene;         // parsed from scene_yaml
   std::uint64_t seed = 0;
   double budget_s = 0, planning_time_s = 0, execution_time_s = 0;

@@ -23,24 +23,30 @@ panda::Joints readArm(const World& world, const mjData* d) {
   return q;
 }
 
-TcpPose tcpPose(const World& world, const mjData* d) {
-  const int s = world.tcpSite();
+TcpPose tcpPose(const World& world, const mjData* d) { return tcpPoseAt(d, world.tcpSite()); }
+
+Jacobian tcpJacobian(const World& world, const mjData* d) {
+  ArmIndices dofs;
+  for (int j = 0; j < panda::kDof; ++j) dofs[j] = world.robotDof(j);
+  return tcpJacobianAt(world.model(), d, world.tcpSite(), dofs);
+}
+
+TcpPose tcpPoseAt(const mjData* d, int s) {
   TcpPose p;
   p.position = Eigen::Map<const Eigen::Vector3d>(d->site_xpos + 3 * s);
   p.rotation = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(d->site_xmat + 9 * s);
   return p;
 }
 
-Jacobian tcpJacobian(const World& world, const mjData* d) {
-  const mjModel* m = world.model();
+Jacobian tcpJacobianAt(const mjModel* m, const mjData* d, int site, const ArmIndices& dofs) {
   // mj_jacSite writes 3 x nv row-major blocks; keep only the arm's columns.
   thread_local std::vector<mjtNum> jacp, jacr;
   jacp.resize(3 * m->nv);
   jacr.resize(3 * m->nv);
-  mujocoCall(nullptr, "mj_jacSite", [&] { mj_jacSite(m, d, jacp.data(), jacr.data(), world.tcpSite()); });
+  mujocoCall(nullptr, "mj_jacSite", [&] { mj_jacSite(m, d, jacp.data(), jacr.data(), site); });
   Jacobian j;
   for (int c = 0; c < panda::kDof; ++c) {
-    const int dof = world.robotDof(c);
+    const int dof = dofs[c];
     for (int r = 0; r < 3; ++r) {
       j(r, c) = jacp[r * m->nv + dof];
       j(3 + r, c) = jacr[r * m->nv + dof];

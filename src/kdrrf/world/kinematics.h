@@ -3,6 +3,7 @@
 // Every function takes the caller's mjData: these are safe to call from many threads.
 #pragma once
 
+#include <array>
 #include <optional>
 
 #include <Eigen/Core>
@@ -40,6 +41,10 @@ panda::Joints readArm(const World& world, const mjData* d);
 TcpPose tcpPose(const World& world, const mjData* d);
 // Requires mj_kinematics and mj_comPos in d.
 Jacobian tcpJacobian(const World& world, const mjData* d);
+// The same for any model holding the arm (the full-physics world): its tool site and arm dofs.
+TcpPose tcpPoseAt(const mjData* d, int site);
+using ArmIndices = std::array<int, panda::kDof>;  // the arm's 7 dof (or qpos) addresses
+Jacobian tcpJacobianAt(const mjModel* m, const mjData* d, int site, const ArmIndices& dofs);
 // Yoshikawa's manipulability sqrt(det(J J^T)).
 double manipulability(const Jacobian& j);
 

@@ -22,7 +22,6 @@ const char* toString(TransitionStatus s) {
 
 TransitionFunction::TransitionFunction(const World& world, TransitionParams params)
     : world_(world), params_(params) {
-  for (int j = 0; j < panda::kDof; ++j) joint_middle_[j] = 0.5 * (panda::kJointLower[j] + panda::kJointUpper[j]);
   if (!(params_.max_linear_speed > 0) || !(params_.max_angular_speed > 0) || !(params_.min_manipulability >= 0))
     throw std::invalid_argument("TransitionParams: speed bounds must be positive, min_manipulability >= 0");
 }
@@ -66,29 +65,36 @@ TransitionResult TransitionFunction::operator()(mjData* d, const State& q, const
   return rollout(d, v, duration, observer);
 }
 
-// The arm's joint velocities that realize the planar twist v at the current configuration (Sec.
-// IV-C: u = J^+ v), with feedback onto the manifold M (zero vz, roll and pitch rates) and a
-// null-space pull towards mid-range joints; nullopt with the reason when J is near-singular or a
-// joint would exceed its velocity limit. d's position stage must be current.
+// The planner's projection: J and q from d's position stage; records the manipulability.
 std::optional<JointVector> TransitionFunction::project(const mjData* d, const TcpPose& pose, const Twist2& v,
                                                        TransitionResult& result, std::string& failure) const {
-  const Jacobian jac = tcpJacobian(world_, d);
-  const double w = manipulability(jac);
+  double w = 0;
+  std::optional<JointVector> u = projectTwist(tcpJacobian(world_, d), pose, toVector(readArm(world_, d)), v,
+                                              world_.scene().robot.push_height, params_, w, failure);
   result.min_manipulability = std::min(result.min_manipulability, w);
-  if (w < params_.min_manipulability) {
+  return u;
+}
+
+std::optional<JointVector> projectTwist(const Jacobian& jac, const TcpPose& pose, const JointVector& q, const Twist2& v,
+                                        double height, const TransitionParams& params, double& manipulability_out,
+                                        std::string& failure) {
+  const double w = manipulability(jac);
+  manipulability_out = w;
+  if (w < params.min_manipulability) {
     failure = fmt::format("manipulability {:.4g} below threshold", w);
     return std::nullopt;
   }
-  const double height = world_.scene().robot.push_height;
-  const Eigen::Vector3d tilt_rate = params_.tilt_gain * pose.rotation.col(2).cross(Eigen::Vector3d(0, 0, -1));
+  const Eigen::Vector3d tilt_rate = params.tilt_gain * pose.rotation.col(2).cross(Eigen::Vector3d(0, 0, -1));
   Eigen::Matrix<double, 6, 1> twist;
-  twist << v.vx, v.vy, params_.height_gain * (height - pose.position.z()), tilt_rate.x(), tilt_rate.y(), v.omega;
+  twist << v.vx, v.vy, params.height_gain * (height - pose.position.z()), tilt_rate.x(), tilt_rate.y(), v.omega;
 
-  // J^+ = J^T (J J^T)^-1; the null-space term is z minus its projection onto the row space of J.
-  const JointVector q = toVector(readArm(world_, d));
+  // J^+ = J^T (J J^T)^-1; the null-space term is z minus its projection onto the row space of J,
+  // z pulling towards the middle of the joint ranges.
+  JointVector joint_middle;
+  for (int j = 0; j < panda::kDof; ++j) joint_middle[j] = 0.5 * (panda::kJointLower[j] + panda::kJointUpper[j]);
   const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> solver(jac * jac.transpose());
   JointVector u = jac.transpose() * solver.solve(twist);
-  const JointVector z = params_.nullspace_gain * (joint_middle_ - q);
+  const JointVector z = params.nullspace_gain * (joint_middle - q);
   u += z - jac.transpose() * solver.solve(jac * z);
   for (int j = 0; j < panda::kDof; ++j)
     if (std::abs(u[j]) > panda::kJointVelocityLimit[j]) {

@@ -52,6 +52,15 @@ struct TransitionResult {
   bool ok() const { return status == TransitionStatus::Ok; }
 };
 
+// The joint velocities u = J^+ v that realize the planar twist v with the tool at `pose` and the arm
+// at q (Sec. IV-C), with feedback onto the manifold M at `height` and the null-space pull of
+// `params`; nullopt with `failure` set when J is near-singular or a joint would exceed its
+// velocity limit. `manipulability` receives sqrt(det(J J^T)). Gamma uses it on the planner's model,
+// the full-physics executor on its own arm's state.
+std::optional<JointVector> projectTwist(const Jacobian& jac, const TcpPose& pose, const JointVector& q, const Twist2& v,
+                                        double height, const TransitionParams& params, double& manipulability,
+                                        std::string& failure);
+
 // Called after every physics step with the step index and the mjData (read-only use).
 using StepObserver = std::function<void(int step, const mjData* d)>;
 
@@ -85,7 +94,6 @@ class TransitionFunction {
 
   const World& world_;
   TransitionParams params_;
-  JointVector joint_middle_;
 };
 
 }  // namespace kdrrf

@@ -11,16 +11,6 @@
 #include "kdrrf/model/mjcf_builder.h"
 
 namespace kdrrf {
-namespace {
-
-int requireId(const mjModel* m, mjtObj type, const std::string& name) {
-  const int id = mj_name2id(m, type, name.c_str());
-  if (id < 0) throw MujocoError("model has no element named '" + name + "'");
-  return id;
-}
-
-}  // namespace
-
 const char* toString(Validity v) {
   switch (v) {
     case Validity::Valid: return "valid";

@@ -1,0 +1,278 @@
+#include "kdrrf/execution/full_executor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "kdrrf/model/mjcf_builder.h"
+
+namespace kdrrf {
+
+FullExecutor::FullExecutor(const Scene& scene, const State& initial, TransitionParams projection,
+                           ExecutorPerturbation perturbation, std::uint64_t seed, double record_period)
+    : rng_(seed), perturbation_(perturbation), projection_(projection), record_period_(record_period) {
+  // The same draws, in the same order, as SimulatedExecutor's: one seed perturbs both alike.
+  world_ = std::make_unique<FullWorld>(perturbScene(scene, perturbation_, rng_));
+  data_ = world_->makeData();
+  world_->loadState(initial, data_.get());
+  dt_ = world_->model()->opt.timestep;
+  hold();
+  tau_ext_.setZero();
+  next_disturbance_ = perturbation_.disturbance_period;
+  record(TrajectoryFrame::Phase::Start);
+}
+
+JointVector FullExecutor::armQ() const {
+  JointVector q;
+  for (int j = 0; j < panda::kDof; ++j) q[j] = data_->qpos[world_->armQpos()[j]];
+  return q;
+}
+
+JointVector FullExecutor::armQd() const {
+  JointVector v;
+  for (int j = 0; j < panda::kDof; ++j) v[j] = data_->qvel[world_->armDofs()[j]];
+  return v;
+}
+
+void FullExecutor::hold() {
+  q_ref_ = armQ();
+  qd_ref_.setZero();
+}
+
+State FullExecutor::observe() {
+  State q = world_->readState(data_.get());
+  addObservationNoise(q, perturbation_, rng_);
+  return q;
+}
+
+void FullExecutor::record(TrajectoryFrame::Phase phase) {
+  const mjModel* m = world_->model();
+  mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(m, data_.get()); });
+  TrajectoryFrame f;
+  f.time = time_;
+  f.phase = phase;
+  f.cycle = cycle_;
+  f.action = action_;
+  const State q = world_->readState(data_.get());
+  f.robot = q.robot();
+  for (int i = 0; i < q.numObjects(); ++i) {
+    f.objects.push_back(q.object(i));
+    f.objects_3d.push_back(world_->objectPose(data_.get(), i));
+  }
+  const TcpPose p = tcpPoseAt(data_.get(), world_->tcpSite());
+  f.tcp[0] = p.position.x(), f.tcp[1] = p.position.y(), f.tcp[2] = p.position.z(), f.tcp[3] = p.yaw();
+  frames_.push_back(std::move(f));
+  last_record_ = time_;
+}
+
+void FullExecutor::maybeRecord(TrajectoryFrame::Phase phase) {
+  if (time_ - last_record_ >= record_period_ - 1e-9) record(phase);
+}
+
+void FullExecutor::maybeDisturb() {
+  if (perturbation_.disturbance_period <= 0 || world_->numObjects() == 0) return;
+  while (time_ + 1e-9 >= next_disturbance_) {
+    const int i = uniformIndex(rng_, world_->numObjects());
+    const double a = uniform(rng_, -kPi, kPi);
+    mjtNum* qv = data_->qvel + world_->objectDof(i);  // a free joint's linear velocity, world frame
+    qv[0] = perturbation_.disturbance_speed * std::cos(a);
+    qv[1] = perturbation_.disturbance_speed * std::sin(a);
+    next_disturbance_ += perturbation_.disturbance_period;
+  }
+}
+
+// The servo: tau = K (q_ref - q) + D (qd_ref - qd) + the arm's gravity and Coriolis torques (as the
+// robot compensates them itself), clamped to the torque limits. mj_step1 runs the position and
+// velocity stages (contacts, J, qfrc_bias); mj_step2 the rest with these torques.
+FullExecutor::StepOutcome FullExecutor::step(const std::function<std::string()>& reference) {
+  const mjModel* m = world_->model();
+  mjData* d = data_.get();
+  StepOutcome out;
+  mujocoCall(d, "mj_step1", [&] { mj_step1(m, d); });
+  if (reference) {
+    out.stop = reference();
+    if (!out.stop.empty()) return out;
+  }
+  const JointVector q = armQ(), qd = armQd();
+  for (int j = 0; j < panda::kDof; ++j) {
+    const double tau = kStiffness[j] * (q_ref_[j] - q[j]) + kDamping[j] * (qd_ref_[j] - qd[j]) +
+                       d->qfrc_bias[world_->armDofs()[j]];
+    d->ctrl[j] = std::clamp(tau, -kPandaTorqueLimit[j], kPandaTorqueLimit[j]);
+  }
+  mujocoCall(d, "mj_step2", [&] { mj_step2(m, d); });
+  checkSimulationWarnings(d);
+  time_ += dt_;
+
+  // The reflex, on filtered estimates of the external joint torques and the arm's contact force.
+  const double a = dt_ / (reflex_.filter_time + dt_);
+  const Eigen::Vector3d force = world_->armContactForce(d);
+  force_ext_ += a * (force - force_ext_);
+  for (int j = 0; j < panda::kDof; ++j) {
+    tau_ext_[j] += a * (d->qfrc_constraint[world_->armDofs()[j]] - tau_ext_[j]);
+    if (std::abs(tau_ext_[j]) > reflex_.joint_torque[j]) {
+      out.stop = fmt::format("collision reflex: joint {} external torque {:.1f} Nm > {:.0f} Nm", j + 1, tau_ext_[j],
+                             reflex_.joint_torque[j]);
+      break;
+    }
+    if (std::abs(q_ref_[j] - armQ()[j]) > reflex_.tracking_error) {
+      out.stop = fmt::format("collision reflex: joint {} tracking error {:.3f} rad > {:.3f} rad", j + 1,
+                             q_ref_[j] - armQ()[j], reflex_.tracking_error);
+      break;
+    }
+  }
+  for (int k = 0; k < 3 && out.stop.empty(); ++k)
+    if (std::abs(force_ext_[k]) > reflex_.force)
+      out.stop = fmt::format("collision reflex: contact force {:.1f} N along {} > {:.0f} N", force_ext_[k], "xyz"[k],
+                             reflex_.force);
+  out.reflex = !out.stop.empty();
+
+  const FullStepCheck c = world_->checkStep(d);
+  if (c.object_lost >= 0) {
+    if (lost_.empty()) lost_ = c.lost;
+    out.stop = c.lost, out.reflex = false;
+  } else if (!out.reflex && c.validity != Validity::Valid) {
+    out.stop = toString(c.validity), out.invalid = true;
+  }
+  return out;
+}
+
+// The arm follows the path at half its joint-velocity limits (the simple executor's timing), then
+// holds its last configuration until it has settled there (at most kConvergeS).
+ExecutionReport FullExecutor::follow(const JointPath& path) {
+  ExecutionReport report;
+  if (path.size() < 2) return report;
+  static constexpr double kConvergeS = 0.5, kConvergeQ = 1e-3, kConvergeQd = 1e-2;
+  const State start = world_->readState(data_.get());
+  mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(world_->model(), data_.get()); });
+  const Eigen::Vector3d tool_start = tcpPoseAt(data_.get(), world_->tcpSite()).position;
+  Eigen::Vector3d tool = tool_start;
+  const double start_time = time_;
+  tau_ext_.setZero(), force_ext_.setZero();
+  bool stopped = false;
+  // One step towards the reference; false when the transit stops there.
+  const auto advance = [&] {
+    const StepOutcome o = step({});
+    const Eigen::Vector3d now = tcpPoseAt(data_.get(), world_->tcpSite()).position;
+    report.tool_path_m += (now - tool).norm();
+    tool = now;
+    if (world_->checkStep(data_.get()).robot_touches_object) ++report.robot_object_contacts;
+    if (!o.stop.empty()) {
+      report.reason = "transit: " + o.stop;
+      report.reflex = o.reflex;
+      report.ok = o.reflex;  // the reflex stops the arm; a collision or a lost object fails the run
+      return false;
+    }
+    const State q = world_->readState(data_.get());
+    for (int i = 0; i < q.numObjects(); ++i) {
+      const double dist = std::hypot(q.object(i).x - start.object(i).x, q.object(i).y - start.object(i).y);
+      report.max_displacement_m = std::max(report.max_displacement_m, dist);
+      if (dist > transit_tolerance_) {
+        report.displaced_object = i;
+        report.reason = fmt::format("transit moved object {} '{}' by {:.1f} mm (tolerance {:.1f} mm)", i,
+                                    world_->scene().objects[i].id, 1000 * dist, 1000 * transit_tolerance_);
+        return false;
+      }
+    }
+    maybeRecord(TrajectoryFrame::Phase::Transit);
+    return true;
+  };
+  for (size_t k = 1; k < path.size() && !stopped; ++k) {
+    const JointVector a = toVector(path[k - 1]), b = toVector(path[k]);
+    double seconds = 0;
+    for (int j = 0; j < panda::kDof; ++j)
+      seconds = std::max(seconds, std::abs(b[j] - a[j]) / (0.5 * panda::kJointVelocityLimit[j]));
+    const int steps = std::max(1, static_cast<int>(std::ceil(seconds / dt_)));
+    for (int s = 1; s <= steps && !stopped; ++s) {
+      q_ref_ = a + (static_cast<double>(s) / steps) * (b - a);
+      qd_ref_ = (b - a) / (steps * dt_);
+      stopped = !advance();
+    }
+  }
+  if (!stopped) {
+    q_ref_ = toVector(path.back());
+    qd_ref_.setZero();
+    for (double t = 0; t < kConvergeS && !stopped; t += dt_) {
+      if ((armQ() - q_ref_).cwiseAbs().maxCoeff() < kConvergeQ && armQd().cwiseAbs().maxCoeff() < kConvergeQd) break;
+      stopped = !advance();
+    }
+  }
+  if (stopped) hold();  // the robot halts where it was stopped
+  report.duration_s = time_ - start_time;
+  record(TrajectoryFrame::Phase::Transit);
+  report.tool_straight_m = (tcpPoseAt(data_.get(), world_->tcpSite()).position - tool_start).norm();
+  return report;
+}
+
+// Each twist is projected at every step with the planner's J^+ (and its manifold feedback) on the
+// arm's measured state; the joint velocities are integrated into the servo's reference, which
+// starts from the measured joints at the segment's start and runs on through its controls as a
+// motion generator's does: an arm held back by a jam falls behind it until the reflex stops it.
+ExecutionReport FullExecutor::execute(const std::vector<Twist2>& controls, double duration) {
+  ExecutionReport report;
+  const int steps = std::max(1, static_cast<int>(std::lround(duration / dt_)));
+  const mjModel* m = world_->model();
+  const double height = world_->scene().robot.push_height;
+  tau_ext_.setZero(), force_ext_.setZero();
+  hold();
+  for (const Twist2& v : controls) {
+    maybeDisturb();
+    const auto reference = [&]() -> std::string {
+      const Jacobian jac = tcpJacobianAt(m, data_.get(), world_->tcpSite(), world_->armDofs());
+      const TcpPose pose = tcpPoseAt(data_.get(), world_->tcpSite());
+      double w = 0;
+      std::string failure;
+      const std::optional<JointVector> u = projectTwist(jac, pose, armQ(), v, height, projection_, w, failure);
+      if (!u) return "projection failed: " + failure;
+      qd_ref_ = *u;
+      q_ref_ += dt_ * *u;
+      return "";
+    };
+    std::string stop;
+    bool reflex = false;
+    for (int s = 0; s < steps && stop.empty(); ++s) {
+      const StepOutcome o = step(reference);
+      stop = o.stop, reflex = o.reflex;
+      maybeRecord(TrajectoryFrame::Phase::Rearrange);
+    }
+    if (!stop.empty()) {
+      hold();
+      report.aborted = true;
+      report.reflex = reflex;
+      report.reason = fmt::format("rearranging action {} stopped: {}", action_ + 1, stop);
+      if (!lost_.empty()) report.ok = false, report.reason = lost_;
+      break;
+    }
+    ++action_;
+    ++report.executed_controls;
+  }
+  hold();
+  record(TrajectoryFrame::Phase::Rearrange);
+  return report;
+}
+
+// As SimulatedExecutor::settle, on the free bodies' full velocities; an object that falls or tips
+// meanwhile is lost() (the first one lost is the one named).
+void FullExecutor::settle() {
+  hold();
+  const auto at_rest = [this] {
+    for (int i = 0; i < world_->numObjects(); ++i) {
+      const mjtNum* v = data_->qvel + world_->objectDof(i);
+      if (std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) > kRestSpeed ||
+          std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5]) > kRestYawRate)
+        return false;
+    }
+    return true;
+  };
+  const double until = time_ + kSettleMaxS;
+  bool waited = false;
+  // A lost object goes on falling meanwhile (the trajectory shows it), until the wait's cap.
+  while (!at_rest() && time_ < until) {
+    step({});  // the arm holds
+    waited = true;
+    maybeRecord(TrajectoryFrame::Phase::Rearrange);
+  }
+  if (waited && last_record_ < time_) record(TrajectoryFrame::Phase::Rearrange);
+}
+
+}  // namespace kdrrf

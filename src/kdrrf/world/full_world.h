@@ -1,0 +1,76 @@
+// The full-physics world (issue #13): the scene compiled with MjcfOptions::full_physics, objects as
+// free bodies on the table under gravity and a torque-driven arm, with the ids the executor needs
+// resolved once and the planar view of its state that the planner observes. Only the executor
+// uses it; the planner keeps its own simple World.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "kdrrf/world/kinematics.h"
+#include "kdrrf/world/world.h"
+
+namespace kdrrf {
+
+// An object's full pose: x, y, z, qw, qx, qy, qz.
+using Pose3 = std::array<double, 7>;
+
+// What one step of the full world did to the arm and the objects.
+struct FullStepCheck {
+  Validity validity = Validity::Valid;  // robot contacts (self, table, obstacle) and joint limits
+  bool robot_touches_object = false;
+  int object_lost = -1;                 // an object that left the table or tipped over, or -1
+  std::string lost;                     // how, naming it
+};
+
+class FullWorld {
+ public:
+  explicit FullWorld(Scene scene);
+  FullWorld(const FullWorld&) = delete;
+  FullWorld& operator=(const FullWorld&) = delete;
+
+  const Scene& scene() const { return scene_; }
+  const mjModel* model() const { return model_.get(); }
+  const std::string& mjcf() const { return mjcf_; }
+  int numObjects() const { return static_cast<int>(scene_.objects.size()); }
+  MjDataPtr makeData() const;
+
+  int tcpSite() const { return tcp_site_; }
+  const ArmIndices& armQpos() const { return arm_qpos_; }
+  const ArmIndices& armDofs() const { return arm_dof_; }
+  int objectQpos(int i) const { return object_qpos_[i]; }  // x y z qw qx qy qz
+  int objectDof(int i) const { return object_dof_[i]; }    // vx vy vz (world), wx wy wz (body)
+
+  // The arm at q at rest and every object resting flat on the table at its planar pose with its
+  // planar velocity; time 0, a cold solver, no forces; kinematics current.
+  void loadState(const State& q, mjData* d) const;
+  // The planar view: arm joints, each object's (x, y, yaw of its x axis) and planar velocity.
+  State readState(const mjData* d) const;
+  Pose3 objectPose(const mjData* d, int i) const;
+  // Angle between object i's z axis and the vertical (rad); its kinematics must be current.
+  double objectTilt(const mjData* d, int i) const;
+
+  // After a step: the contacts it found (robot against itself, the table or an obstacle), joint
+  // limits, and objects that fell (centre off the table top or kFallDepth below its resting
+  // height) or tipped (tilted more than kTipAngle).
+  FullStepCheck checkStep(const mjData* d) const;
+  static constexpr double kFallDepth = 0.02;  // m
+  static constexpr double kTipAngle = 0.5;    // rad (29 deg): past it a pushed box does not right itself
+
+  // The contact force on the arm's geoms (world frame, summed over contacts, N) in d's contacts.
+  Eigen::Vector3d armContactForce(const mjData* d) const;
+  bool isRobotGeom(int g) const { return role_[g] == Role::Robot; }
+
+ private:
+  enum class Role : signed char { Other, Robot, Object, Obstacle, Table };
+  Scene scene_;
+  std::string mjcf_;
+  MjModelPtr model_;
+  int tcp_site_ = -1;
+  ArmIndices arm_qpos_{}, arm_dof_{};
+  std::vector<int> object_qpos_, object_dof_, object_body_;
+  std::vector<Role> role_;
+};
+
+}  // namespace kdrrf
