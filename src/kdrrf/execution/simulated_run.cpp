@@ -2,11 +2,21 @@
 
 #include <functional>
 #include <memory>
+#include <stdexcept>
 
+#include "kdrrf/execution/full_executor.h"
 #include "kdrrf/tasks/start_configuration.h"
 #include "kdrrf/tasks/task_registry.h"
 
 namespace kdrrf {
+
+const char* toString(ExecutorKind k) { return k == ExecutorKind::Full ? "full" : "simple"; }
+
+ExecutorKind parseExecutorKind(const std::string& name) {
+  if (name == "simple") return ExecutorKind::Simple;
+  if (name == "full") return ExecutorKind::Full;
+  throw std::invalid_argument("executor: expected \"simple\" or \"full\", got \"" + name + "\"");
+}
 
 namespace {
 
@@ -27,11 +37,15 @@ RunResult runAssembled(const Scene& given, const ParamSet& params, std::uint64_t
 }  // namespace
 
 RunResult runSimulated(const Scene& scene, const ParamSet& params, const SimulatedRunSpec& spec) {
-  std::unique_ptr<SimulatedExecutor> executor;
+  std::unique_ptr<Executor> executor;
   const auto make = [&](const Scene& s, const World& world, const ForestPlanner& planner) -> Executor& {
     // The executor's Gamma has the planner's bounds: the robot executes what was planned.
-    executor = std::make_unique<SimulatedExecutor>(s, world.initialState(), planner.transition().params(),
-                                                   spec.perturbation, spec.executor_seed);
+    if (spec.executor == ExecutorKind::Full)
+      executor = std::make_unique<FullExecutor>(s, world.initialState(), planner.transition().params(),
+                                                spec.perturbation, spec.executor_seed);
+    else
+      executor = std::make_unique<SimulatedExecutor>(s, world.initialState(), planner.transition().params(),
+                                                     spec.perturbation, spec.executor_seed);
     return *executor;
   };
   return runAssembled(scene, params, spec.planner_seed, spec.threads, make, spec.run);
