@@ -75,6 +75,8 @@ target_include_directories(kdrrf_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_link_libraries(kdrrf_core PUBLIC mujoco::mujoco ${OMPL_LIBRARIES} Eigen3::Eigen yaml-cpp
                       nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::CAIRO)
 target_compile_options(kdrrf_core PRIVATE -Wall -Wextra)
+# The Python module (python/) links kdrrf_core into a shared object.
+set_target_properties(kdrrf_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Results lines carry the commit the build was configured from (bench/version.h), so that a report
 # can say which code produced its figures.
 execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty --abbrev=10
@@ -91,6 +93,22 @@ target_link_libraries(kdrrf PRIVATE kdrrf_core CLI11::CLI11)
 target_compile_options(kdrrf PRIVATE -Wall -Wextra)
 
 option(KDRRF_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+# The Python module (python/, docs/python.md), on by default when pybind11 and Python's headers are
+# there. Built for Debian's /usr/bin/python3 unless -DPython3_EXECUTABLE names another (a pyenv
+# python3 first on PATH would lack Debian's numpy and pybind11).
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.10 CONFIG QUIET)
+if(Python3_FOUND AND pybind11_FOUND)
+  set(KDRRF_PYTHON_DEFAULT ON)
+else()
+  set(KDRRF_PYTHON_DEFAULT OFF)
+endif()
+option(KDRRF_BUILD_PYTHON "Build the kdrrf Python module (pybind11)" ${KDRRF_PYTHON_DEFAULT})
 if(KDRRF_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -139,4 +157,11 @@ if(KDRRF_BUILD_BENCHMARKS)
     target_link_libraries(${name} PRIVATE kdrrf_core benchmark::benchmark)
     target_compile_options(${name} PRIVATE -Wall -Wextra)
   endforeach()
+endif()
+
+if(KDRRF_BUILD_PYTHON)
+  if(NOT (Python3_FOUND AND pybind11_FOUND))
+    message(FATAL_ERROR "KDRRF_BUILD_PYTHON needs pybind11-dev, python3-pybind11 and python3-dev")
+  endif()
+  add_subdirectory(python)
 endif()

@@ -14,7 +14,8 @@ harnesses=("$@")
 build="$root/build-fuzz"
 
 flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+# The harnesses read files through the C++ library alone: no Python module here.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DKDRRF_BUILD_PYTHON=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
   -DKDRRF_BUILD_TESTS=OFF -DKDRRF_BUILD_BENCHMARKS=OFF -DKDRRF_BUILD_FUZZERS=ON >/dev/null
 cmake --build "$build" -j"$(nproc)" --target "${harnesses[@]}"

@@ -6,6 +6,9 @@
 # chromium: the replay page's browser test (tests/viewer/), headless.
 # clang, llvm: the libFuzzer harnesses (scripts/fuzz.sh; clang brings libFuzzer's runtime) and
 # llvm-symbolizer, which names the source lines in sanitizer reports (scripts/sanitize.sh too).
+# pybind11-dev, python3-pybind11, python3-dev, python3-numpy: the kdrrf Python module (python/),
+# built for /usr/bin/python3; python3-pytest runs its tests through CTest; python3-matplotlib the
+# plotting example (examples/plan_and_plot.py), which a test runs.
 # nodejs, npm: the replay page's script is bundled at build time (viewer/). They are installed only
 # when the commands are missing, so that a newer Node.js from elsewhere (whose nodejs package
 # conflicts with Debian's npm) is kept; Debian 12's Node.js 18 and npm 9 are enough.
@@ -19,6 +22,7 @@ packages=(
   libcairo2-dev
   chromium
   clang llvm
+  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-matplotlib
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -11,7 +11,10 @@ start=$(date +%s)
 
 flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 # -O1: ASan's recommended level; the suite runs about twice as slow as in Release.
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+# -DKDRRF_BUILD_PYTHON=OFF: an ASan-instrumented module would need libasan preloaded into
+# python3 (LD_PRELOAD) and reports CPython's own allocations; the module's C++ is the library the
+# rest of this suite checks, and the Release suite runs its pytest tests.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DKDRRF_BUILD_PYTHON=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DKDRRF_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$build" -j"$(nproc)"

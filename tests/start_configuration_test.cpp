@@ -109,6 +109,20 @@ TEST(StartConfiguration, DefaultPoseBlockedNamesTheRobot) {
   }
 }
 
+TEST(StartConfiguration, MalformedStartToolNamesItsLine) {
+  const auto message = [](const std::string& pose) {
+    try {
+      parseScene(withStartTool(pose), "t.yaml");
+    } catch (const SceneError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message("[0.3, 0.1]").rfind("t.yaml:5: robot.start_tool: expected a list of 3 numbers [x, y, yaw]", 0), 0u);
+  EXPECT_EQ(message("[0.3, .nan, 0]").rfind("t.yaml:5: robot.start_tool", 0), 0u) << message("[0.3, .nan, 0]");
+  EXPECT_NE(message("[0.3, .nan, 0]").find("finite"), std::string::npos) << message("[0.3, .nan, 0]");
+}
+
 class StartCommands : public testing::ScratchDirTest {
  protected:
   std::string write(const std::string& name, const std::string& text) {
