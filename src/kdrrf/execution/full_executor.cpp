@@ -82,9 +82,10 @@ void FullExecutor::maybeDisturb() {
   }
 }
 
-// The servo: tau = K (q_ref - q) + D (qd_ref - qd) + the arm's gravity and Coriolis torques (as the
-// robot compensates them itself), clamped to the torque limits. mj_step1 runs the position and
-// velocity stages (contacts, J, qfrc_bias); mj_step2 the rest with these torques.
+// The servo: tau = M_arm (w^2 (q_ref - q) + 2 w (qd_ref - qd)) + the arm's gravity and Coriolis
+// torques (as the robot compensates them itself), clamped to the torque limits; M_arm is the arm's
+// block of the joint-space inertia (armature included). mj_step1 runs the position and velocity
+// stages (contacts, J, qM, qfrc_bias); mj_step2 the rest with these torques.
 FullExecutor::StepOutcome FullExecutor::step(const std::function<std::string()>& reference) {
   const mjModel* m = world_->model();
   mjData* d = data_.get();
@@ -95,10 +96,15 @@ FullExecutor::StepOutcome FullExecutor::step(const std::function<std::string()>&
     if (!out.stop.empty()) return out;
   }
   const JointVector q = armQ(), qd = armQd();
+  const JointVector accel = kBandwidth * kBandwidth * (q_ref_ - q) + 2 * kBandwidth * (qd_ref_ - qd);
+  // M a with a zero outside the arm's dofs: its arm entries are M_arm accel (one sparse product).
+  thread_local std::vector<mjtNum> padded, ma;
+  padded.assign(m->nv, 0.0), ma.resize(m->nv);
+  for (int j = 0; j < panda::kDof; ++j) padded[world_->armDofs()[j]] = accel[j];
+  mj_mulM(m, d, ma.data(), padded.data());
   for (int j = 0; j < panda::kDof; ++j) {
-    const double tau = kStiffness[j] * (q_ref_[j] - q[j]) + kDamping[j] * (qd_ref_[j] - qd[j]) +
-                       d->qfrc_bias[world_->armDofs()[j]];
-    d->ctrl[j] = std::clamp(tau, -kPandaTorqueLimit[j], kPandaTorqueLimit[j]);
+    const int dof = world_->armDofs()[j];
+    d->ctrl[j] = std::clamp(ma[dof] + d->qfrc_bias[dof], -kPandaTorqueLimit[j], kPandaTorqueLimit[j]);
   }
   mujocoCall(d, "mj_step2", [&] { mj_step2(m, d); });
   checkSimulationWarnings(d);

@@ -52,9 +52,11 @@ class FullExecutor : public Executor {
   double time() const { return time_; }
   ReflexThresholds& reflex() { return reflex_; }
 
-  // Joint impedance gains of libfranka's joint impedance example (Nm/rad, Nm s/rad).
-  static constexpr double kStiffness[7] = {600, 600, 600, 600, 250, 150, 50};
-  static constexpr double kDamping[7] = {50, 50, 50, 50, 30, 25, 15};
+  // The servo's bandwidth (rad/s, ours): the joint errors are shaped by the arm's own inertia
+  // matrix into a critically damped response at this rate on every joint (computed-torque PD), so
+  // that heavy and light joints track alike and path corners do not overshoot. At the start pose
+  // it gives joint 1 a stiffness of the order of libfranka's joint impedance example (600 Nm/rad).
+  static constexpr double kBandwidth = 30;
 
  private:
   // What a step did: "" when nothing stopped it, else why; `reflex` when the reflex did.

@@ -137,4 +137,11 @@ int requireId(const mjModel* m, mjtObj type, const std::string& name) {
   return id;
 }
 
+MjDataPtr makeDataFor(const mjModel* m) {
+  MjDataPtr d;
+  mujocoCall(nullptr, "mj_makeData", [&] { d.reset(mj_makeData(m)); });
+  if (!d) throw MujocoError("mj_makeData failed");
+  return d;
+}
+
 }  // namespace kdrrf

@@ -66,6 +66,8 @@ void mujocoCall(mjData* d, const char* what, F&& calls) {
 
 // Compiles an MJCF document held in memory. `name` is used in error messages.
 MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name);
+// A fresh mjData of m; throws MujocoError when MuJoCo cannot make one.
+MjDataPtr makeDataFor(const mjModel* m);
 // The id of the named element; throws MujocoError when the model has none.
 int requireId(const mjModel* m, mjtObj type, const std::string& name);
 

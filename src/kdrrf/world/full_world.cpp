@@ -43,12 +43,7 @@ FullWorld::FullWorld(Scene scene) : scene_(std::move(scene)) {
   }
 }
 
-MjDataPtr FullWorld::makeData() const {
-  MjDataPtr d;
-  mujocoCall(nullptr, "mj_makeData", [&] { d.reset(mj_makeData(model_.get())); });
-  if (!d) throw MujocoError("mj_makeData failed");
-  return d;
-}
+MjDataPtr FullWorld::makeData() const { return makeDataFor(model_.get()); }
 
 void FullWorld::loadState(const State& q, mjData* d) const {
   const mjModel* m = model_.get();

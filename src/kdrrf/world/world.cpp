@@ -93,12 +93,7 @@ World::World(Scene scene) : scene_(std::move(scene)) {
   }
 }
 
-MjDataPtr World::makeData() const {
-  MjDataPtr d;
-  mujocoCall(nullptr, "mj_makeData", [&] { d.reset(mj_makeData(model_.get())); });
-  if (!d) throw MujocoError("mj_makeData failed");
-  return d;
-}
+MjDataPtr World::makeData() const { return makeDataFor(model_.get()); }
 
 void World::loadState(const State& q, mjData* d) const {
   const mjModel* m = model_.get();
