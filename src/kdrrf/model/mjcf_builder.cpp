@@ -73,7 +73,7 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
     // dozens of touching boxes, and Euler integration: the arm's stiffness is in our own servo
     // (full_executor.cpp), and the only passive damping is the objects' none, so the implicit
     // integrator would buy nothing. No noslip pass: at this step a resting box creeps less than
-    // 0.1 mm in 10 s (tests/full_world_test.cpp), and noslip would triple the solver's cost.
+    // 0.1 mm in 2 s (tests/full_world_test.cpp), and noslip would add solver passes to every step.
     xml += fmt::format(
         "  <option timestep=\"{:.17g}\" gravity=\"0 0 {:.17g}\" integrator=\"Euler\" cone=\"elliptic\" "
         "solver=\"Newton\" jacobian=\"sparse\" iterations=\"100\" tolerance=\"1e-10\"/>\n",
