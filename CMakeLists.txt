@@ -20,6 +20,11 @@ find_package(Threads REQUIRED)
 # cairo (viz/): one drawing code path for SVG and PNG pictures of runs.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# perception/ (--perception camera): EGL for a headless GL context on Mesa's software renderer,
+# libpng for the tag textures and camera pictures, libapriltag for detection and tag pose.
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 
 # The robot MJCF lives in models/ as a file users can read; it is compiled into the library so
 # that the binary needs no data directory at run time.
@@ -73,7 +78,8 @@ add_library(kdrrf_core STATIC ${KDRRF_SOURCES} ${CMAKE_BINARY_DIR}/generated/pan
 target_include_directories(kdrrf_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(kdrrf_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_link_libraries(kdrrf_core PUBLIC mujoco::mujoco ${OMPL_LIBRARIES} Eigen3::Eigen yaml-cpp
-                      nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::CAIRO)
+                      nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::CAIRO
+                      PkgConfig::EGL PkgConfig::LIBPNG PkgConfig::APRILTAG)
 target_compile_options(kdrrf_core PRIVATE -Wall -Wextra)
 # Results lines carry the commit the build was configured from (bench/version.h), so that a report
 # can say which code produced its figures.

@@ -4,6 +4,10 @@
 # libboost-*-dev: ${OMPL_LIBRARIES} links these three by file name.
 # libcairo2-dev: the pictures of runs (viz/), found with pkg-config.
 # chromium: the replay page's browser test (tests/viewer/), headless.
+# libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri: the camera of --perception camera renders
+# offscreen with MuJoCo through EGL on Mesa's software device (llvmpipe), no display or GPU needed.
+# libpng-dev: the tag textures and camera pictures; libapriltag-dev: tag36h11 images, detection and
+# tag pose (perception/).
 # clang, llvm: the libFuzzer harnesses (scripts/fuzz.sh; clang brings libFuzzer's runtime) and
 # llvm-symbolizer, which names the source lines in sanitizer reports (scripts/sanitize.sh too).
 # nodejs, npm: the replay page's script is bundled at build time (viewer/). They are installed only
@@ -17,6 +21,7 @@ packages=(
   libeigen3-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
+  libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libpng-dev libapriltag-dev
   chromium
   clang llvm
 )

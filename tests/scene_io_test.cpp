@@ -466,5 +466,22 @@ TEST_F(SceneIoFiles, CliExportWritesAModelMujocoCompiles) {
   EXPECT_FALSE(fs::exists(bad_xml));
 }
 
+// The optional camera block (issue #16), after kBase's 17 lines: `camera:` on line 18, its fields on 19 to 23.
+TEST(SceneIoErrors, CameraBlock) {
+  const std::string camera = kBase + "camera:\n  position: [1.3, 0.0, 1.0]\n  look_at: [0.55, 0.0, 0.0]\n  fovy: 43.1\n"
+                                     "  width: 640\n  height: 480\n";
+  EXPECT_NO_THROW(parseScene(camera, "t.yaml"));
+  expectError(with("fovy: 43.1", "fovy: 200", camera), 21, "camera.fovy", "between 1 and 170 degrees");
+  expectError(with("width: 640", "width: 8", camera), 22, "camera.width", "between 16 and 4096");
+  expectError(with("height: 480", "height: 1.5", camera), 23, "camera.height", "whole number");
+  expectError(with("[1.3, 0.0, 1.0]", "[1.3, 0.0, -0.2]", camera), 19, "camera.position[2]", "above the table top");
+  expectError(with("[0.55, 0.0, 0.0]", "[1.3, 0.0, 1.0]", camera), 20, "camera.look_at", "1 mm away");
+  expectError(with("[0.55, 0.0, 0.0]", "[0.55, 0.0]", camera), 20, "camera.look_at", "3 numbers");
+  expectError(with("fovy: 43.1", "fovy: 43.1\n  fy: 600", camera), 22, "camera.fy", "not both");
+  expectError(with("fovy: 43.1", "fy: -5", camera), 21, "camera.fy", "greater than 0");
+  expectError(with("fovy: 43.1", "zoom: 2", camera), 21, "camera.zoom", "unknown key");
+  expectError(with("  position: [1.3, 0.0, 1.0]\n", "", camera), 18, "camera.position", "missing required field");
+}
+
 }  // namespace
 }  // namespace kdrrf

@@ -74,6 +74,8 @@ json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, co
   line["transit_straight_m"] = run.transit_straight_m;
   line["transit_lift_total_m"] = run.transit_lift_total_m;
   line["phases_s"] = toJson(run.phases);
+  // --perception camera: the run's perception figures (docs/benchmark.md).
+  if (run.perception) line["perception"] = toJson(summarize(run.perception->frames));
   line["num_cycles"] = run.cycles.size();
   line["ee_path_length_m"] = {{"transit", run.transit_path_length_m}, {"rearrange", run.rearrange_path_length_m}};
   line["transit_joint_length_rad"] = run.transit_joint_length_rad;

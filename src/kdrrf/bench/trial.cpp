@@ -52,7 +52,7 @@ nlohmann::json toJson(const ExecutorPerturbation& p) {
 }
 
 nlohmann::json Trial::settings() const {
-  return {{"suite", suite},
+  nlohmann::json j = {{"suite", suite},
           {"task", task},
           {"planner", planner},
           {"variant", variant},
@@ -61,6 +61,9 @@ nlohmann::json Trial::settings() const {
           {"budget_s", budget_s},
           {"params", params.toJson()},
           {"perturbation", toJson(perturbation)}};
+  // Only when not the default, so that the fingerprints of results files made before it stay valid.
+  if (perception != "gaussian") j["perception"] = perception;
+  return j;
 }
 
 std::string Trial::fingerprint() const { return fmt::format("{:016x}", fnv1a(settings().dump())); }
@@ -133,6 +136,7 @@ std::vector<Trial> planTrials(const Suite& suite, const TrialRequest& request) {
         trial.budget_s = t->budget_s * request.budget_scale;
         trial.params = params[k];
         trial.perturbation = suite.perturbation;
+        trial.perception = request.perception;
         out.push_back(std::move(trial));
       }
     }

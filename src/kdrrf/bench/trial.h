@@ -25,6 +25,7 @@ struct Trial {
   double budget_s = 0;
   ParamSet params;               // the planner's parameters with the suite's and the user's overrides
   ExecutorPerturbation perturbation;
+  std::string perception = "gaussian";  // how the executor observes (execution/simulated_run.h)
 
   // "suite/task/L/seed-S" with L the variant's name, else the planner's.
   std::string key() const;
@@ -49,6 +50,7 @@ struct TrialRequest {
   double budget_scale = 1;
   std::uint64_t first_seed = 1;
   std::vector<std::string> params;    // name=value, applied after the suite's
+  std::string perception = "gaussian";  // gaussian | camera
 };
 
 // The trials in a fixed order: task (suite order), then trial index, then planner (request

@@ -42,6 +42,7 @@ TrialRun runTrial(const Trial& trial, const TrialRunOptions& options) {
     spec.planner_seed = trial.plannerSeed();
     spec.executor_seed = trial.executorSeed();
     spec.perturbation = trial.perturbation;
+    spec.perception = parsePerception(trial.perception);
     spec.run.budget_s = trial.budget_s;
     spec.run.cancel = options.cancel;
     spec.threads = options.where.threads;

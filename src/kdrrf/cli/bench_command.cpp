@@ -28,6 +28,7 @@
 #include "kdrrf/cli/commands.h"
 #include "kdrrf/cli/output_check.h"
 #include "kdrrf/cli/stop_signals.h"
+#include "kdrrf/execution/simulated_run.h"
 #include "kdrrf/model/atomic_file.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/task_registry.h"
@@ -200,6 +201,10 @@ void addRunCommand(CLI::App& bench) {
   run->add_option("--shard", args->shard, "run only the K-th of N slices of the trial list (K/N)")
       ->capture_default_str();
   run->add_option("--param", args->request.params, "planner parameter name=value for every planner (repeatable)");
+  run->add_option("--perception", args->request.perception,
+                  "how the executor observes objects: gaussian (the suite's noise) or camera (AprilTags)")
+      ->check(CLI::IsMember(perceptionNames()))
+      ->capture_default_str();
   run->add_option("--runs-dir", args->runs_dir, "also write each trial's full run JSON (with trajectory) here");
   run->add_flag("--dry-run", args->dry_run, "print how many trials would run, run none");
   run->callback([args] { runBench(*args); });

@@ -30,6 +30,11 @@ void addPlanOptions(CLI::App& cmd, PlanOptions& opts) {
       ->check(CLI::Range(0.0, 0.1));
   cmd.add_option("--yaw-noise", opts.perturbation.yaw_noise, "executor: observation noise (rad, std)")
       ->check(CLI::Range(0.0, 1.0));
+  cmd.add_option("--perception", opts.perception,
+                 "executor: how objects are observed: gaussian (exact poses plus the noise above) or camera "
+                 "(rendered camera image and AprilTags; the noise options are then unused)")
+      ->check(CLI::IsMember(perceptionNames()))
+      ->capture_default_str();
   cmd.add_option("--disturbance-period", opts.perturbation.disturbance_period,
                  "executor: push a random object every this many seconds (0: off)")
       ->check(CLI::Range(0.0, 1e6));
@@ -42,6 +47,7 @@ RunResult runPlanner(const Scene& scene, const PlanOptions& opts, bool progress)
   spec.planner_seed = deriveSeed(opts.seed, 0);
   spec.executor_seed = deriveSeed(opts.seed, 1);
   spec.perturbation = opts.perturbation;
+  spec.perception = parsePerception(opts.perception);
   spec.run.budget_s = opts.budget;
   spec.run.cancel = opts.cancel;
   spec.threads = opts.threads;

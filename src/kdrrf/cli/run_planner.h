@@ -20,6 +20,7 @@ struct PlanOptions {
   double budget = 180;
   std::vector<std::string> params;  // name=value
   ExecutorPerturbation perturbation;
+  std::string perception = "gaussian";  // execution/simulated_run.h
   int threads = 1;
   const std::atomic<bool>* cancel = nullptr;
 };

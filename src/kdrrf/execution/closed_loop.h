@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kdrrf/execution/executor.h"
+#include "kdrrf/perception/perception_log.h"
 #include "kdrrf/planners/forest_planner.h"
 
 namespace kdrrf {
@@ -54,6 +55,8 @@ struct RunResult {
   // The goal on the executor's true last state, where the executor knows it (a simulation); it can
   // differ from `success` under observation noise.
   std::optional<bool> success_true;
+  // --perception camera (execution/simulated_run.h): what the camera saw; absent for Gaussian noise.
+  std::optional<PerceptionRun> perception;
   RunOutcome outcome = RunOutcome::Budget;
   std::string message;
   double budget_s = 0;

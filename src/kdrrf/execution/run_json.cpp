@@ -20,6 +20,56 @@ json toJson(const PhaseTimes& p) {
           {"nearest", p.nearest_s}, {"rest", p.rest_s()}, {"total", p.total_s}};
 }
 
+json toJson(const PerceptionStats& s) {
+  return {{"observations", s.observations},
+          {"sightings", s.sightings},
+          {"detected", s.detected},
+          {"detection_rate", s.detectionRate()},
+          {"occluded", s.occluded},
+          {"occlusion_rate", s.occlusionRate()},
+          {"missed", s.sightings - s.detected},
+          {"missed_occluded", s.missed_occluded},
+          {"error_mm", {{"median", s.error_mm_median}, {"p90", s.error_mm_p90}}},
+          {"error_deg", {{"median", s.error_deg_median}, {"p90", s.error_deg_p90}}},
+          {"observe_ms", {{"median", s.observe_ms_median}, {"max", s.observe_ms_max}}}};
+}
+
+json toJson(const PerceptionRun& p) {
+  json frames = json::array();
+  for (const PerceptionFrame& f : p.frames) {
+    json detected = json::array(), stale = json::array(), occluded = json::array(), observed = json::array(),
+         truth = json::array(), margin = json::array();
+    for (size_t i = 0; i < f.objects.size(); ++i) {
+      const ObjectSighting& s = f.objects[i];
+      detected.push_back(s.detected);
+      if (s.stale) stale.push_back(i);
+      if (s.occluded) occluded.push_back(i);
+      observed.push_back({s.observed.x, s.observed.y, s.observed.yaw});
+      truth.push_back({s.truth.x, s.truth.y, s.truth.yaw});
+      margin.push_back(s.margin);
+    }
+    frames.push_back({{"cycle", f.cycle},
+                      {"t", f.time},
+                      {"robot", f.robot},
+                      {"detected", detected},
+                      {"stale", stale},
+                      {"occluded", occluded},
+                      {"observed", observed},
+                      {"true", truth},
+                      {"margin", margin},
+                      {"render_ms", f.render_ms},
+                      {"detect_ms", f.detect_ms}});
+  }
+  const CameraSpec& c = p.camera;
+  return {{"mode", "camera"},
+          {"camera",
+           {{"position", c.position}, {"look_at", c.look_at}, {"fovy", c.fovy_deg}, {"width", c.width},
+            {"height", c.height}, {"focal_px", c.focalPx()}}},
+          {"stats", toJson(summarize(p.frames))},
+          {"object_sizes", p.object_sizes},
+          {"observations", frames}};
+}
+
 namespace {
 
 json toJson(const CycleRecord& c) {
@@ -92,7 +142,7 @@ json toJson(const RunResult& r) {
                       {"tcp", {f.tcp[0], f.tcp[1], f.tcp[2], f.tcp[3]}},
                       {"objects", objects}});
   }
-  return {{"format", "kdrrf-run/1"},
+  json out = {{"format", "kdrrf-run/1"},
           {"success", r.success},
           {"outcome", toString(r.outcome)},
           {"message", r.message},
@@ -125,6 +175,8 @@ json toJson(const RunResult& r) {
           {"final_state", toJson(r.final_state)},
           {"cycles", cycles},
           {"trajectory", frames}};
+  if (r.perception) out["perception"] = toJson(*r.perception);
+  return out;
 }
 
 }  // namespace kdrrf

@@ -13,5 +13,8 @@ nlohmann::json toJson(const RunResult& r);
 nlohmann::json toJson(const State& q);
 // {transit, ik, rollout, nearest, rest, total} in seconds.
 nlohmann::json toJson(const PhaseTimes& p);
+// The run's "perception" block (--perception camera) and its figures.
+nlohmann::json toJson(const PerceptionRun& p);
+nlohmann::json toJson(const PerceptionStats& s);
 
 }  // namespace kdrrf

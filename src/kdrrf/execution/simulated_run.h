@@ -3,16 +3,27 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
 
 namespace kdrrf {
 
+// How the executor observes objects: exact poses plus the perturbation's Gaussian noise (the
+// default, as before), or a camera and AprilTags (execution/camera_executor.h).
+enum class Perception { Gaussian, Camera };
+const char* toString(Perception p);
+// "gaussian" | "camera"; throws std::invalid_argument otherwise.
+Perception parsePerception(const std::string& name);
+const std::vector<std::string>& perceptionNames();
+
 struct SimulatedRunSpec {
   std::uint64_t planner_seed = 0;
   std::uint64_t executor_seed = 1;
   ExecutorPerturbation perturbation;
+  Perception perception = Perception::Gaussian;
   RunOptions run;
   int threads = 1;  // of the planner (the run is the same for every count)
 };

@@ -1,5 +1,7 @@
 #include "kdrrf/model/mjcf_builder.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <utility>
 
@@ -30,6 +32,9 @@ double estimatedMjDataBytes(int objects) {
   return 61.15 * njmax * njmax - 926 * njmax;
 }
 
+// The body floats 0.1 mm above the table (buildSceneMjcf); the tag plate is 0.2 mm thick.
+double tagFaceHeight(double size_z) { return size_z + 1e-4 + 2e-4; }
+
 std::string objectBodyName(int i) { return fmt::format("obj{}", i); }
 std::string obstacleGeomName(int i) { return fmt::format("obstacle{}", i); }
 
@@ -57,14 +62,31 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
       "solver=\"Newton\" jacobian=\"sparse\" iterations=\"50\" tolerance=\"1e-10\"/>\n",
       scene.physics.timestep);
   xml += fmt::format("  <size nconmax=\"{}\" njmax=\"{}\"/>\n", nconmax, njmax);
-  xml += "  <visual><global offwidth=\"1280\" offheight=\"960\"/></visual>\n";
+  // The offscreen buffer must hold the camera's image.
+  const int offwidth = std::max(1280, options.camera ? options.camera->width : 0);
+  const int offheight = std::max(960, options.camera ? options.camera->height : 0);
+  xml += fmt::format("  <visual><global offwidth=\"{}\" offheight=\"{}\"/></visual>\n", offwidth, offheight);
   xml += "  <asset>\n"
          "    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\".25 .26 .28\" rgb2=\".3 .31 .33\" "
          "width=\"256\" height=\"256\"/>\n"
-         "    <material name=\"grid\" texture=\"grid\" texrepeat=\"8 8\"/>\n"
-         "  </asset>\n";
+         "    <material name=\"grid\" texture=\"grid\" texrepeat=\"8 8\"/>\n";
+  // Matte, so that the light's highlight does not wash a tag out.
+  for (size_t i = 0; i < options.tags.size(); ++i)
+    xml += fmt::format(
+        "    <texture name=\"tag{0}\" type=\"2d\" file=\"{1}\"/>\n"
+        "    <material name=\"tag{0}\" texture=\"tag{0}\" specular=\"0\" shininess=\"0\" reflectance=\"0\"/>\n",
+        i, options.tags[i]);
+  xml += "  </asset>\n";
   xml += "  <worldbody>\n";
   xml += "    <light pos=\"0.5 0 2\" dir=\"0 0 -1\" directional=\"true\"/>\n";
+  if (const auto& c = options.camera) {
+    const std::array<double, 6> axes = cameraXyAxes(*c);
+    xml += fmt::format(
+        "    <camera name=\"{}\" pos=\"{:.17g} {:.17g} {:.17g}\" xyaxes=\"{:.17g} {:.17g} {:.17g} {:.17g} {:.17g} "
+        "{:.17g}\" fovy=\"{:.17g}\"/>\n",
+        kPerceptionCamera, c->position[0], c->position[1], c->position[2], axes[0], axes[1], axes[2], axes[3], axes[4],
+        axes[5], c->fovy_deg);
+  }
   xml += "    <geom name=\"floor\" type=\"plane\" size=\"3 3 0.1\" pos=\"0 0 -0.75\" material=\"grid\" "
          "contype=\"0\" conaffinity=\"0\"/>\n";
 
@@ -124,6 +146,13 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
         "rgba=\"{}\" contype=\"{}\" conaffinity=\"{}\" condim=\"3\" friction=\"{:.17g} 0.005 0.0001\"/>\n",
         i, o.size_x / 2, o.size_y / 2, o.size_z / 2, o.mass, rgba, kBitObject, kBitObject,
         scene.physics.contact_friction);
+    // The tag: a 0.2 mm plate on the top face; MuJoCo maps a 2D texture onto each face of a box with
+    // the image's columns along the box's x axis, so the tag's x axis is the object's.
+    if (static_cast<size_t>(i) < options.tags.size())
+      xml += fmt::format(
+          "      <geom name=\"obj{0}_tag\" type=\"box\" size=\"{1:.17g} {1:.17g} 0.0001\" pos=\"0 0 {2:.17g}\" "
+          "material=\"tag{0}\" mass=\"0\" contype=\"0\" conaffinity=\"0\"/>\n",
+          i, options.tag_squares[i] / 2, o.size_z / 2 + 0.0001);
     xml += "    </body>\n";
   }
 

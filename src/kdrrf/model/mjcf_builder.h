@@ -2,7 +2,9 @@
 // movable objects, goal-region markers and the Panda (models/panda_body.xml) at its base pose.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "kdrrf/model/scene.h"
 
@@ -43,7 +45,18 @@ struct MjcfOptions {
   // initial joints and the objects' poses. The planner's model keeps bodies at the origin (qpos0 =
   // 0), which keeps its arithmetic, and so its rollouts, exactly as they are.
   bool for_export = false;
+  // For the executor's camera (perception/): the file name of each object's tag texture (a PNG
+  // the model loader finds, tags[i] for object i; empty: no tags) and the square it covers, centred
+  // on the object's top face (tag_squares[i], m). Tags are visual only: no mass, no contacts.
+  std::vector<std::string> tags = {};
+  std::vector<double> tag_squares = {};
+  // A fixed camera named kPerceptionCamera.
+  std::optional<CameraSpec> camera = std::nullopt;
 };
+
+inline constexpr const char* kPerceptionCamera = "perception";
+// The height above the table top of the tag's printed face on an object `size_z` tall.
+double tagFaceHeight(double size_z);
 
 // The full MJCF of the scene. Contact and constraint buffers are sized for the number of objects.
 std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options = {});

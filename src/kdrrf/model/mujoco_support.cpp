@@ -68,16 +68,24 @@ void runGuarded(mjData* d, const char* what, void (*call)(void*), void* context)
 
 }  // namespace detail
 
-MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name) {
+MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name) { return loadModelFromXml(xml, name, {}); }
+
+MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name,
+                            const std::vector<std::pair<std::string, std::string>>& files) {
   installMujocoHandlers();
   // mjVFS holds 2000 file names of 1000 bytes: far too big for the stack.
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
+  const auto add = [&](const std::string& file, const std::string& bytes) {
+    if (mj_makeEmptyFileVFS(vfs.get(), file.c_str(), static_cast<int>(bytes.size())) != 0) {
+      mj_deleteVFS(vfs.get());
+      throw MujocoError("cannot create the in-memory file " + file + " for " + name);
+    }
+    std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), file.c_str())], bytes.data(), bytes.size());
+  };
   const char* file = "kdrrf_model.xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), file, static_cast<int>(xml.size())) != 0)
-    throw MujocoError("cannot create the in-memory MJCF file for " + name);
-  const int index = mj_findFileVFS(vfs.get(), file);
-  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
+  add(file, xml);
+  for (const auto& [extra, bytes] : files) add(extra, bytes);
 
   char error[1024] = {0};
   mjModel* m = mj_loadXML(file, vfs.get(), error, sizeof(error));

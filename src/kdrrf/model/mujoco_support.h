@@ -25,6 +25,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <mujoco/mujoco.h>
@@ -66,6 +67,9 @@ void mujocoCall(mjData* d, const char* what, F&& calls) {
 
 // Compiles an MJCF document held in memory. `name` is used in error messages.
 MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name);
+// The same with more in-memory files the MJCF refers to by name (a texture's PNG, say): name -> bytes.
+MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name,
+                            const std::vector<std::pair<std::string, std::string>>& files);
 
 // What went wrong in the steps since d's warnings were last cleared, "" when nothing: a full contact
 // or constraint buffer (MuJoCo 2.2.2 only warns and drops contacts; a dropped contact is a wrong

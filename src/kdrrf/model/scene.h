@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "kdrrf/model/camera_spec.h"
 #include "kdrrf/model/geometry.h"
 #include "kdrrf/model/panda.h"
 
@@ -78,6 +79,8 @@ struct Scene {
   std::vector<ObstacleSpec> obstacles;
   std::vector<GoalRegion> goal_regions;
   TaskSpec task;
+  // The perception camera (--perception camera); absent: defaultCamera(table).
+  std::optional<CameraSpec> camera;
   bool operator==(const Scene&) const = default;
 };
 

@@ -207,6 +207,7 @@ class SceneReader {
   ObstacleSpec obstacle(const Located& at);
   GoalRegion goalRegion(const Located& at);
   TaskSpec task(const Located& at);
+  CameraSpec camera(const Located& at);
 
   std::string source_;
   int root_line_ = 1;
@@ -218,7 +219,7 @@ Scene SceneReader::read(const YAML::Node& document) {
   const Located root{document, "", root_line_};
   if (!document.IsMap())
     fail(root, "expected a map of scene keys (name, table, robot, objects, task, ...), got " + describe(document));
-  const Entries top = entries(root, {"name", "table", "robot", "physics", "objects", "obstacles", "goal_regions", "task"});
+  const Entries top = entries(root, {"name", "table", "robot", "physics", "objects", "obstacles", "goal_regions", "task", "camera"});
 
   Scene s;
   s.name = text(require(root, top, "name"));
@@ -231,6 +232,7 @@ Scene SceneReader::read(const YAML::Node& document) {
   if (const auto regions = get(top, "goal_regions"))
     for (const Located& item : list(*regions)) s.goal_regions.push_back(goalRegion(item));
   s.task = task(require(root, top, "task"));
+  if (const auto c = get(top, "camera")) s.camera = camera(*c);
   return s;
 }
 
@@ -308,6 +310,26 @@ TaskSpec SceneReader::task(const Located& at) {
     t.params[key] = number(value);
   }
   return t;
+}
+
+// position and look_at are required (a camera somewhere else than the default is the point of the
+// block); fovy or fy (px), not both; width and height have the defaults of CameraSpec.
+CameraSpec SceneReader::camera(const Located& at) {
+  const Entries f = entries(at, {"position", "look_at", "fovy", "fy", "width", "height"});
+  CameraSpec c;
+  c.position = numbers<3>(require(at, f, "position"), "[x, y, z]");
+  c.look_at = numbers<3>(require(at, f, "look_at"), "[x, y, z]");
+  if (const auto v = get(f, "width")) c.width = integer(*v);
+  if (const auto v = get(f, "height")) c.height = integer(*v);
+  const auto fovy = get(f, "fovy"), fy = get(f, "fy");
+  if (fovy && fy) fail(*fy, "give fovy or fy, not both");
+  if (fovy) c.fovy_deg = number(*fovy);
+  if (fy) {
+    const double focal = number(*fy);
+    if (!std::isfinite(focal) || focal <= 0) fail(*fy, fmt::format("must be greater than 0, got {}", focal));
+    if (c.height >= kMinCameraPixels) c.fovy_deg = fovyFromFocal(focal, c.height);
+  }
+  return c;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -465,6 +487,13 @@ std::string sceneToYaml(const Scene& s) {
   out += fmt::format("  type: {}\n", quoted(s.task.type));
   for (const auto& [key, value] : s.task.params)
     out += fmt::format("  {}: {}\n", isPlainKey(key) ? key : quoted(key), num(value));
+  // Only when the file had one: scenes without a camera keep their text (and run files theirs).
+  if (const auto& c = s.camera) {
+    out += "camera:\n";
+    out += fmt::format("  position: {}\n", numList({c->position[0], c->position[1], c->position[2]}));
+    out += fmt::format("  look_at: {}\n", numList({c->look_at[0], c->look_at[1], c->look_at[2]}));
+    out += fmt::format("  fovy: {}\n  width: {}\n  height: {}\n", num(c->fovy_deg), c->width, c->height);
+  }
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <utility>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -185,6 +186,24 @@ void checkLayout(const Scene& s) {
   }
 }
 
+void checkCamera(const Scene& s) {
+  if (!s.camera) return;
+  const CameraSpec& c = *s.camera;
+  requireFiniteAll("camera.position", {c.position[0], c.position[1], c.position[2]});
+  requireFiniteAll("camera.look_at", {c.look_at[0], c.look_at[1], c.look_at[2]});
+  if (c.position[2] <= 0)
+    fail("camera.position[2]", fmt::format("the camera must be above the table top (z > 0), got {}", c.position[2]));
+  const double dx = c.look_at[0] - c.position[0], dy = c.look_at[1] - c.position[1], dz = c.look_at[2] - c.position[2];
+  if (std::sqrt(dx * dx + dy * dy + dz * dz) < 1e-3)
+    fail("camera.look_at", "must be at least 1 mm away from camera.position (it sets the viewing direction)");
+  for (const auto& [field, v] : {std::pair{"camera.width", c.width}, std::pair{"camera.height", c.height}})
+    if (v < kMinCameraPixels || v > kMaxCameraPixels)
+      fail(field, fmt::format("must be between {} and {} pixels, got {}", kMinCameraPixels, kMaxCameraPixels, v));
+  requireFinite("camera.fovy", c.fovy_deg);
+  if (c.fovy_deg <= 1 || c.fovy_deg >= 170)
+    fail("camera.fovy", fmt::format("must be between 1 and 170 degrees, got {}", c.fovy_deg));
+}
+
 void checkTask(const Scene& s) {
   std::optional<size_t> target;
   for (size_t i = 0; i < s.objects.size(); ++i) {
@@ -215,6 +234,7 @@ std::optional<SceneProblem> findSceneProblem(const Scene& scene) {
     checkValues(scene);
     checkLayout(scene);
     checkTask(scene);
+    checkCamera(scene);
   } catch (const Found& found) {
     return found.problem;
   }

@@ -93,6 +93,24 @@ void Canvas::fillAll(const Rgba& color) {
   cairo_paint(cr_);
 }
 
+void Canvas::imageRgb(int width, int height, const std::uint8_t* rgb) {
+  const int stride = cairo_format_stride_for_width(CAIRO_FORMAT_RGB24, width);
+  SurfacePtr image(cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height), cairo_surface_destroy);
+  check(cairo_surface_status(image.get()), "cannot create an image surface");
+  cairo_surface_flush(image.get());
+  unsigned char* data = cairo_image_surface_get_data(image.get());
+  // cairo's RGB24 is a native-endian 32-bit word 0x00RRGGBB per pixel.
+  for (int y = 0; y < height; ++y) {
+    auto* row = reinterpret_cast<std::uint32_t*>(data + static_cast<size_t>(y) * stride);
+    const std::uint8_t* src = rgb + static_cast<size_t>(y) * width * 3;
+    for (int x = 0; x < width; ++x)
+      row[x] = (std::uint32_t{src[3 * x]} << 16) | (std::uint32_t{src[3 * x + 1]} << 8) | src[3 * x + 2];
+  }
+  cairo_surface_mark_dirty(image.get());
+  cairo_set_source_surface(cr_, image.get(), 0, 0);
+  cairo_paint(cr_);
+}
+
 void Canvas::rectPx(const PixelRect& r, const std::optional<Rgba>& fill, const std::optional<Stroke>& stroke) {
   cairo_new_path(cr_);
   cairo_rectangle(cr_, r.x, r.y, r.w, r.h);

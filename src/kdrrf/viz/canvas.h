@@ -86,6 +86,8 @@ class Canvas {
 
   // Shapes in pixels.
   void fillAll(const Rgba& color);
+  // An RGB raster (rows from the top, 3 bytes a pixel) painted with its top-left corner at (0, 0).
+  void imageRgb(int width, int height, const std::uint8_t* rgb);
   void rectPx(const PixelRect& r, const std::optional<Rgba>& fill, const std::optional<Stroke>& stroke);
   void polygonPx(const std::vector<Eigen::Vector2d>& points, const std::optional<Rgba>& fill,
                  const std::optional<Stroke>& stroke);

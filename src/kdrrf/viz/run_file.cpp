@@ -4,6 +4,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -182,6 +183,42 @@ RunFrame readFrame(const Field& f, size_t num_objects) {
   return r;
 }
 
+RunPerception readPerception(const Field& f, size_t num_objects) {
+  RunPerception p;
+  const Field camera = f["camera"];
+  p.camera.position = camera["position"].numbers<3>();
+  p.camera.look_at = camera["look_at"].numbers<3>();
+  p.camera.fovy_deg = camera["fovy"].number();
+  p.camera.width = camera["width"].integer();
+  p.camera.height = camera["height"].integer();
+  for (const auto& [field, v] : {std::pair{camera["width"], p.camera.width}, std::pair{camera["height"], p.camera.height}})
+    if (v < kMinCameraPixels || v > kMaxCameraPixels)
+      field.fail(fmt::format("expected {} to {} pixels, got {}", kMinCameraPixels, kMaxCameraPixels, v));
+  if (!(p.camera.fovy_deg > 1 && p.camera.fovy_deg < 170)) camera["fovy"].fail("expected 1 to 170 degrees");
+  const Field sizes = f["object_sizes"];
+  for (const Field& s : sizes.elements()) {
+    p.object_sizes.push_back(s.numbers<3>());
+    for (double v : p.object_sizes.back())
+      if (!(v > 0)) s.fail("expected positive sizes");
+  }
+  if (p.object_sizes.size() != num_objects)
+    sizes.fail(fmt::format("expected {} sizes (one per scene object), got {}", num_objects, p.object_sizes.size()));
+  for (const Field& o : f["observations"].elements()) {
+    RunObservation r;
+    r.cycle = o["cycle"].integer();
+    r.time = o["t"].number();
+    r.robot = o["robot"].numbers<panda::kDof>();
+    const Field detected = o["detected"];
+    for (const Field& d : detected.elements()) r.detected.push_back(d.boolean());
+    if (r.detected.size() != num_objects)
+      detected.fail(fmt::format("expected {} entries (one per scene object), got {}", num_objects, r.detected.size()));
+    r.observed = o["observed"].poses(num_objects);
+    r.truth = o["true"].poses(num_objects);
+    p.observations.push_back(std::move(r));
+  }
+  return p;
+}
+
 // The scene comes first: the object count it gives is checked in every state of the file.
 Scene readScene(const Field& f) {
   try {
@@ -231,6 +268,7 @@ RunFile parseRunFile(const std::string& json_text, const std::string& source_nam
   r.final_objects = root["final_state"]["objects"].poses(n);
   for (const Field& c : root["cycles"].elements()) r.cycles.push_back(readCycle(c));
   for (const Field& f : root["trajectory"].elements()) r.trajectory.push_back(readFrame(f, n));
+  if (root.has("perception")) r.perception = readPerception(root["perception"], n);
   return r;
 }
 

@@ -56,6 +56,22 @@ struct RunCycle {
   std::optional<ForestSnapshot> forest;  // present when the run recorded forests
 };
 
+// One observation of a run perceived by camera (the run file's perception.observations[k]).
+struct RunObservation {
+  int cycle = -1;  // the cycle whose execution it followed; -1: the first observation
+  double time = 0;
+  panda::Joints robot{};
+  std::vector<bool> detected;
+  std::vector<Pose2> observed, truth;
+};
+
+// The run file's "perception" block, present for --perception camera.
+struct RunPerception {
+  CameraSpec camera;
+  std::vector<std::array<double, 3>> object_sizes;  // in the executor's world
+  std::vector<RunObservation> observations;
+};
+
 struct RunFile {
   std::string source;  // the file name errors were reported against
   bool success = false;
@@ -69,6 +85,7 @@ struct RunFile {
   std::vector<Pose2> final_objects;                 // final_state.objects
   std::vector<RunCycle> cycles;
   std::vector<RunFrame> trajectory;
+  std::optional<RunPerception> perception;
 };
 
 // Parses the text of a run file; `source_name` starts every error message. Throws RunFileError.

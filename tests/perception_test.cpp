@@ -1,0 +1,146 @@
+// The camera and AprilTag perception (perception/, execution/camera_executor.h): rendered headless
+// on Mesa's software rasterizer, so these run on machines with no GPU and no display.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "fixtures.h"
+#include "kdrrf/execution/run_json.h"
+#include "kdrrf/execution/simulated_run.h"
+#include "kdrrf/perception/camera_perception.h"
+#include "kdrrf/perception/tag_image.h"
+#include "kdrrf/planners/planner_registry.h"
+
+namespace kdrrf {
+namespace {
+
+using testing::cube;
+
+// Objects spread over the table's middle at yaws all around the circle (the tag has no symmetry,
+// so every yaw must come back as it is), the arm near its base, out of the camera's way.
+Scene tagScene() {
+  return testing::smallScene("sorting", {cube("a", 0.5, -0.2, 0.0), cube("b", 0.62, 0.0, 2.5), cube("c", 0.7, 0.25, -1.2),
+                                         cube("d", 0.45, 0.18, -2.9), cube("e", 0.8, -0.15, 0.7)});
+}
+
+State initialState(const Scene& s) {
+  World world(s);
+  return world.initialState();
+}
+
+TEST(Perception, TagImageIsLibapriltagsCode) {
+  const Image tag = tagImage(3, 4);
+  ASSERT_EQ(tag.width, 40);
+  // The quiet zone is white, the border inside it black.
+  EXPECT_EQ(tag.pixels[0], 255);
+  EXPECT_EQ(tag.row(6)[3 * 6], 0);
+  EXPECT_THROW(tagImage(kTagFamilyCodes, 4), std::invalid_argument);
+}
+
+// Independent ground truth: the poses the scene put the objects at.
+TEST(Perception, TagsAtKnownPosesAreRecovered) {
+  const Scene s = tagScene();
+  CameraPerception camera(s, s);
+  const State truth = initialState(s);
+  PerceptionFrame frame;
+  const State seen = camera.observe(truth, &frame);
+  ASSERT_EQ(frame.objects.size(), s.objects.size());
+  for (size_t i = 0; i < s.objects.size(); ++i) {
+    SCOPED_TRACE(s.objects[i].id);
+    const ObjectSighting& o = frame.objects[i];
+    EXPECT_TRUE(o.detected);
+    EXPECT_FALSE(o.stale);
+    EXPECT_FALSE(o.occluded);
+    const Pose2 p = seen.object(static_cast<int>(i));
+    // Stated tolerance (docs/perception.md): 1 mm and 0.5 degree on an unoccluded 4 cm tag
+    // (measured here: at most 0.05 mm and 0.25 degree).
+    EXPECT_NEAR(p.x, s.objects[i].pose.x, 0.001);
+    EXPECT_NEAR(p.y, s.objects[i].pose.y, 0.001);
+    EXPECT_LT(std::abs(wrapAngle(p.yaw - s.objects[i].pose.yaw)), 0.5 * kPi / 180);
+  }
+  // The arm's joints are proprioception: exact.
+  EXPECT_EQ(seen.robot(), truth.robot());
+}
+
+// The hand hovers over object b, which has moved since it was last seen: b must be reported
+// missed and stale at its last observed pose, not at some wrong pose, and the others still seen.
+TEST(Perception, ObjectUnderTheHandIsMissedAndStale) {
+  Scene s = tagScene();
+  s.robot.push_height = 0.08;  // the tool above the 5 cm cubes
+  CameraPerception camera(s, s);
+  World world(s);
+  MjDataPtr d = world.makeData();
+  State truth = world.initialState();
+  PerceptionFrame first;
+  const State before = camera.observe(truth, &first);
+  ASSERT_TRUE(first.objects[1].detected);
+
+  const Pose2 moved{0.64, 0.01, 2.6};
+  truth.setObject(1, moved);
+  truth.setRobot(testing::armAt(world, d.get(), {moved.x, moved.y, moved.yaw + kPi / 2}));
+  PerceptionFrame second;
+  const State after = camera.observe(truth, &second);
+  const ObjectSighting& b = second.objects[1];
+  EXPECT_FALSE(b.detected);
+  EXPECT_TRUE(b.stale);
+  EXPECT_TRUE(b.occluded);
+  const Pose2 kept = after.object(1), last = before.object(1);
+  EXPECT_EQ(kept.x, last.x);
+  EXPECT_EQ(kept.y, last.y);
+  EXPECT_EQ(kept.yaw, last.yaw);
+  for (size_t i : {0u, 2u, 3u, 4u}) EXPECT_TRUE(second.objects[i].detected) << s.objects[i].id;
+}
+
+TEST(Perception, SameStateGivesTheSameImageAndDetections) {
+  const Scene s = tagScene();
+  const State truth = initialState(s);
+  CameraPerception one(s, s), two(s, s);
+  const Image a = one.render(truth), b = two.render(truth), c = one.render(truth);
+  EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_EQ(a.pixels, c.pixels);
+  const std::vector<TagDetection> da = one.detect(a), db = two.detect(b);
+  ASSERT_EQ(da.size(), db.size());
+  for (size_t k = 0; k < da.size(); ++k) {
+    EXPECT_EQ(da[k].id, db[k].id);
+    EXPECT_EQ(da[k].centre, db[k].centre);
+    EXPECT_EQ(da[k].rotation, db[k].rotation);
+    EXPECT_EQ(da[k].translation, db[k].translation);
+  }
+}
+
+// A closed-loop run with --perception camera twice: the same observations, outcome and figures.
+TEST(Perception, CameraRunIsDeterministic) {
+  const Scene s = testing::relocatingScene();
+  SimulatedRunSpec spec;
+  spec.perception = Perception::Camera;
+  spec.run.budget_s = 3;
+  const ParamSet params = plannerParams("kdrrf", s.task.type);
+  const RunResult r1 = runSimulated(s, params, spec), r2 = runSimulated(s, params, spec);
+  ASSERT_TRUE(r1.perception && r2.perception);
+  ASSERT_GE(r1.perception->frames.size(), 2u);
+  ASSERT_EQ(r1.perception->frames.size(), r2.perception->frames.size());
+  for (size_t k = 0; k < r1.perception->frames.size(); ++k) {
+    const PerceptionFrame &a = r1.perception->frames[k], &b = r2.perception->frames[k];
+    EXPECT_EQ(a.cycle, b.cycle);
+    for (size_t i = 0; i < a.objects.size(); ++i) {
+      EXPECT_EQ(a.objects[i].detected, b.objects[i].detected);
+      EXPECT_EQ(a.objects[i].observed.x, b.objects[i].observed.x);
+      EXPECT_EQ(a.objects[i].observed.y, b.objects[i].observed.y);
+      EXPECT_EQ(a.objects[i].observed.yaw, b.objects[i].observed.yaw);
+    }
+  }
+  EXPECT_EQ(toString(r1.outcome), toString(r2.outcome));
+  EXPECT_EQ(r1.num_actions, r2.num_actions);
+  // The run file's block: the first observation precedes cycle 0.
+  const nlohmann::json j = toJson(r1);
+  ASSERT_TRUE(j.contains("perception"));
+  EXPECT_EQ(j["perception"]["observations"][0]["cycle"], -1);
+  EXPECT_EQ(j["perception"]["stats"]["observations"], r1.perception->frames.size());
+  // A Gaussian run's file has no perception block.
+  spec.perception = Perception::Gaussian;
+  spec.run.budget_s = 1;
+  EXPECT_FALSE(toJson(runSimulated(s, params, spec)).contains("perception"));
+}
+
+}  // namespace
+}  // namespace kdrrf
