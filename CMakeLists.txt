@@ -108,7 +108,13 @@ if(KDRRF_BUILD_TESTS)
     target_compile_options(${name} PRIVATE -Wall -Wextra)
     target_compile_definitions(${name} PRIVATE KDRRF_BINARY="$<TARGET_FILE:kdrrf>" KDRRF_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     add_dependencies(${name} kdrrf)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    # perception_test renders with Mesa (EGL, llvmpipe): label "gl", so that scripts/sanitize.sh can
+    # leave it out (see there).
+    if(name STREQUAL "perception_test")
+      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS gl)
+    else()
+      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    endif()
   endforeach()
 
   # The replay page in a real browser: Debian's Chromium, headless, driven by playwright-core.

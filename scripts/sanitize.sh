@@ -21,5 +21,9 @@ cmake --build "$build" -j"$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=0"
 export LSAN_OPTIONS="suppressions=$root/scripts/lsan-suppressions.txt:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-ctest --test-dir "$build" -j"$(nproc)" --output-on-failure "$@"
+# -LE gl: the tests that render through Mesa (EGL on llvmpipe, perception_test) are left out. They
+# have not been checked under ASan/LSan yet: Mesa and LLVM's JIT keep process-lifetime allocations
+# (the EGL display is never terminated, by design: perception/headless_gl.h) that LSan would need
+# suppressions for, and those must be measured, not guessed. The Release suite runs them.
+ctest --test-dir "$build" -j"$(nproc)" --output-on-failure -LE gl "$@"
 echo "sanitize.sh: ASan + UBSan suite passed in $(( $(date +%s) - start )) s"
