@@ -20,6 +20,11 @@ find_package(Threads REQUIRED)
 # cairo (viz/): one drawing code path for SVG and PNG pictures of runs.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# perception/ (--perception camera): EGL for a headless GL context on Mesa's software renderer,
+# libpng for the tag textures and camera pictures, libapriltag for detection and tag pose.
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 
 # The robot MJCF lives in models/ as a file users can read; it is compiled into the library so
 # that the binary needs no data directory at run time.
@@ -74,7 +79,8 @@ add_library(kdrrf_core STATIC ${KDRRF_SOURCES} ${CMAKE_BINARY_DIR}/generated/pan
 target_include_directories(kdrrf_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(kdrrf_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
 target_link_libraries(kdrrf_core PUBLIC mujoco::mujoco ${OMPL_LIBRARIES} Eigen3::Eigen yaml-cpp
-                      nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::CAIRO)
+                      nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::CAIRO
+                      PkgConfig::EGL PkgConfig::LIBPNG PkgConfig::APRILTAG)
 target_compile_options(kdrrf_core PRIVATE -Wall -Wextra)
 # The Python module (python/) links kdrrf_core into a shared object.
 set_target_properties(kdrrf_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -121,7 +127,13 @@ if(KDRRF_BUILD_TESTS)
     target_compile_options(${name} PRIVATE -Wall -Wextra)
     target_compile_definitions(${name} PRIVATE KDRRF_BINARY="$<TARGET_FILE:kdrrf>" KDRRF_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     add_dependencies(${name} kdrrf)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    # perception_test renders with Mesa (EGL, llvmpipe): label "gl", so that scripts/sanitize.sh can
+    # leave it out (see there).
+    if(name STREQUAL "perception_test")
+      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS gl)
+    else()
+      gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    endif()
   endforeach()
 
   # The replay page in a real browser: Debian's Chromium, headless, driven by playwright-core.

@@ -66,6 +66,7 @@ nlohmann::json Trial::settings() const {
                        {"perturbation", toJson(perturbation)}};
   // Only when not the default, so that the fingerprints of simple-executor trials are unchanged.
   if (executor != ExecutorKind::Simple) s["executor"] = toString(executor);
+  if (perception != "gaussian") s["perception"] = perception;
   return s;
 }
 
@@ -140,6 +141,7 @@ std::vector<Trial> planTrials(const Suite& suite, const TrialRequest& request) {
         trial.params = params[k];
         trial.perturbation = suite.perturbation;
         trial.executor = request.executor;
+        trial.perception = request.perception;
         out.push_back(std::move(trial));
       }
     }

@@ -27,6 +27,7 @@ struct Trial {
   ParamSet params;               // the planner's parameters with the suite's and the user's overrides
   ExecutorPerturbation perturbation;
   ExecutorKind executor = ExecutorKind::Simple;  // a full-executor trial's key and row end in "@full"
+  std::string perception = "gaussian";  // how the executor observes (execution/simulated_run.h)
 
   // "suite/task/L/seed-S" with L the variant's name, else the planner's.
   std::string key() const;
@@ -52,6 +53,7 @@ struct TrialRequest {
   std::uint64_t first_seed = 1;
   std::vector<std::string> params;    // name=value, applied after the suite's
   ExecutorKind executor = ExecutorKind::Simple;
+  std::string perception = "gaussian";  // gaussian | camera
 };
 
 // The trials in a fixed order: task (suite order), then trial index, then planner (request

@@ -28,6 +28,7 @@
 #include "kdrrf/cli/commands.h"
 #include "kdrrf/cli/output_check.h"
 #include "kdrrf/cli/stop_signals.h"
+#include "kdrrf/execution/simulated_run.h"
 #include "kdrrf/model/atomic_file.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/task_registry.h"
@@ -207,6 +208,9 @@ void addRunCommand(CLI::App& bench) {
                   "simple (the planner's model, perturbed) or full (free boxes under gravity, a torque-limited "
                   "arm with a collision reflex); full trials are keyed and reported as <planner>@full")
       ->check(CLI::IsMember({"simple", "full"}))
+  run->add_option("--perception", args->request.perception,
+                  "how the executor observes objects: gaussian (the suite's noise) or camera (AprilTags)")
+      ->check(CLI::IsMember(perceptionNames()))
       ->capture_default_str();
   run->add_option("--runs-dir", args->runs_dir, "also write each trial's full run JSON (with trajectory) here");
   run->add_flag("--dry-run", args->dry_run, "print how many trials would run, run none");

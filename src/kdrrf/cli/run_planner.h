@@ -21,6 +21,7 @@ struct PlanOptions {
   std::vector<std::string> params;  // name=value
   ExecutorPerturbation perturbation;
   std::string executor = "simple";  // simple | full (execution/simulated_run.h)
+  std::string perception = "gaussian";  // execution/simulated_run.h
   int threads = 1;
   const std::atomic<bool>* cancel = nullptr;
 };

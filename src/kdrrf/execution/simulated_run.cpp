@@ -4,11 +4,25 @@
 #include <memory>
 #include <stdexcept>
 
+#include "kdrrf/execution/camera_executor.h"
 #include "kdrrf/execution/full_executor.h"
 #include "kdrrf/tasks/start_configuration.h"
 #include "kdrrf/tasks/task_registry.h"
 
 namespace kdrrf {
+
+const char* toString(Perception p) { return p == Perception::Camera ? "camera" : "gaussian"; }
+
+Perception parsePerception(const std::string& name) {
+  if (name == "gaussian") return Perception::Gaussian;
+  if (name == "camera") return Perception::Camera;
+  throw std::invalid_argument("unknown perception '" + name + "' (gaussian or camera)");
+}
+
+const std::vector<std::string>& perceptionNames() {
+  static const std::vector<std::string> names = {"gaussian", "camera"};
+  return names;
+}
 
 const char* toString(ExecutorKind k) { return k == ExecutorKind::Full ? "full" : "simple"; }
 
@@ -37,18 +51,37 @@ RunResult runAssembled(const Scene& given, const ParamSet& params, std::uint64_t
 }  // namespace
 
 RunResult runSimulated(const Scene& scene, const ParamSet& params, const SimulatedRunSpec& spec) {
+  if (spec.executor == ExecutorKind::Full && spec.perception == Perception::Camera)
+    throw std::invalid_argument("perception camera: works with the simple executor only (the camera looks at its "
+                                "world's true state); use --executor simple or --perception gaussian");
   std::unique_ptr<Executor> executor;
+  CameraExecutor* camera = nullptr;
   const auto make = [&](const Scene& s, const World& world, const ForestPlanner& planner) -> Executor& {
     // The executor's Gamma has the planner's bounds: the robot executes what was planned.
-    if (spec.executor == ExecutorKind::Full)
+    if (spec.executor == ExecutorKind::Full) {
       executor = std::make_unique<FullExecutor>(s, world.initialState(), planner.transition().params(),
                                                 spec.perturbation, spec.executor_seed);
-    else
-      executor = std::make_unique<SimulatedExecutor>(s, world.initialState(), planner.transition().params(),
-                                                     spec.perturbation, spec.executor_seed);
+    } else {
+      auto simple = std::make_unique<SimulatedExecutor>(s, world.initialState(), planner.transition().params(),
+                                                        spec.perturbation, spec.executor_seed);
+      if (spec.perception == Perception::Camera) {
+        auto wrapped = std::make_unique<CameraExecutor>(std::move(simple), s);
+        camera = wrapped.get();
+        executor = std::move(wrapped);
+      } else {
+        executor = std::move(simple);
+      }
+    }
     return *executor;
   };
-  return runAssembled(scene, params, spec.planner_seed, spec.threads, make, spec.run);
+  RunResult result = runAssembled(scene, params, spec.planner_seed, spec.threads, make, spec.run);
+  if (camera) {
+    PerceptionRun& p = result.perception.emplace();
+    p.camera = camera->perception().world().camera();
+    for (const ObjectSpec& o : camera->inner().world().scene().objects) p.object_sizes.push_back({o.size_x, o.size_y, o.size_z});
+    p.frames = camera->perceptionFrames();
+  }
+  return result;
 }
 
 RunResult runOnExecutor(const Scene& scene, const ParamSet& params, std::uint64_t planner_seed, int threads,

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
@@ -16,12 +17,20 @@ enum class ExecutorKind { Simple, Full };
 const char* toString(ExecutorKind k);
 // "simple" or "full"; throws std::invalid_argument naming the value otherwise.
 ExecutorKind parseExecutorKind(const std::string& name);
+// How the executor observes objects: exact poses plus the perturbation's Gaussian noise (the
+// default, as before), or a camera and AprilTags (execution/camera_executor.h).
+enum class Perception { Gaussian, Camera };
+const char* toString(Perception p);
+// "gaussian" | "camera"; throws std::invalid_argument otherwise.
+Perception parsePerception(const std::string& name);
+const std::vector<std::string>& perceptionNames();
 
 struct SimulatedRunSpec {
   ExecutorKind executor = ExecutorKind::Simple;
   std::uint64_t planner_seed = 0;
   std::uint64_t executor_seed = 1;
   ExecutorPerturbation perturbation;
+  Perception perception = Perception::Gaussian;
   RunOptions run;
   int threads = 1;  // of the planner (the run is the same for every count)
 };

@@ -25,6 +25,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <mujoco/mujoco.h>
@@ -70,6 +71,9 @@ MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name);
 MjDataPtr makeDataFor(const mjModel* m);
 // The id of the named element; throws MujocoError when the model has none.
 int requireId(const mjModel* m, mjtObj type, const std::string& name);
+// The same with more in-memory files the MJCF refers to by name (a texture's PNG, say): name -> bytes.
+MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name,
+                            const std::vector<std::pair<std::string, std::string>>& files);
 
 // What went wrong in the steps since d's warnings were last cleared, "" when nothing: a full contact
 // or constraint buffer (MuJoCo 2.2.2 only warns and drops contacts; a dropped contact is a wrong
