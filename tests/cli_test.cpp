@@ -43,15 +43,19 @@ class Cli : public ::testing::Test {
 };
 
 // The top-level keys docs/run-format.md documents: the first column of its table, where a cell
-// may name several (`planner`, `task`, ...).
-std::set<std::string> documentedRunKeys() {
+// may name several (`planner`, `task`, ...). With `optional`, only the keys whose row says they
+// are written "only with" some option; without, only the others.
+std::set<std::string> documentedRunKeys(bool optional = false) {
   const std::string doc = readText(KDRRF_SOURCE_DIR "/docs/run-format.md");
   std::set<std::string> keys;
   std::istringstream in(doc);
-  const std::regex name("`([a-z_]+)`");
+  const std::regex name("`([a-z_0-9]+)`");
   for (std::string line; std::getline(in, line);) {
     if (line.rfind("| `", 0) != 0) continue;
-    const std::string cell = line.substr(1, line.find('|', 1) - 1);
+    const size_t end_of_cell = line.find('|', 1);
+    const bool only_with = line.find("| only with", end_of_cell) == end_of_cell;
+    if (only_with != optional) continue;
+    const std::string cell = line.substr(1, end_of_cell - 1);
     for (std::sregex_iterator it(cell.begin(), cell.end(), name), end; it != end; ++it) keys.insert((*it)[1]);
   }
   return keys;
@@ -66,6 +70,8 @@ TEST_F(Cli, PlanWritesTheDocumentedRunFile) {
   std::set<std::string> present;
   for (const auto& [key, value] : run.items()) present.insert(key);
   EXPECT_EQ(present, documentedRunKeys());
+  // The keys written only with an option (`perception`: --perception camera) are documented too.
+  EXPECT_EQ(documentedRunKeys(true), std::set<std::string>{"perception"});
   EXPECT_EQ(run["format"], "kdrrf-run/1");
   EXPECT_EQ(run["outcome"], "goal") << r.output;
   EXPECT_EQ(run["success"], true);

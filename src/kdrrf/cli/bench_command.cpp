@@ -208,6 +208,7 @@ void addRunCommand(CLI::App& bench) {
                   "simple (the planner's model, perturbed) or full (free boxes under gravity, a torque-limited "
                   "arm with a collision reflex); full trials are keyed and reported as <planner>@full")
       ->check(CLI::IsMember({"simple", "full"}))
+      ->capture_default_str();
   run->add_option("--perception", args->request.perception,
                   "how the executor observes objects: gaussian (the suite's noise) or camera (AprilTags)")
       ->check(CLI::IsMember(perceptionNames()))

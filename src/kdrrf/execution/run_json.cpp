@@ -70,8 +70,6 @@ json toJson(const PerceptionRun& p) {
           {"observations", frames}};
 }
 
-namespace {
-
 json toJson(const CycleRecord& c) {
   json controls = json::array();
   for (const Twist2& v : c.controls) controls.push_back({v.vx, v.vy, v.omega});

@@ -55,6 +55,14 @@ struct MjcfOptions {
   // the model loader finds, tags[i] for object i; empty: no tags) and the square it covers, centred
   // on the object's top face (tag_squares[i], m). Tags are visual only: no mass, no contacts.
   std::vector<std::string> tags = {};
+  std::vector<double> tag_squares = {};
+  // A fixed camera named kPerceptionCamera.
+  std::optional<CameraSpec> camera = std::nullopt;
+};
+
+inline constexpr const char* kPerceptionCamera = "perception";
+// The height above the table top of the tag's printed face on an object `size_z` tall.
+double tagFaceHeight(double size_z);
 
 // The published Franka Emika Panda joint torque limits (Nm): 87 on joints 1-4, 12 on joints 5-7
 // ("Robot and interface specifications", Franka Control Interface documentation).
@@ -66,14 +74,6 @@ double fullPhysicsTimestep(const Scene& scene);
 int fullPhysicsSubsteps(const Scene& scene);
 // Height of object i's centre when it rests on the table top (z = 0).
 inline double restingHeight(const ObjectSpec& o) { return o.size_z / 2; }
-  std::vector<double> tag_squares = {};
-  // A fixed camera named kPerceptionCamera.
-  std::optional<CameraSpec> camera = std::nullopt;
-};
-
-inline constexpr const char* kPerceptionCamera = "perception";
-// The height above the table top of the tag's printed face on an object `size_z` tall.
-double tagFaceHeight(double size_z);
 
 // The full MJCF of the scene. Contact and constraint buffers are sized for the number of objects.
 std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options = {});
