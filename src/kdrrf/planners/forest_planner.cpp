@@ -323,9 +323,6 @@ ForestPlanner::RootAttempt ForestPlanner::attemptRoot(const State& current, cons
                                                       TransitPlanner& transit, mjData* d,
                                                       const TerminationCondition& stop) const {
   RootAttempt a;
-  const auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
   const int object = sampleIndex(root_probabilities_, rng);
   Pose2 pose = sampleToolPoseBehind(current.object(object), gradients_[object], settings_.roots, rng);
   pose.yaw = nearestEquivalentYaw(pose.yaw, tcp.yaw);
@@ -335,25 +332,29 @@ ForestPlanner::RootAttempt ForestPlanner::attemptRoot(const State& current, cons
   }
   PlanarIkOptions ik;
   ik.random_restarts = settings_.ik_restarts;
-  auto t0 = std::chrono::steady_clock::now();
-  const auto joints = solvePlanarIk(world_, d, pose, world_.scene().robot.push_height, current.robot(), rng, ik);
-  a.ik_s = since(t0);
+  std::optional<panda::Joints> joints;
+  {
+    const PhaseTimer timer(a.ik_s);
+    joints = solvePlanarIk(world_, d, pose, world_.scene().robot.push_height, current.robot(), rng, ik);
+  }
   if (!joints) {
     a.outcome = RootAttempt::Outcome::NoIk;
     return a;
   }
-  t0 = std::chrono::steady_clock::now();
-  transit.reseed(rng());
-  if (!transit.isFree(*joints)) {
-    a.outcome = RootAttempt::Outcome::Collision;
-  } else if (auto path = transit.plan(current.robot(), *joints, stop)) {
-    a.outcome = RootAttempt::Outcome::Found;
-    a.joints = *joints;
-    a.path = std::move(*path);
-  } else {
-    a.outcome = RootAttempt::Outcome::NoPath;
+  {
+    // Scoped, so that the time is in `a` before it is returned.
+    const PhaseTimer timer(a.transit_s);
+    transit.reseed(rng());
+    if (!transit.isFree(*joints)) {
+      a.outcome = RootAttempt::Outcome::Collision;
+    } else if (auto path = transit.plan(current.robot(), *joints, stop)) {
+      a.outcome = RootAttempt::Outcome::Found;
+      a.joints = *joints;
+      a.path = std::move(*path);
+    } else {
+      a.outcome = RootAttempt::Outcome::NoPath;
+    }
   }
-  a.transit_s = since(t0);
   return a;
 }
 
