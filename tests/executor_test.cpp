@@ -9,6 +9,7 @@
 #include "fixtures.h"
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
+#include "kdrrf/model/footprint.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/scene_generator.h"
 #include "kdrrf/tasks/task_registry.h"
@@ -72,6 +73,44 @@ TEST(SimulatedExecutor, PhysicsMismatchChangesTheOutcome) {
   const ObjectSpec& o = perturbed.world().scene().objects[0];
   EXPECT_NE(o.size_x, scene.objects[0].size_x);
   EXPECT_NEAR(o.size_x, scene.objects[0].size_x, 0.1 * scene.objects[0].size_x + 1e-12);
+}
+
+// A packed row (edge to edge, the last one against an obstacle) and one free cube: over many seeds
+// no perturbed box overlaps a neighbour or the obstacle at its start pose, the free cube keeps its
+// drawn size, a packed box never grows more than drawn and never shrinks less than drawn.
+TEST(SimulatedExecutor, PerturbedBoxesDoNotOverlapAtTheStart) {
+  Scene scene = smallScene("relocating", {cube("a", 0.5, -0.1), cube("b", 0.5, -0.05), cube("c", 0.5, 0.0),
+                                          cube("free", 0.7, 0.3)});
+  ObstacleSpec wall;
+  wall.id = "wall";
+  wall.pose = {0.5, 0.05, 0.0};
+  scene.obstacles.push_back(wall);
+  ExecutorPerturbation p;
+  p.size_spread = 0.05;
+  int grew_free = 0, held_back = 0;
+  for (std::uint64_t seed = 1; seed <= 200; ++seed) {
+    Rng rng(seed), draws(seed);
+    const Scene s = perturbScene(scene, p, rng);
+    for (size_t i = 0; i < s.objects.size(); ++i) {
+      const double drawn = uniform(draws, 0.95, 1.05), got = s.objects[i].size_x / scene.objects[i].size_x;
+      EXPECT_NEAR(s.objects[i].size_y / scene.objects[i].size_y, got, 1e-12);
+      EXPECT_NEAR(s.objects[i].size_z / scene.objects[i].size_z, got, 1e-12);
+      if (s.objects[i].id == "free" || drawn <= 1.0) {
+        EXPECT_DOUBLE_EQ(got, drawn) << "seed " << seed << " object " << i;
+        grew_free += s.objects[i].id == "free" && drawn > 1.0;
+      } else {
+        EXPECT_LE(got, drawn + 1e-12);
+        EXPECT_GE(got, 1.0);
+        held_back += got < drawn;
+      }
+      for (size_t j = i + 1; j < s.objects.size(); ++j)
+        EXPECT_FALSE(overlaps(footprint(s.objects[i]), footprint(s.objects[j])))
+            << "seed " << seed << ": " << s.objects[i].id << " overlaps " << s.objects[j].id;
+      EXPECT_FALSE(overlaps(footprint(s.objects[i]), footprint(wall))) << "seed " << seed << ": " << s.objects[i].id;
+    }
+  }
+  EXPECT_GT(grew_free, 50);   // the free cube grows as drawn about half the time
+  EXPECT_GT(held_back, 100);  // packed boxes that drew growth were held back
 }
 
 // Kicks every 0.2 s: against the same execution without them, nothing moves undisturbed, and the

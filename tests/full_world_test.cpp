@@ -14,6 +14,7 @@
 #include "kdrrf/model/scene_io.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/planners/termination.h"
+#include "kdrrf/tasks/scene_generator.h"
 
 namespace kdrrf {
 namespace {
@@ -56,6 +57,78 @@ TEST(FullWorld, BoxesRestAndTheArmHoldsItsPose) {
   EXPECT_EQ(std::string(exec.kind()), "full");
   ASSERT_FALSE(exec.trajectory().empty());
   EXPECT_EQ(exec.trajectory().back().objects_3d.size(), 2u);
+}
+
+// Twenty boxes of the real set-up, perturbed as the real suite perturbs them, at rest under a
+// holding arm for 0.6 s: none moves or tilts. With the table top as a box, MuJoCo 2.2.2's box-box
+// collider gave this scene's object 0 contacts 0.47-0.82 m deep and threw it up at 3 m/s within
+// the first step (the comment in model/mjcf_builder.cpp).
+TEST(FullWorld, PerturbedBoxesRestOnTheTableTop) {
+  GeneratorOptions real;
+  real.setup = "real";
+  const Scene scene = generateScene("relocating", 1, real);
+  ExecutorPerturbation p;
+  p.friction_spread = 0.3, p.mass_spread = 0.3, p.size_spread = 0.05;
+  World world(scene);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    FullExecutor exec(scene, world.initialState(), {}, p, seed);
+    const State start = *exec.groundTruth();
+    for (int k = 0; k < 3; ++k) ASSERT_TRUE(exec.execute({{0.0, 0.0, 0.0}}, 0.2).ok);
+    const State end = *exec.groundTruth();
+    for (int i = 0; i < world.numObjects(); ++i) {
+      EXPECT_LT(std::hypot(end.object(i).x - start.object(i).x, end.object(i).y - start.object(i).y), 2e-4)
+          << "seed " << seed << " object " << i;
+      EXPECT_LT(exec.world().objectTilt(exec.data(), i), 0.01) << "seed " << seed << " object " << i;
+    }
+    EXPECT_EQ(exec.lost(), "") << "seed " << seed;
+  }
+}
+
+TEST(FullWorld, ATiltIsATipOnlyOnceItLasts) {
+  TipWatch watch(2);
+  EXPECT_EQ(watch.update({0}, 0.00), -1);
+  EXPECT_EQ(watch.update({0, 1}, 0.20), -1);
+  EXPECT_EQ(watch.update({1}, 0.21), -1);  // object 0 rocked back: its clock restarts
+  EXPECT_EQ(watch.update({0, 1}, 0.44), -1);
+  EXPECT_EQ(watch.update({0, 1}, 0.45), 1);  // object 1 has been tilted since 0.20
+  EXPECT_EQ(watch.update({0}, 0.50), -1);
+  EXPECT_EQ(watch.update({0}, 0.69), 0);   // since 0.44
+}
+
+// A 5 cm cube released on one edge: tilted 40 deg (its centre of mass inside the edge) it falls back
+// flat and is not lost, although it spends some time past kTipAngle; tilted 55 deg it falls over.
+TEST(FullWorld, ABoxRockingBackIsNotTippedOneFallingOverIs) {
+  const Scene scene = smallScene("relocating", {cube("rock", 0.75, 0.35)});
+  FullWorld world(scene);
+  World planner(scene);
+  for (const double tilt : {40.0, 55.0}) {
+    MjDataPtr d = world.makeData();
+    world.loadState(planner.initialState(), d.get());
+    const mjModel* m = world.model();
+    const double th = tilt * kPi / 180, a = 0.05;
+    mjtNum* q = d->qpos + world.objectQpos(0);
+    q[2] = a / 2 * (std::cos(th) + std::sin(th)) + 1e-4;  // its lowest edge just above the table
+    q[3] = std::cos(th / 2), q[4] = std::sin(th / 2), q[5] = 0, q[6] = 0;
+    TipWatch watch(1);
+    int tipped = -1;
+    double max_tilt = 0, time = 0;
+    for (int k = 0; k < 750 && tipped < 0; ++k) {  // 1.5 s
+      mj_step1(m, d.get());
+      for (int j = 0; j < panda::kDof; ++j) d->ctrl[j] = d->qfrc_bias[world.armDofs()[j]];  // the arm holds
+      mj_step2(m, d.get());
+      time += m->opt.timestep;
+      const FullStepCheck c = world.checkStep(d.get());
+      max_tilt = std::max(max_tilt, world.objectTilt(d.get(), 0));
+      tipped = watch.update(c.tilted, time);
+    }
+    if (tilt < 45) {
+      EXPECT_GT(max_tilt, FullWorld::kTipAngle);  // it was past the angle ...
+      EXPECT_EQ(tipped, -1);                      // ... but not for long
+      EXPECT_LT(world.objectTilt(d.get(), 0), 0.05);
+    } else {
+      EXPECT_EQ(tipped, 0) << "max tilt " << max_tilt;
+    }
+  }
 }
 
 // With every perturbation off, the planar push moves the box as the planner's model predicts, to

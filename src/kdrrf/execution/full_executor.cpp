@@ -11,7 +11,7 @@ namespace kdrrf {
 
 FullExecutor::FullExecutor(const Scene& scene, const State& initial, TransitionParams projection,
                            ExecutorPerturbation perturbation, std::uint64_t seed, double record_period)
-    : rng_(seed), perturbation_(perturbation), projection_(projection), record_period_(record_period) {
+    : rng_(seed), tips_(scene.objects.size()), perturbation_(perturbation), projection_(projection), record_period_(record_period) {
   // The same draws, in the same order, as SimulatedExecutor's: one seed perturbs both alike.
   world_ = std::make_unique<FullWorld>(perturbScene(scene, perturbation_, rng_));
   data_ = world_->makeData();
@@ -95,6 +95,10 @@ FullExecutor::StepOutcome FullExecutor::step(const std::function<std::string()>&
     out.stop = reference();
     if (!out.stop.empty()) return out;
   }
+  for (int j = 0; j < panda::kDof; ++j) {
+    const double lo = panda::kJointLower[j] + kReferenceLimitMargin, hi = panda::kJointUpper[j] - kReferenceLimitMargin;
+    if (q_ref_[j] < lo || q_ref_[j] > hi) q_ref_[j] = std::clamp(q_ref_[j], lo, hi), qd_ref_[j] = 0;  // it waits there
+  }
   const JointVector q = armQ(), qd = armQd();
   const JointVector accel = kBandwidth * kBandwidth * (q_ref_ - q) + 2 * kBandwidth * (qd_ref_ - qd);
   // M a with a zero outside the arm's dofs: its arm entries are M_arm accel (one sparse product).
@@ -133,7 +137,10 @@ FullExecutor::StepOutcome FullExecutor::step(const std::function<std::string()>&
                              reflex_.force);
   out.reflex = !out.stop.empty();
 
-  const FullStepCheck c = world_->checkStep(d);
+  FullStepCheck c = world_->checkStep(d);
+  for (const int i : c.off_table) world_->releaseFromTable(i);
+  const int tipped = tips_.update(c.tilted, time_);
+  if (c.object_lost < 0 && tipped >= 0) c.object_lost = tipped, c.lost = world_->describeTip(d, tipped);
   if (c.object_lost >= 0) {
     if (lost_.empty()) lost_ = c.lost;
     out.stop = c.lost, out.reflex = false;

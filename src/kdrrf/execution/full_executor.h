@@ -57,6 +57,12 @@ class FullExecutor : public Executor {
   // that heavy and light joints track alike and path corners do not overshoot. At the start pose
   // it gives joint 1 a stiffness of the order of libfranka's joint impedance example (600 Nm/rad).
   static constexpr double kBandwidth = 30;
+  // The servo's reference stays this far inside the joint limits (rad, ours), as the Franka's
+  // controller refuses commands past them, and waits there: a transit planned along a limit then
+  // cannot carry the arm over it. A critically damped servo whose reference stops dead at speed v
+  // overshoots by v / (e kBandwidth): at half the fastest joint's limit (2.61 rad/s) 0.016 rad,
+  // inside this margin. The arm's true limits are still checked at every step.
+  static constexpr double kReferenceLimitMargin = 0.02;
 
  private:
   // What a step did: "" when nothing stopped it, else why; `reflex` when the reflex did.
@@ -77,6 +83,7 @@ class FullExecutor : public Executor {
   JointVector armQd() const;
 
   Rng rng_;
+  TipWatch tips_;  // which tilts are tips
   ExecutorPerturbation perturbation_;
   TransitionParams projection_;
   ReflexThresholds reflex_;

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "kdrrf/model/footprint.h"
 #include "kdrrf/world/kinematics.h"
 
 namespace kdrrf {
@@ -20,11 +21,41 @@ const char* toString(TrajectoryFrame::Phase p) {
 Scene perturbScene(const Scene& scene, const ExecutorPerturbation& p, Rng& rng) {
   Scene s = scene;
   const auto factor = [&rng](double spread) { return spread > 0 ? uniform(rng, 1 - spread, 1 + spread) : 1.0; };
-  for (ObjectSpec& o : s.objects) {
+  std::vector<double> size(s.objects.size(), 1.0);
+  for (size_t i = 0; i < s.objects.size(); ++i) {
+    ObjectSpec& o = s.objects[i];
     o.friction *= factor(p.friction_spread);
     o.mass *= factor(p.mass_spread);
-    const double size = factor(p.size_spread);
-    o.size_x *= size, o.size_y *= size, o.size_z *= size;
+    size[i] = factor(p.size_spread);
+  }
+  // Real boxes do not interpenetrate: a grown box that would overlap a neighbour or an obstacle at
+  // its start pose (a packed scene) grows less. Each such pair halves the larger growth until they
+  // clear; the draws are unchanged, and boxes no larger than drawn in the scene (factor <= 1) never
+  // overlap, as the scene's own footprints do not (scene validation).
+  const auto grown = [&](size_t i) {
+    ObjectSpec o = scene.objects[i];
+    o.size_x *= size[i], o.size_y *= size[i];
+    return footprint(o);
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t i = 0; i < size.size(); ++i) {
+      if (size[i] <= 1.0) continue;
+      bool clear = true;
+      for (size_t j = 0; j < size.size() && clear; ++j)
+        if (j != i && overlaps(grown(i), grown(j)) && size[i] >= size[j]) clear = false;
+      for (const ObstacleSpec& w : scene.obstacles)
+        if (clear && overlaps(grown(i), footprint(w))) clear = false;
+      if (!clear) {
+        // Below 1e-6 of growth the footprint is the scene's own (within kFootprintTolerance).
+        size[i] = size[i] - 1.0 < 1e-6 ? 1.0 : 1.0 + (size[i] - 1.0) / 2;
+        changed = true;
+      }
+    }
+  }
+  for (size_t i = 0; i < size.size(); ++i) {
+    ObjectSpec& o = s.objects[i];
+    o.size_x *= size[i], o.size_y *= size[i], o.size_z *= size[i];
   }
   return s;
 }

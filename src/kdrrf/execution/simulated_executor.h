@@ -38,7 +38,8 @@ struct ExecutorPerturbation {
   }
 };
 
-// The scene with each object's friction, mass and size drawn as the perturbation says.
+// The scene with each object's friction, mass and size drawn as the perturbation says. A box whose
+// drawn growth would make it overlap a neighbour or an obstacle at its start pose grows less.
 Scene perturbScene(const Scene& scene, const ExecutorPerturbation& p, Rng& rng);
 // Perception: Gaussian noise on each object's observed position and yaw, drawn from rng.
 void addObservationNoise(State& q, const ExecutorPerturbation& p, Rng& rng);

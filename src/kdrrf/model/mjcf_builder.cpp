@@ -133,8 +133,18 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
       "    <geom name=\"table\" type=\"box\" pos=\"{:.17g} {:.17g} -0.025\" size=\"{:.17g} {:.17g} 0.025\" "
       "rgba=\"0.76 0.62 0.45 1\" contype=\"{}\" conaffinity=\"0\"/>\n",
       t.center_x, t.center_y, t.size_x / 2, t.size_y / 2, kBitTable);
-  // In the full world the table carries the objects through explicit contact pairs (below), each
-  // with that object's own table friction; its contype/conaffinity keep only the robot.
+  // In the full world the table's top carries the objects through explicit contact pairs (below),
+  // each with that object's own table friction; the slab's contype/conaffinity keep only the robot.
+  // The top is a plane, not the slab: MuJoCo 2.2.2's box-box collider returns phantom contacts, as
+  // deep as the slab is wide (0.5-0.8 m), for a box resting face down on it, and their forces throw
+  // the box into the air at the first step (mujoco issue 3476 describes the same collider fault).
+  // Plane-box contacts have no such fault. A plane has no edge: FullWorld::releaseFromTable drops
+  // an object's pair once it has left the table top, so that it falls past the edge.
+  if (full)
+    xml += fmt::format(
+        "    <geom name=\"{}\" type=\"plane\" pos=\"{:.17g} {:.17g} 0\" size=\"{:.17g} {:.17g} 0.01\" "
+        "rgba=\"0 0 0 0\" contype=\"0\" conaffinity=\"0\"/>\n",
+        kTableTopGeom, t.center_x, t.center_y, t.size_x / 2, t.size_y / 2);
 
   // Goal regions: markers only, they collide with nothing.
   for (size_t g = 0; g < scene.goal_regions.size(); ++g) {
@@ -208,8 +218,8 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
   for (int i = 0; full && i < n; ++i) {
     const ObjectSpec& o = scene.objects[i];
     xml += fmt::format(
-        "    <pair geom1=\"table\" geom2=\"obj{}_geom\" condim=\"3\" friction=\"{:.17g} {:.17g} 0.005 0.0001 0.0001\"/>\n", i,
-        o.friction, o.friction);
+        "    <pair geom1=\"{}\" geom2=\"obj{}_geom\" condim=\"3\" friction=\"{:.17g} {:.17g} 0.005 0.0001 0.0001\"/>\n",
+        kTableTopGeom, i, o.friction, o.friction);
   }
   xml += "  </contact>\n";
   if (full) {

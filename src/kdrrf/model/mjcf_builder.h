@@ -66,6 +66,9 @@ double tagFaceHeight(double size_z);
 
 // The published Franka Emika Panda joint torque limits (Nm): 87 on joints 1-4, 12 on joints 5-7
 // ("Robot and interface specifications", Franka Control Interface documentation).
+// The full world's table top: an invisible plane at z = 0 that the objects' table pairs use.
+inline constexpr const char* kTableTopGeom = "table_top";
+
 inline constexpr double kPandaTorqueLimit[7] = {87, 87, 87, 87, 12, 12, 12};
 // The full world's physics step: the planner's step split into equal parts of at most 2 ms (MuJoCo's
 // recommendation for stiff resting contacts), so that every control duration, a multiple of the

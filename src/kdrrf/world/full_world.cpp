@@ -10,6 +10,21 @@
 
 namespace kdrrf {
 
+int TipWatch::update(const std::vector<int>& tilted, double time) {
+  int tipped = -1;
+  for (size_t i = 0, k = 0; i < since_.size(); ++i) {
+    const bool now = k < tilted.size() && tilted[k] == static_cast<int>(i);
+    if (!now) {
+      since_[i] = -1;
+      continue;
+    }
+    ++k;
+    if (since_[i] < 0) since_[i] = time;
+    if (tipped < 0 && time - since_[i] >= FullWorld::kTipHoldS - 1e-9) tipped = static_cast<int>(i);
+  }
+  return tipped;
+}
+
 FullWorld::FullWorld(Scene scene) : scene_(std::move(scene)) {
   installMujocoHandlers();
   mjcf_ = buildSceneMjcf(scene_, {.full_physics = true});
@@ -29,6 +44,12 @@ FullWorld::FullWorld(Scene scene) : scene_(std::move(scene)) {
     object_qpos_.push_back(m->jnt_qposadr[jnt]);
     object_dof_.push_back(m->jnt_dofadr[jnt]);
     object_body_.push_back(requireId(m, mjOBJ_BODY, objectBodyName(i)));
+    const int geom = m->body_geomadr[object_body_.back()];
+    int pair = -1;
+    for (int p = 0; p < m->npair && pair < 0; ++p)
+      if (m->pair_geom2[p] == geom && m->geom_type[m->pair_geom1[p]] == mjGEOM_PLANE) pair = p;
+    if (pair < 0) throw MujocoError(fmt::format("object {} has no table-top contact pair", i));
+    table_pair_.push_back(pair);
   }
   role_.assign(m->ngeom, Role::Other);
   const int robot_root = requireId(m, mjOBJ_BODY, "robot_base");
@@ -94,6 +115,12 @@ double FullWorld::objectTilt(const mjData* d, int i) const {
   return std::acos(std::clamp(zz, -1.0, 1.0));
 }
 
+std::string FullWorld::describeTip(const mjData* d, int i) const {
+  const mjtNum* p = d->qpos + object_qpos_[i];
+  return fmt::format("object {} '{}' tipped over ({:.0f} deg) at ({:.3f}, {:.3f})", i, scene_.objects[i].id,
+                     objectTilt(d, i) * 180 / kPi, p[0], p[1]);
+}
+
 FullStepCheck FullWorld::checkStep(const mjData* d) const {
   FullStepCheck c;
   for (int k = 0; k < d->ncon; ++k) {
@@ -112,19 +139,24 @@ FullStepCheck FullWorld::checkStep(const mjData* d) const {
     if (qj < panda::kJointLower[j] || qj > panda::kJointUpper[j]) c.validity = Validity::JointLimit;
   }
   const TableSpec& t = scene_.table;
-  for (int i = 0; i < numObjects() && c.object_lost < 0; ++i) {
+  for (int i = 0; i < numObjects(); ++i) {
     const mjtNum* p = d->qpos + object_qpos_[i];
     const bool on_top = std::abs(p[0] - t.center_x) <= t.size_x / 2 && std::abs(p[1] - t.center_y) <= t.size_y / 2;
     const double drop = restingHeight(scene_.objects[i]) - p[2];
-    const double tilt = objectTilt(d, i);
-    const std::string name = fmt::format("object {} '{}'", i, scene_.objects[i].id);
-    if (!on_top || drop > kFallDepth)
-      c.lost = fmt::format("{} left the table at ({:.3f}, {:.3f}, {:.3f})", name, p[0], p[1], p[2]);
-    else if (tilt > kTipAngle)
-      c.lost = fmt::format("{} tipped over ({:.0f} deg) at ({:.3f}, {:.3f})", name, tilt * 180 / kPi, p[0], p[1]);
-    if (!c.lost.empty()) c.object_lost = i;
+    if ((!on_top || drop > kFallDepth) && c.object_lost < 0) {
+      c.object_lost = i;
+      c.lost = fmt::format("object {} '{}' left the table at ({:.3f}, {:.3f}, {:.3f})", i, scene_.objects[i].id, p[0],
+                           p[1], p[2]);
+    }
+    if (!on_top) c.off_table.push_back(i);
+    if (objectTilt(d, i) > kTipAngle) c.tilted.push_back(i);
   }
   return c;
+}
+
+void FullWorld::releaseFromTable(int i) {
+  // A contact is made where the distance is below the pair's margin; none is below -1 km.
+  model_.get()->pair_margin[table_pair_.at(i)] = -1e3;
 }
 
 Eigen::Vector3d FullWorld::armContactForce(const mjData* d) const {

@@ -20,8 +20,22 @@ using Pose3 = std::array<double, 7>;
 struct FullStepCheck {
   Validity validity = Validity::Valid;  // robot contacts (self, table, obstacle) and joint limits
   bool robot_touches_object = false;
-  int object_lost = -1;                 // an object that left the table or tipped over, or -1
+  int object_lost = -1;                 // an object that left the table, or -1
   std::string lost;                     // how, naming it
+  std::vector<int> tilted;              // objects tilted more than kTipAngle now (a tip, or a rock)
+  std::vector<int> off_table;           // objects whose centre is past the table top's edge
+};
+
+// Which tilt is a tip: an object tilted past FullWorld::kTipAngle for kTipHoldS without a break.
+class TipWatch {
+ public:
+  explicit TipWatch(int num_objects) : since_(num_objects, -1.0) {}
+  // The tilted objects of the step that ended at `time` (ascending, as FullStepCheck::tilted);
+  // the first object whose tilt has lasted long enough, or -1.
+  int update(const std::vector<int>& tilted, double time);
+
+ private:
+  std::vector<double> since_;  // per object: when its present tilt began, or -1
 };
 
 class FullWorld {
@@ -52,11 +66,19 @@ class FullWorld {
   double objectTilt(const mjData* d, int i) const;
 
   // After a step: the contacts it found (robot against itself, the table or an obstacle), joint
-  // limits, and objects that fell (centre off the table top or kFallDepth below its resting
-  // height) or tipped (tilted more than kTipAngle).
+  // limits, objects that fell (centre off the table top or kFallDepth below its resting height),
+  // and objects tilted more than kTipAngle. A tilt is a tip only once it has lasted kTipHoldS (the
+  // executor judges that): a box that rocks past the angle and falls back has not tipped.
   FullStepCheck checkStep(const mjData* d) const;
   static constexpr double kFallDepth = 0.02;  // m
   static constexpr double kTipAngle = 0.5;    // rad (29 deg): past it a pushed box does not right itself
+  std::string describeTip(const mjData* d, int i) const;  // "object i 'id' tipped over (deg) at (x, y)"
+  static constexpr double kTipHoldS = 0.25;   // s: a 5 cm box rocking back on its edge is down within it
+
+  // Object i no longer rests on the table top (its centre has left it): its table contact is
+  // dropped so that it falls past the edge (the top is an unbounded plane, mjcf_builder.cpp says
+  // why). Idempotent; it changes this world's model, which only its executor uses.
+  void releaseFromTable(int i);
 
   // The contact force on the arm's geoms (world frame, summed over contacts, N) in d's contacts.
   Eigen::Vector3d armContactForce(const mjData* d) const;
@@ -69,7 +91,7 @@ class FullWorld {
   MjModelPtr model_;
   int tcp_site_ = -1;
   ArmIndices arm_qpos_{}, arm_dof_{};
-  std::vector<int> object_qpos_, object_dof_, object_body_;
+  std::vector<int> object_qpos_, object_dof_, object_body_, table_pair_;
   std::vector<Role> role_;
 };
 
