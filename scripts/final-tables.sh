@@ -20,7 +20,7 @@ if [[ -n "$(git status --porcelain --untracked-files=no)" ]]; then
   exit 1
 fi
 head=$(git describe --always --dirty --abbrev=10)  # as cmake/git_commit.cmake names the build
-commits() { cat "$out"/*.jsonl 2>/dev/null | grep -o '"kdrrf_commit":"[^"]*"' | sort -u | cut -d'"' -f4; }
+commits() { cat "$out"/*.jsonl 2>/dev/null | grep -o '"kdrrf_commit":"[^"]*"' | sort -u | cut -d'"' -f4 || true; }
 check() {
   local seen
   seen=$(commits | tr '\n' ' ')
