@@ -140,9 +140,13 @@ if(KDRRF_BUILD_TESTS)
   find_program(CHROMIUM_EXECUTABLE chromium REQUIRED)
   add_test(NAME Viewer.BrowserReplay
            COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_SOURCE_DIR}/tests/viewer/viewer.test.mjs)
-  set_tests_properties(Viewer.BrowserReplay PROPERTIES
+  # The camera view (kdrrf view --camera) renders with Mesa: label "gl", as perception_test.
+  add_test(NAME Viewer.BrowserCameraReplay
+           COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_SOURCE_DIR}/tests/viewer/camera.test.mjs)
+  set_tests_properties(Viewer.BrowserReplay Viewer.BrowserCameraReplay PROPERTIES
     TIMEOUT 600
     ENVIRONMENT "KDRRF_BINARY=$<TARGET_FILE:kdrrf>;KDRRF_SOURCE_DIR=${CMAKE_SOURCE_DIR};KDRRF_BUILD_DIR=${CMAKE_BINARY_DIR};KDRRF_VIEWER_NODE_MODULES=${KDRRF_VIEWER_NODE_MODULES};KDRRF_CHROMIUM=${CHROMIUM_EXECUTABLE}")
+  set_tests_properties(Viewer.BrowserCameraReplay PROPERTIES LABELS gl)
 endif()
 
 # libFuzzer harnesses (fuzz/, scripts/fuzz.sh): with Debian's clang, the whole build instrumented

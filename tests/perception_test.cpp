@@ -1,5 +1,6 @@
 // The camera and AprilTag perception (perception/, execution/camera_executor.h): rendered headless
 // on Mesa's software rasterizer, so these run on machines with no GPU and no display.
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -10,6 +11,8 @@
 #include "kdrrf/perception/camera_perception.h"
 #include "kdrrf/perception/tag_image.h"
 #include "kdrrf/planners/planner_registry.h"
+#include "kdrrf/viz/run_file.h"
+#include "kdrrf/viz/viewer_page.h"
 
 namespace kdrrf {
 namespace {
@@ -140,6 +143,48 @@ TEST(Perception, CameraRunIsDeterministic) {
   spec.perception = Perception::Gaussian;
   spec.run.budget_s = 1;
   EXPECT_FALSE(toJson(runSimulated(s, params, spec)).contains("perception"));
+}
+
+// kdrrf view --camera: one picture per observation, scaled to the width asked for, as PNG in
+// base64; a run perceived with Gaussian noise has no pictures to give, and says why.
+TEST(Perception, ReplayPageCarriesTheCameraPictures) {
+  const Scene s = testing::relocatingScene();
+  SimulatedRunSpec spec;
+  spec.perception = Perception::Camera;
+  spec.run.budget_s = 3;
+  const ParamSet params = plannerParams("kdrrf", s.task.type);
+  const viz::RunFile run = viz::parseRunFile(toJson(runSimulated(s, params, spec)).dump(), "camera-run.json");
+  ASSERT_TRUE(run.perception);
+  const nlohmann::json plain = viz::viewerData(run);
+  EXPECT_TRUE(plain["camera"].is_null());
+  const nlohmann::json data = viz::viewerData(run, {.camera = true, .camera_width = 200});
+  const nlohmann::json& camera = data["camera"];
+  EXPECT_EQ(camera["width"], 200);
+  EXPECT_EQ(camera["height"], std::lround(200.0 * run.perception->camera.height / run.perception->camera.width));
+  ASSERT_EQ(camera["views"].size(), run.perception->observations.size());
+  double last_t = -1;
+  for (size_t k = 0; k < camera["views"].size(); ++k) {
+    const nlohmann::json& v = camera["views"][k];
+    const viz::RunObservation& o = run.perception->observations[k];
+    EXPECT_EQ(v["cycle"], o.cycle);
+    EXPECT_GE(v["t"].get<double>(), last_t);  // in time order, as the page looks them up
+    last_t = v["t"].get<double>();
+    EXPECT_EQ(v["of"], s.objects.size());
+    EXPECT_EQ(v["detected"], std::count(o.detected.begin(), o.detected.end(), true));
+    EXPECT_EQ(v["png"].get<std::string>().rfind("iVBORw0KGgo", 0), 0u);  // base64 of the PNG signature
+  }
+  EXPECT_EQ(camera["views"][0]["cycle"], -1);
+
+  SimulatedRunSpec gaussian;
+  gaussian.run.budget_s = 1;
+  const viz::RunFile plain_run = viz::parseRunFile(toJson(runSimulated(s, params, gaussian)).dump(), "noise-run.json");
+  try {
+    viz::viewerData(plain_run, {.camera = true});
+    ADD_FAILURE() << "no error for --camera on a run without camera";
+  } catch (const viz::RunFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("noise-run.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--perception camera"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "kdrrf/model/random.h"
+#include "kdrrf/viz/base64.h"
 #include "kdrrf/viz/viewer_bundle.h"
 #include "kdrrf/world/world.h"
 
@@ -201,6 +202,19 @@ TEST(ViewerPage, EmbeddedBundleIsTheBuiltOne) {
   text << in.rdbuf();
   EXPECT_GT(text.str().size(), 100000u);
   EXPECT_EQ(std::string(viewerBundle()), text.str());
+}
+
+// RFC 4648's test vectors (section 10), bytes above 127, and the PNG signature the page embeds.
+TEST(Base64, EncodesTheRfcVectors) {
+  EXPECT_EQ(viz::base64Encode(""), "");
+  EXPECT_EQ(viz::base64Encode("f"), "Zg==");
+  EXPECT_EQ(viz::base64Encode("fo"), "Zm8=");
+  EXPECT_EQ(viz::base64Encode("foo"), "Zm9v");
+  EXPECT_EQ(viz::base64Encode("foob"), "Zm9vYg==");
+  EXPECT_EQ(viz::base64Encode("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(viz::base64Encode("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(viz::base64Encode(std::string("\x00\xff\xfe", 3)), "AP/+");
+  EXPECT_EQ(viz::base64Encode("\x89PNG\r\n\x1a\n"), "iVBORw0KGgo=");
 }
 
 }  // namespace

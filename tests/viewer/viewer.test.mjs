@@ -10,38 +10,10 @@ import assert from 'node:assert/strict';
 import { execFileSync, spawn } from 'node:child_process';
 import fs from 'node:fs';
 import http from 'node:http';
-import { createRequire } from 'node:module';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
 
-function required(name) {
-  const value = process.env[name];
-  if (!value) throw new Error(`${name} is not set: run this test through ctest (Viewer.BrowserReplay)`);
-  return value;
-}
-
-const kdrrf = required('KDRRF_BINARY');
-const sourceDir = required('KDRRF_SOURCE_DIR');
-const buildDir = required('KDRRF_BUILD_DIR');
-const nodeModules = required('KDRRF_VIEWER_NODE_MODULES');
-const chromiumPath = process.env.KDRRF_CHROMIUM || '/usr/bin/chromium';
-// playwright-core is installed in the build tree by the build's `npm ci` (viewer/package-lock.json).
-const { chromium } = createRequire(path.join(nodeModules, 'index.js'))('playwright-core');
-
-// Without the background-networking flags Chromium waits on a network that is not there; WebGL
-// runs on SwiftShader, Chromium's software renderer, as there is no GPU.
-const kChromiumArgs = [
-  '--headless',
-  '--no-sandbox',
-  '--disable-gpu',
-  '--disable-quic',
-  '--no-first-run',
-  '--disable-background-networking',
-  '--disable-component-update',
-  '--disable-sync',
-  '--use-angle=swiftshader',
-  '--enable-unsafe-swiftshader',
-];
+import { buildDir, kdrrf, launchBrowser, openPage as openIn, scrubTo, sourceDir, text } from './browser.mjs';
 
 const workDir = path.join(buildDir, 'viewer-test');
 const runPath = path.join(workDir, 'run.json');
@@ -57,25 +29,14 @@ before(async () => {
   process.stdout.write(execFileSync(kdrrf, plan, { encoding: 'utf8', timeout: 300_000 }));
   run = JSON.parse(fs.readFileSync(runPath, 'utf8'));
   process.stdout.write(execFileSync(kdrrf, ['view', runPath, '-o', pagePath], { encoding: 'utf8', timeout: 60_000 }));
-  browser = await chromium.launch({ executablePath: chromiumPath, args: kChromiumArgs, timeout: 60_000 });
+  browser = await launchBrowser();
 });
 
 after(async () => {
   if (browser) await browser.close();
 });
 
-// A page that records its console errors and uncaught exceptions.
-async function openPage(url) {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  const errors = [];
-  page.on('console', (m) => {
-    if (m.type() === 'error') errors.push(`console: ${m.text()}`);
-  });
-  page.on('pageerror', (e) => errors.push(`page error: ${e.message}`));
-  await page.goto(url);
-  await page.waitForSelector('body[data-ready="true"]', { timeout: 60_000 });
-  return { page, errors };
-}
+const openPage = (url) => openIn(browser, url);
 
 // The WebGL canvas as drawn: distinct colours (5 bits per channel), how many pixels are the
 // target's yellow, and a checksum to tell two pictures apart.
@@ -106,19 +67,6 @@ function canvasStats(page) {
     window.kdrrfTestPixels = px;
     return { w, h, distinct: colours.size, yellow, changed, checksum };
   });
-}
-
-const text = (page, id) => page.$eval(`#${id}`, (e) => e.textContent);
-
-async function scrubTo(page, k) {
-  await page.$eval(
-    '#scrubber',
-    (e, value) => {
-      e.value = String(value);
-      e.dispatchEvent(new Event('input', { bubbles: true }));
-    },
-    k,
-  );
 }
 
 function assertTcpMatches(tcp, where) {

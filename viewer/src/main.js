@@ -56,7 +56,7 @@ function start() {
   // arm and objects are interpolated between frames.
   const joints = new Float64Array(run.numJoints);
   const poses = new Float64Array(run.numObjects * 3);
-  const state = { time: 0, frame: 0, playing: false, speed: 1, forest: false };
+  const state = { time: 0, frame: 0, playing: false, speed: 1, forest: false, camera: !!data.camera, view: -1 };
   let needsRender = true;
   let lastTick = null;
 
@@ -77,6 +77,7 @@ function start() {
       ui.heuristic.textContent = formatHeuristic(labels.heuristic);
       updateForest(labels.cycle);
     }
+    updateCamera();
     ui.scrubber.value = String(k);
     document.body.dataset.frame = String(k);
     needsRender = true;
@@ -87,6 +88,33 @@ function start() {
     if (!forest.available()) ui.forestInfo.textContent = 'no forest recorded';
     else if (!state.forest) ui.forestInfo.textContent = '';
     else ui.forestInfo.textContent = nodes > 0 ? `cycle ${cycle}: ${nodes} nodes` : `cycle ${cycle}: no forest`;
+  }
+
+  // The picture of the last observation at or before the clock (observations follow a cycle's
+  // execution; the first one is the start).
+  function updateCamera() {
+    if (!data.camera) return;
+    const views = data.camera.views;
+    let k = -1;
+    while (k + 1 < views.length && views[k + 1].t <= state.time + 1e-9) k += 1;
+    if (k === state.view) return;
+    state.view = k;
+    if (k < 0) {
+      ui.cameraImage.removeAttribute('src');
+      ui.cameraCaption.textContent = 'no observation yet';
+    } else {
+      const v = views[k];
+      ui.cameraImage.src = `data:image/png;base64,${v.png}`;
+      const when = v.cycle < 0 ? 'start' : `after cycle ${v.cycle}`;
+      ui.cameraCaption.textContent = `camera, ${when} (t = ${formatTime(v.t)}): ${v.detected} of ${v.of} tags`;
+    }
+    document.body.dataset.cameraView = String(k);
+  }
+
+  function setCamera(on) {
+    state.camera = on && !!data.camera;
+    if (ui.camera) ui.camera.setAttribute('aria-pressed', String(state.camera));
+    document.body.dataset.camera = state.camera ? 'on' : 'off';
   }
 
   function setForest(on) {
@@ -116,6 +144,7 @@ function start() {
   });
   ui.forest.disabled = !forest.available();
   ui.forest.addEventListener('click', () => setForest(!state.forest));
+  if (ui.camera) ui.camera.addEventListener('click', () => setCamera(!state.camera));
   window.addEventListener('keydown', (e) => {
     if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
     if (e.key === ' ' && e.target instanceof HTMLButtonElement) return;  // the button clicks itself
@@ -124,6 +153,8 @@ function start() {
       e.preventDefault();
     } else if (e.key === 'f') {
       setForest(!state.forest);
+    } else if (e.key === 'c') {
+      setCamera(!state.camera);
     } else if (e.key === 'ArrowRight' || e.key === 'ArrowLeft') {
       setPlaying(false);
       const k = Math.min(Math.max(state.frame + (e.key === 'ArrowRight' ? 1 : -1), 0), run.count - 1);
@@ -161,6 +192,7 @@ function start() {
     }
   });
 
+  setCamera(state.camera);
   setForest(false);
   showTime(0);
 
@@ -180,6 +212,8 @@ function start() {
     render: () => renderer.render(scene, camera),
     // What the forest overlay draws now (forest_overlay.js, drawn()).
     forestDrawn: () => forest.drawn(),
+    // The camera picture shown: its index in data.camera.views (-1: none) and the observation's cycle.
+    cameraView: () => (data.camera && state.view >= 0 ? { index: state.view, cycle: data.camera.views[state.view].cycle } : null),
   };
 }
 

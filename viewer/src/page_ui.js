@@ -93,17 +93,41 @@ export function buildPage(data) {
     text: 'Forest',
   });
   const forestInfo = el('span', { id: 'forest-info' });
-  const controls = el(
-    'div',
-    { id: 'controls', class: 'panel' },
-    play,
-    scrubber,
-    el('label', {}, 'Speed', speed),
-    forest,
-    forestInfo,
-  );
+  const controlItems = [play, scrubber, el('label', {}, 'Speed', speed), forest, forestInfo];
+  // The camera's view of the latest observation (kdrrf view --camera), with a toggle (key c).
+  let camera = null;
+  let cameraImage = null;
+  let cameraCaption = null;
+  if (data.camera) {
+    camera = el('button', {
+      id: 'camera-toggle',
+      type: 'button',
+      'aria-pressed': 'true',
+      title: "Show the camera's view of the latest observation (c)",
+      text: 'Camera',
+    });
+    controlItems.push(camera);
+    cameraImage = el('img', {
+      id: 'camera-image',
+      alt: 'The camera view of the latest observation',
+      width: String(data.camera.width),
+      height: String(data.camera.height),
+    });
+    cameraCaption = el('p', { id: 'camera-caption', text: '\u2013' });
+  }
+  const controls = el('div', { id: 'controls', class: 'panel' }, ...controlItems);
   document.body.append(view, info, readout, controls);
+  let cameraPanel = null;
+  if (data.camera) {
+    cameraPanel = el('figure', { id: 'camera', class: 'panel' }, cameraImage, cameraCaption);
+    cameraPanel.style.width = `${data.camera.width}px`;
+    document.body.append(cameraPanel);
+  }
   return {
+    camera,
+    cameraPanel,
+    cameraImage,
+    cameraCaption,
     view,
     play,
     scrubber,

@@ -1,6 +1,8 @@
 #include "kdrrf/viz/camera_picture.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -28,7 +30,8 @@ Eigen::Vector2d project(const TaggedWorld& w, const PinholeIntrinsics& k, const 
 
 }  // namespace
 
-CameraPictureResult writeCameraPicture(const RunFile& run, int cycle, const std::string& png_path) {
+CameraPicture renderCameraPicture(const RunFile& run, int cycle, double scale) {
+  if (!(scale > 0 && scale <= 1)) throw std::invalid_argument(fmt::format("camera picture scale {} is not in (0, 1]", scale));
   const RunObservation& obs = findObservation(run, cycle);
   // The planner's scene with the run's camera, and the executor's with its objects' sizes.
   Scene nominal = run.scene;
@@ -46,7 +49,8 @@ CameraPictureResult writeCameraPicture(const RunFile& run, int cycle, const std:
   CameraPerception camera(world_scene, nominal);
   const Image image = camera.render(truth);
   const std::vector<TagDetection> tags = camera.detect(image);
-  CameraPictureResult result;
+  CameraPicture picture;
+  CameraPictureResult& result = picture.result;
   result.detected = static_cast<int>(tags.size());
   std::vector<bool> seen(static_cast<size_t>(n), false);
   for (const TagDetection& t : tags) seen[t.id] = true;
@@ -57,6 +61,7 @@ CameraPictureResult writeCameraPicture(const RunFile& run, int cycle, const std:
   const PinholeIntrinsics& k = camera.intrinsics();
   const Font font{std::max(11.0, image.height / 48.0), true};
   const auto draw = [&](Canvas& canvas) {
+    canvas.scale(scale);
     canvas.imageRgb(image.width, image.height, image.pixels.data());
     for (const TagDetection& t : tags) {
       const std::vector<Eigen::Vector2d> quad(std::begin(t.corners), std::end(t.corners));
@@ -81,8 +86,16 @@ CameraPictureResult writeCameraPicture(const RunFile& run, int cycle, const std:
     canvas.rectPx({0, 0, canvas.textWidth(caption, font) + 16, font.size * 1.8}, Rgba::hex(0x000000, 0.6), std::nullopt);
     canvas.text({8, font.size * 1.3}, caption, font, Rgba::hex(0xffffff));
   };
-  writeFileAtomically(png_path, renderPng(image.width, image.height, draw));
-  return result;
+  picture.width = std::max(1, static_cast<int>(std::lround(image.width * scale)));
+  picture.height = std::max(1, static_cast<int>(std::lround(image.height * scale)));
+  picture.png = renderPng(picture.width, picture.height, draw);
+  return picture;
+}
+
+CameraPictureResult writeCameraPicture(const RunFile& run, int cycle, const std::string& png_path) {
+  CameraPicture picture = renderCameraPicture(run, cycle);
+  writeFileAtomically(png_path, picture.png);
+  return picture.result;
 }
 
 }  // namespace kdrrf::viz

@@ -16,9 +16,19 @@ struct CameraPictureResult {
   bool same_detections = false;  // the same objects as the run file's
 };
 
-// Writes the PNG of the observation that followed `cycle` (-1: the first) to `png_path`
-// atomically. Throws RunFileError for a run without a perception block or without that cycle,
-// PerceptionError when no headless GL is available.
+struct CameraPicture {
+  std::string png;        // the PNG file's bytes
+  int width = 0, height = 0;  // px, after scaling
+  CameraPictureResult result;
+};
+
+// The picture of the observation that followed `cycle` (-1: the first), rendered at the camera's
+// resolution and scaled by `scale` (in (0, 1]; detection always runs on the full image). Throws
+// RunFileError for a run without a perception block or without that cycle, PerceptionError when
+// no headless GL is available.
+CameraPicture renderCameraPicture(const RunFile& run, int cycle, double scale = 1.0);
+
+// renderCameraPicture at full size, written to `png_path` atomically.
 CameraPictureResult writeCameraPicture(const RunFile& run, int cycle, const std::string& png_path);
 
 }  // namespace kdrrf::viz

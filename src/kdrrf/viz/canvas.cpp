@@ -43,6 +43,8 @@ Canvas::Canvas(cairo_surface_t* surface) : cr_(cairo_create(surface)) {
 
 Canvas::~Canvas() { cairo_destroy(cr_); }
 
+void Canvas::scale(double factor) { cairo_scale(cr_, factor, factor); }
+
 void Canvas::pathPx(const std::vector<Eigen::Vector2d>& points, bool closed) {
   cairo_new_path(cr_);
   for (const Eigen::Vector2d& p : points) cairo_line_to(cr_, p.x(), p.y());

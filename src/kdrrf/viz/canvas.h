@@ -99,6 +99,10 @@ class Canvas {
             Align align = Align::Left);
   double textWidth(const std::string& utf8, const Font& font);
 
+  // Scales everything drawn after it (pixel and world shapes, images, text) by `factor`: a picture
+  // drawn at its full size into a smaller surface.
+  void scale(double factor);
+
   // Restricts drawing to a pixel rectangle until resetClip().
   void clip(const PixelRect& r);
   void resetClip();

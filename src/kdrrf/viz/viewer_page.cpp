@@ -1,5 +1,6 @@
 #include "kdrrf/viz/viewer_page.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -9,6 +10,8 @@
 #include <fmt/format.h>
 
 #include "kdrrf/tasks/task_registry.h"
+#include "kdrrf/viz/base64.h"
+#include "kdrrf/viz/camera_picture.h"
 #include "kdrrf/viz/viewer_bundle.h"
 #include "kdrrf/world/world.h"
 
@@ -177,6 +180,30 @@ json cyclesData(const RunFile& run) {
   return cycles;
 }
 
+// The camera's pictures, one per observation in time order: {"width", "height", "views": [{"cycle",
+// "t", "detected", "of", "png" (base64)}]}.
+json cameraData(const RunFile& run, const ViewerOptions& options) {
+  if (!run.perception)
+    throw RunFileError(run.source + ": --camera: the run was not perceived by camera (no 'perception' block; plan it "
+                                    "with --perception camera)");
+  if (options.camera_width < 16) throw std::invalid_argument(fmt::format("--camera-width {}: at least 16 px", options.camera_width));
+  const double scale = std::min(1.0, static_cast<double>(options.camera_width) / run.perception->camera.width);
+  json views = json::array();
+  int width = 0, height = 0;
+  for (const RunObservation& o : run.perception->observations) {
+    const CameraPicture picture = renderCameraPicture(run, o.cycle, scale);
+    width = picture.width, height = picture.height;
+    int detected = 0;
+    for (const bool d : o.detected) detected += d ? 1 : 0;
+    views.push_back({{"cycle", o.cycle},
+                     {"t", rounded(o.time, kStateStep)},
+                     {"detected", detected},
+                     {"of", o.detected.size()},
+                     {"png", base64Encode(picture.png)}});
+  }
+  return {{"width", width}, {"height", height}, {"views", views}};
+}
+
 // Text for an HTML element or attribute.
 std::string escapeHtml(std::string_view s) {
   std::string out;
@@ -210,7 +237,7 @@ std::vector<double> frameHeuristics(const RunFile& run) {
   return h;
 }
 
-json viewerData(const RunFile& run) {
+json viewerData(const RunFile& run, const ViewerOptions& options) {
   const World world(run.scene);
   json out = {{"format", "kdrrf-viewer/1"},
               {"run",
@@ -234,14 +261,15 @@ json viewerData(const RunFile& run) {
   out["robot"] = robotData(world);
   out["frames"] = framesData(run);
   out["cycles"] = cyclesData(run);
+  out["camera"] = options.camera ? cameraData(run, options) : json(nullptr);
   return out;
 }
 
-std::string viewerPage(const RunFile& run) {
+std::string viewerPage(const RunFile& run, const ViewerOptions& options) {
   // In a <script> element the text ends at the first "</script": JSON has '<' only inside strings,
   // where \u003c reads the same.
   std::string data;
-  for (const char c : viewerData(run).dump()) {
+  for (const char c : viewerData(run, options).dump()) {
     if (c == '<') {
       data += "\\u003c";
     } else {

@@ -22,10 +22,21 @@ namespace kdrrf::viz {
 // the run's heuristic_start. NaN where the file holds null.
 std::vector<double> frameHeuristics(const RunFile& run);
 
-// The description of the run the page's script reads (format "kdrrf-viewer/1").
-nlohmann::json viewerData(const RunFile& run);
+struct ViewerOptions {
+  // The camera's view of each observation of a run perceived by camera (--perception camera), as
+  // `kdrrf render --camera-cycle` draws it (detections outlined, missed tags marked stale), shown
+  // beside the 3-D view. Re-rendered from the run file: it needs headless GL and about 0.2 s per
+  // observation.
+  bool camera = false;
+  int camera_width = 480;  // px of each embedded picture (scaled down from the camera's own)
+};
+
+// The description of the run the page's script reads (format "kdrrf-viewer/1"). With
+// options.camera, "camera" holds the pictures; otherwise it is null. Throws RunFileError when the
+// camera is asked for a run that was not perceived by camera.
+nlohmann::json viewerData(const RunFile& run, const ViewerOptions& options = {});
 
 // The whole page: the data and the script inlined.
-std::string viewerPage(const RunFile& run);
+std::string viewerPage(const RunFile& run, const ViewerOptions& options = {});
 
 }  // namespace kdrrf::viz

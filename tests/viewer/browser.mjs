@@ -1,0 +1,64 @@
+// What the browser tests of the replay page share (viewer.test.mjs, camera.test.mjs): the paths
+// CTest passes, headless Chromium (Debian's, driven by playwright-core), pages that record their
+// errors, and a few read-outs.
+import { createRequire } from 'node:module';
+import path from 'node:path';
+
+export function required(name) {
+  const value = process.env[name];
+  if (!value) throw new Error(`${name} is not set: run this test through ctest (Viewer.*)`);
+  return value;
+}
+
+export const kdrrf = required('KDRRF_BINARY');
+export const sourceDir = required('KDRRF_SOURCE_DIR');
+export const buildDir = required('KDRRF_BUILD_DIR');
+const nodeModules = required('KDRRF_VIEWER_NODE_MODULES');
+const chromiumPath = process.env.KDRRF_CHROMIUM || '/usr/bin/chromium';
+// playwright-core is installed in the build tree by the build's `npm ci` (viewer/package-lock.json).
+const { chromium } = createRequire(path.join(nodeModules, 'index.js'))('playwright-core');
+
+// Without the background-networking flags Chromium waits on a network that is not there; WebGL
+// runs on SwiftShader, Chromium's software renderer, as there is no GPU.
+const kChromiumArgs = [
+  '--headless',
+  '--no-sandbox',
+  '--disable-gpu',
+  '--disable-quic',
+  '--no-first-run',
+  '--disable-background-networking',
+  '--disable-component-update',
+  '--disable-sync',
+  '--use-angle=swiftshader',
+  '--enable-unsafe-swiftshader',
+];
+
+export function launchBrowser() {
+  return chromium.launch({ executablePath: chromiumPath, args: kChromiumArgs, timeout: 60_000 });
+}
+
+// A page that records its console errors and uncaught exceptions, once the replay has drawn.
+export async function openPage(browser, url) {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  const errors = [];
+  page.on('console', (m) => {
+    if (m.type() === 'error') errors.push(`console: ${m.text()}`);
+  });
+  page.on('pageerror', (e) => errors.push(`page error: ${e.message}`));
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 60_000 });
+  return { page, errors };
+}
+
+export const text = (page, id) => page.$eval(`#${id}`, (e) => e.textContent);
+
+export async function scrubTo(page, k) {
+  await page.$eval(
+    '#scrubber',
+    (e, value) => {
+      e.value = String(value);
+      e.dispatchEvent(new Event('input', { bubbles: true }));
+    },
+    k,
+  );
+}
