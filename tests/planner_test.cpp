@@ -2,6 +2,7 @@
 #include <cmath>
 #include <limits>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
@@ -274,6 +275,30 @@ TEST(Transit, WitnessIsCheckedCoarselyAndRefinedDensely) {
   }
   EXPECT_GE(straight, 1);
   EXPECT_GE(searched, 1);
+}
+
+// contact_penalty keeps, of an expansion's rollouts, one that touches less: over one forest grown
+// to S_max in a cluttered scene, the edges kept make fewer concurrent contacts on average.
+TEST(Planner, ContactPenaltyKeepsEdgesWithFewerContacts) {
+  const Scene scene = relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  const auto meanPairs = [&](double penalty) {
+    ParamSet p = plannerParams("kdrrf", "relocating");
+    p.set("progress", "1000");  // no progress ends the cycle: the forest grows to S_max
+    p.set("max_forest_size", "60");
+    p.set("contact_penalty", fmt::format("{}", penalty));
+    ForestPlanner planner(world, *task, p, 5);
+    PlanningClock clock;
+    EXPECT_TRUE(planner.plan(world.initialState(), planningBudget(clock, 120)).has_value());
+    const CycleStats& st = planner.stats();
+    const int nodes = st.forest_size - static_cast<int>(st.tree_sizes.size());  // edges: non-root nodes
+    EXPECT_GT(nodes, 20);
+    return static_cast<double>(st.edge_contact_pairs) / std::max(nodes, 1);
+  };
+  const double plain = meanPairs(0), penalized = meanPairs(1000);
+  EXPECT_GT(plain, 0.0) << "no edge touched anything: the scene tests nothing";
+  EXPECT_LT(penalized, plain);
 }
 
 // The controls of an extracted segment, replayed from its root in the planner's model, give the

@@ -117,6 +117,53 @@ TEST(Transition, TwistThatTouchesNothingMovesNoObject) {
   }
 }
 
+// The concurrent contacts an edge makes: none in free space; the hand and a, then a and b, when a
+// pushed cube pushes the next.
+TEST(Transition, CountsTheConcurrentObjectContactsOfAnEdge) {
+  Scene s;
+  s.objects = {cube("a", 0.55, 0.0), cube("b", 0.62, 0.0), cube("far", 0.7, 0.35)};
+  World world(s);
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  const State q = stateWithArmAt(world, d.get(), {0.48, 0.0, kPi / 2});
+  const TransitionResult push = gamma(d.get(), q, {0.15, 0.0, 0.0}, 1.2);
+  ASSERT_TRUE(push.ok()) << push.reason;
+  EXPECT_GE(push.max_object_contact_pairs, 2);  // finger-a and a-b at once
+  EXPECT_LE(push.max_object_contact_pairs, 4);  // both fingers at most, not every contact point
+  EXPECT_GT(push.max_object_penetration, 0.0);
+  const TransitionResult free = gamma(d.get(), q, {-0.1, 0.0, 0.0}, 0.4);
+  ASSERT_TRUE(free.ok()) << free.reason;
+  EXPECT_EQ(free.max_object_contact_pairs, 0);
+  EXPECT_EQ(free.max_object_penetration, 0.0);
+}
+
+// A cube pushed against a wall: the planner's soft model squeezes it into the wall by millimetres;
+// with max_penetration set, the step that squeezes deeper is outside Q_valid.
+TEST(Transition, ThePenetrationBoundRefusesASqueeze) {
+  Scene s;
+  s.objects = {cube("a", 0.55, 0.0)};
+  ObstacleSpec wall;
+  wall.id = "wall";
+  wall.size_x = 0.04, wall.size_y = 0.4, wall.size_z = 0.15;
+  wall.pose = {0.6, 0.0, 0.0};  // its face 5 mm beyond the cube's
+  s.obstacles.push_back(wall);
+  World world(s);
+  MjDataPtr d = world.makeData();
+  const State q = stateWithArmAt(world, d.get(), {0.48, 0.0, kPi / 2});
+  const TransitionResult soft = TransitionFunction(world)(d.get(), q, {0.2, 0.0, 0.0}, 1.0);
+  ASSERT_GT(soft.max_object_penetration, 0.002) << soft.reason;  // squeezed (or stopped) past 2 mm
+  TransitionParams bounded;
+  bounded.max_penetration = 0.002;
+  const TransitionFunction gamma(world, bounded);
+  const TransitionResult r = gamma(d.get(), q, {0.2, 0.0, 0.0}, 1.0);
+  EXPECT_EQ(r.status, TransitionStatus::Invalid);
+  EXPECT_EQ(r.validity, Validity::Squeezed);
+  EXPECT_LT(r.steps, gamma.stepsFor(1.0));
+  EXPECT_LE(r.max_object_penetration, soft.max_object_penetration);
+  // A push that squeezes nothing is not refused.
+  EXPECT_TRUE(gamma(d.get(), q, {-0.1, 0.0, 0.0}, 0.4).ok());
+}
+
 TEST(Transition, SameInputsGiveBitIdenticalOutputs) {
   Scene s;
   s.objects = {cube("a", 0.55, 0.0), cube("b", 0.6, 0.06, 0.4)};

@@ -60,6 +60,12 @@ ParamSet forestPlannerParams() {
   p.declareReal("tool_near_object", 0.8, 0.0, 1.0, "probability that q_rand's tool is near its object");
   p.declareReal("yaw_weight", 0.05, 0.0, 10.0, "m/rad, weight of the tool yaw in the state distance");
   p.declareReal("object_weight", 1.0, 0.0, 100.0, "weight of object positions in the state distance");
+  p.declareReal("contact_penalty", 0.0, 0.0, 1000.0,
+                "contact-aware edges: metric units added per concurrent object contact pair when an expansion "
+                "picks its rollout (the paper's Sec. VI future work; ours, 0 = off)");
+  p.declareReal("max_penetration", 0.0, 0.0, 0.1,
+                "m, a step whose contact involving an object penetrates deeper is outside Q_valid, so the "
+                "planner avoids squeezing (ours, 0 = off)");
   p.declareBool("record_forest", false, "keep a per-cycle forest snapshot (node positions, edges) for pictures");
   return p;
 }
@@ -91,6 +97,7 @@ ForestSettings ForestSettings::from(const ParamSet& p) {
   s.tool_near_object = p.real("tool_near_object");
   s.record_forest = p.boolean("record_forest");
   s.natural_transit = p.choice("transit_execution") == "natural";
+  s.contact_penalty = p.real("contact_penalty");
   if (s.roots.min_distance > s.roots.max_distance)
     throw ParamError("parameter 'root_min_distance' must not exceed 'root_max_distance'");
   if (!s.goal_horizon && s.max_forest_size <= s.trees) throw ParamError("parameter 'max_forest_size' must exceed 'trees'");
@@ -139,6 +146,7 @@ TransitionParams transitionParams(const ForestSettings& s, const ParamSet& p) {
   t.max_linear_speed = s.max_linear_speed;
   t.max_angular_speed = s.max_angular_speed;
   t.min_manipulability = p.real("min_manipulability");
+  t.max_penetration = p.real("max_penetration");
   return t;
 }
 }  // namespace
@@ -428,7 +436,8 @@ bool ForestPlanner::expandForest() {
     stats_.max_contacts = std::max(stats_.max_contacts, r.max_contacts);
     stats_.max_constraint_rows = std::max(stats_.max_constraint_rows, r.max_constraint_rows);
     if (!r.ok()) continue;
-    const double dist = metric.distance(r.tcp, r.state, rand_tcp_, rand_state_);
+    double dist = metric.distance(r.tcp, r.state, rand_tcp_, rand_state_);
+    if (settings_.contact_penalty > 0) dist += settings_.contact_penalty * r.max_object_contact_pairs;
     if (dist < best_distance) best_distance = dist, best_control = controls_[c], best = std::move(r);
   }
   if (!best) {
@@ -437,6 +446,7 @@ bool ForestPlanner::expandForest() {
   }
   const double h = task_.heuristic(best->state, best->tcp);
   stats_.heuristic_best = std::min(stats_.heuristic_best, h);
+  stats_.edge_contact_pairs += best->max_object_contact_pairs;
   const PhaseTimer timer(stats_.phases.nearest_s);  // the insertion into the index
   forest_.addNode(near, std::move(best->state), best->tcp, best_control, h);
   return true;

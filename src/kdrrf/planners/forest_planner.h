@@ -45,6 +45,10 @@ struct ForestSettings {
   double object_sample_radius = 0.15, descent_bias = 0, tool_near_object = 0.8;
   bool record_forest = false;
   bool natural_transit = true;  // transit_execution = natural
+  // Contact-aware edges (the paper's future work, Sec. VI; ours, issue #13): the expansion keeps the
+  // rollout nearest q_rand after adding this many metric units per concurrent object contact pair
+  // of its edge (TransitionResult::max_object_contact_pairs). 0: off, the paper's choice.
+  double contact_penalty = 0;
 
   // Throws ParamError for combinations that no single range can refuse.
   static ForestSettings from(const ParamSet& params);
@@ -83,6 +87,9 @@ struct CycleStats {
   int chosen_tree = -1;
   size_t forest_bytes = 0;
   int max_contacts = 0, max_constraint_rows = 0;  // peak use of MuJoCo's buffers in the rollouts
+  // Summed over the nodes the expansions added: each edge's concurrent object contact pairs
+  // (TransitionResult::max_object_contact_pairs), what contact_penalty weighs.
+  long edge_contact_pairs = 0;
   PhaseTimes phases;
   // Forest snapshot for pictures (only when record_forest is on): tool x, y per node, parents.
   std::vector<std::array<float, 2>> node_xy;

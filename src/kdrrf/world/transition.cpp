@@ -122,6 +122,14 @@ void finishStep(const mjModel* m, mjData* d) {
 
 }  // namespace
 
+void TransitionFunction::noteObjectContacts(ContactSummary& contacts, TransitionResult& result) const {
+  result.max_object_contact_pairs = std::max(result.max_object_contact_pairs, contacts.object_contact_pairs);
+  result.max_object_penetration = std::max(result.max_object_penetration, contacts.deepest_object_penetration);
+  if (params_.max_penetration > 0 && contacts.validity == Validity::Valid &&
+      contacts.deepest_object_penetration > params_.max_penetration)
+    contacts.validity = Validity::Squeezed;
+}
+
 TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double duration,
                                              const StepObserver& observer) const {
   checkTwist(v);
@@ -171,8 +179,9 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     if (observer) observer(step, d);
 
     // The step collided the configuration it started from; positions are checked after the step.
-    const ContactSummary contacts = world_.summarizeStep(d);
+    ContactSummary contacts = world_.summarizeStep(d);
     for (int i : contacts.touched_objects) result.touched_objects.push_back(i);
+    noteObjectContacts(contacts, result);
     if (contacts.validity != Validity::Valid) {
       result.validity = contacts.validity;
       mujocoCall(d, "mj_kinematics", [&] { mj_kinematics(m, d); });
@@ -187,8 +196,9 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
   });
   if (std::string problem = simulationProblem(d); !problem.empty())
     return finish(TransitionStatus::SimulationFailed, std::move(problem));
-  const ContactSummary last = world_.summarizeContacts(d);
+  ContactSummary last = world_.summarizeContacts(d);
   for (int i : last.touched_objects) result.touched_objects.push_back(i);
+  noteObjectContacts(last, result);
   std::sort(result.touched_objects.begin(), result.touched_objects.end());
   result.touched_objects.erase(std::unique(result.touched_objects.begin(), result.touched_objects.end()),
                                result.touched_objects.end());

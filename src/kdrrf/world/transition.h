@@ -28,6 +28,11 @@ struct TransitionParams {
   // A start state farther than this from M is refused (it was not produced on M).
   double manifold_height_tolerance = 0.005;  // m
   double manifold_tilt_tolerance = 0.035;    // rad (2 deg)
+  // A planner-side bound on squeezing (ours, issue #13): a step in which a contact involving an
+  // object (with the robot, another object or an obstacle) penetrates deeper than this is outside
+  // Q_valid (Validity::Squeezed). The planner's model lets a jammed object be squeezed where a
+  // real one would stop the arm. 0: off (the papers' Q_valid).
+  double max_penetration = 0;                // m
 };
 
 enum class TransitionStatus {
@@ -49,6 +54,8 @@ struct TransitionResult {
   int max_contacts = 0;                 // most contacts / constraint rows in one step (buffer use)
   int max_constraint_rows = 0;
   std::vector<int> touched_objects;     // objects the robot touched, ascending
+  int max_object_contact_pairs = 0;     // most concurrent contacts involving an object in one step
+  double max_object_penetration = 0;    // deepest such contact over the steps (m)
   bool ok() const { return status == TransitionStatus::Ok; }
 };
 
@@ -91,6 +98,9 @@ class TransitionFunction {
   // position stage, or nullopt with `failure` set; records the manipulability in `result`.
   std::optional<JointVector> project(const mjData* d, const TcpPose& pose, const Twist2& v, TransitionResult& result,
                                      std::string& failure) const;
+  // Adds a step's object contacts to the result's maxima; with max_penetration set, a deeper
+  // contact makes the step Squeezed (contacts.validity), unless it is already invalid.
+  void noteObjectContacts(ContactSummary& contacts, TransitionResult& result) const;
 
   const World& world_;
   TransitionParams params_;

@@ -19,6 +19,7 @@ const char* toString(Validity v) {
     case Validity::RobotTable: return "robot touches the table";
     case Validity::RobotObstacle: return "robot touches a static obstacle";
     case Validity::ObjectOffTable: return "object off the table";
+    case Validity::Squeezed: return "an object squeezed past the penetration bound";
   }
   return "unknown";
 }
@@ -153,6 +154,12 @@ ContactSummary World::summarizeContacts(const mjData* d) const {
     const mjContact& con = d->contact[c];
     GeomRole a = geom_role_[con.geom1], b = geom_role_[con.geom2];
     int obj = geom_object_[con.geom1] >= 0 ? geom_object_[con.geom1] : geom_object_[con.geom2];
+    if ((a == GeomRole::Object || b == GeomRole::Object) && a != GeomRole::Table && b != GeomRole::Table) {
+      // The contacts of one geom pair are adjacent (one narrow-phase call makes them all).
+      const bool new_pair = c == 0 || d->contact[c - 1].geom1 != con.geom1 || d->contact[c - 1].geom2 != con.geom2;
+      s.object_contact_pairs += new_pair ? 1 : 0;
+      s.deepest_object_penetration = std::max(s.deepest_object_penetration, -con.dist);
+    }
     if (b == GeomRole::Robot) std::swap(a, b);
     if (a != GeomRole::Robot) continue;
     Validity v = Validity::Valid;

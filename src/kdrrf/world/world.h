@@ -13,7 +13,8 @@
 namespace kdrrf {
 
 // Why a state is not in Q_valid (or Valid).
-enum class Validity { Valid, JointLimit, SelfCollision, RobotTable, RobotObstacle, ObjectOffTable };
+// Squeezed is only ever reported by Gamma with TransitionParams::max_penetration set (an option).
+enum class Validity { Valid, JointLimit, SelfCollision, RobotTable, RobotObstacle, ObjectOffTable, Squeezed };
 const char* toString(Validity v);
 
 // What collides with what in the contacts of one mjData.
@@ -21,6 +22,11 @@ struct ContactSummary {
   Validity validity = Validity::Valid;
   bool robot_touches_object = false;
   std::vector<int> touched_objects;  // objects the robot touches, ascending, no repeats
+  // The contacts an edge makes (the paper's Sec. VI, "the number of concurrent contacts made by a
+  // tree edge"): distinct geom pairs in contact that involve an object, with the robot, another
+  // object or an obstacle (the table's are not counted), and the deepest of their penetrations (m).
+  int object_contact_pairs = 0;
+  double deepest_object_penetration = 0;
 };
 
 class World {
