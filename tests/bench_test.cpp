@@ -31,6 +31,7 @@
 #include "kdrrf/bench/success_plot.h"
 #include "kdrrf/bench/trial.h"
 #include "kdrrf/bench/version.h"
+#include "kdrrf/execution/run_json.h"
 #include "kdrrf/planners/params.h"
 #include "kdrrf/planners/planner_registry.h"
 
@@ -498,6 +499,56 @@ TEST(Report, PaperLayoutWithThePaperBeside) {
 
 // The ablation suite: kdrrf-guided and one variant per ingredient, each a change of the full
 // configuration's parameters; a variant that changes nothing on a task is not run there.
+// Lines of --perception camera trials carry their perception figures: they are rows of their own
+// ("@camera") with a perception table whose figures are the lines' own, pooled as documented.
+TEST(Report, CameraTrialsGetAPerceptionTable) {
+  const std::vector<Trial> trials = quickTrials(2);
+  std::vector<TrialRecord> records;
+  int camera = 0;
+  for (const Trial& t : trials) {
+    if (t.task != "grasping") continue;
+    json line = fakeLine(t, true, 3.0, 12);
+    records.push_back(parseRecord(line));  // the same trial with Gaussian noise: its own row
+    PerceptionStats st;
+    st.observations = 10, st.sightings = 40, st.detected = 30 + camera, st.occluded = 6, st.missed_occluded = 4;
+    st.error_mm_median = 0.1 * (camera + 1), st.error_mm_p90 = 0.5, st.error_deg_median = 0.02, st.error_deg_p90 = 0.1;
+    st.observe_ms_median = 150 + 10 * camera, st.observe_ms_max = 300 + camera;
+    line["perception"] = toJson(st);
+    records.push_back(parseRecord(line));
+    ++camera;
+  }
+  ASSERT_EQ(camera, 4);  // 2 planners x 2 trials
+  EXPECT_EQ(records[1].label(), records[0].label() + "@camera");
+  ASSERT_TRUE(records[1].perception);
+  EXPECT_EQ(records[1].perception->detected, 30);
+  const std::vector<GroupSummary> groups = summarizeGroups(records);
+  const GroupSummary* kdrrf_camera = nullptr;
+  for (const GroupSummary& g : groups)
+    if (g.planner == "kdrrf@camera") kdrrf_camera = &g;
+  ASSERT_NE(kdrrf_camera, nullptr);
+  EXPECT_EQ(kdrrf_camera->perception.trials, 2);
+  EXPECT_EQ(kdrrf_camera->perception.sightings, 80);
+  const std::string md = markdownReport(groups);
+  EXPECT_NE(md.find("| Observations | Detected |"), std::string::npos) << md;
+  // kdrrf's camera trials are the loop's lines 0 and 2 (the list is trial-major, then planner):
+  // detected 30 and 32 of 40 -> 62 / 80 = 77.5 %, 12 / 80 occluded, 8 of the 18 misses, error
+  // medians 0.1 and 0.3 -> 0.20 mm, observation medians 150 and 170 -> 160 ms, the largest 302 ms.
+  EXPECT_NE(md.find("| grasping | kdrrf@camera | 2 | 20 | 77.5 % | 15.0 % | 44.4 % | 0.20 / 0.50 | 0.020 / 0.100 | 160 / 302 |"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("| grasping | kdrrf | 2 | 20 |"), std::string::npos);  // Gaussian rows have no perception row
+
+  json bad = fakeLine(trials[0], true, 3.0, 12);
+  bad["perception"] = toJson(PerceptionStats{});
+  bad["perception"]["error_mm"].erase("p90");
+  try {
+    parseRecord(bad);
+    ADD_FAILURE() << "no error for a perception block without error_mm.p90";
+  } catch (const RecordError& e) {
+    EXPECT_NE(std::string(e.what()).find("perception.error_mm.p90"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Ablation, OneIngredientOffPerRow) {
   const Suite& suite = findSuite("ablation");
   TrialRequest request;

@@ -142,6 +142,19 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
       g.gap_yaw_rad.insert(g.gap_yaw_rad.end(), r->gap_yaw_rad.begin(), r->gap_yaw_rad.end());
       g.gap_tool_mm.insert(g.gap_tool_mm.end(), r->gap_tool_mm.begin(), r->gap_tool_mm.end());
       g.phases += r->phases;
+      if (r->perception) {
+        GroupSummary::Perception& p = g.perception;
+        const PerceptionStats& st = *r->perception;
+        ++p.trials;
+        p.observations += st.observations, p.sightings += st.sightings, p.detected += st.detected;
+        p.occluded += st.occluded, p.missed_occluded += st.missed_occluded;
+        if (st.detected > 0) {
+          p.error_mm_median.push_back(st.error_mm_median), p.error_mm_p90.push_back(st.error_mm_p90);
+          p.error_deg_median.push_back(st.error_deg_median), p.error_deg_p90.push_back(st.error_deg_p90);
+        }
+        p.observe_ms_median.push_back(st.observe_ms_median);
+        p.observe_ms_max = std::max(p.observe_ms_max, st.observe_ms_max);
+      }
       if (r->outcome == "budget")
         g.max_overrun_s = std::isfinite(g.max_overrun_s) ? std::max(g.max_overrun_s, r->planning_time_s - r->budget_s)
                                                          : r->planning_time_s - r->budget_s;
@@ -315,6 +328,34 @@ std::string modelGapTable(const std::vector<const GroupSummary*>& groups) {
                "ran on the full-physics executor. Reflex stops: motions the collision reflex stopped, summed.\n\n";
 }
 
+// Perception by camera (issue #16): detection, occlusion, pose error and cost per task and row.
+std::string perceptionTable(const std::vector<const GroupSummary*>& groups) {
+  bool any = false;
+  for (const GroupSummary* g : groups) any = any || g->perception.trials > 0;
+  if (!any) return "";
+  const auto medianOf = [](const std::vector<double>& x, int digits) {
+    return x.empty() ? std::string("--") : number(median(x), digits);
+  };
+  const auto percent = [](int k, int n) { return n > 0 ? fmt::format("{:.1f} %", 100.0 * k / n) : std::string("--"); };
+  std::string out =
+      "| Task | Planner | Trials | Observations | Detected | Occluded by the arm | Misses the arm explains | "
+      "Position error (mm) | Yaw error (deg) | Observation (ms) |\n|---|---|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+  for (const GroupSummary* g : groups) {
+    const GroupSummary::Perception& p = g->perception;
+    if (p.trials == 0) continue;
+    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} / {} | {} / {} | {} / {} |\n", g->task, g->planner,
+                       p.trials, p.observations, percent(p.detected, p.sightings), percent(p.occluded, p.sightings),
+                       percent(p.missed_occluded, p.sightings - p.detected), medianOf(p.error_mm_median, 2),
+                       medianOf(p.error_mm_p90, 2), medianOf(p.error_deg_median, 3), medianOf(p.error_deg_p90, 3),
+                       medianOf(p.observe_ms_median, 0), number(p.observe_ms_max, 0));
+  }
+  return out + "\nPerception by camera (rows ending in @camera): Detected and Occluded are shares of all sightings "
+               "(objects x observations); Misses the arm explains: of the missed sightings, those whose tag the arm "
+               "hid (ray casts). Errors of the detected objects against the true pose: the median over the trials of "
+               "each trial's median / of its 90th percentile. Observation: render and detect, the median over the "
+               "trials of each trial's median / the largest.\n\n";
+}
+
 std::string signedNumber(double v) { return std::isfinite(v) ? fmt::format("{:+.1f}", v) : "--"; }
 
 // Each variant against the suite's full configuration (its first planner), task by task.
@@ -401,6 +442,7 @@ std::string markdownReport(const std::vector<GroupSummary>& groups) {
     out += executionTable(members);
     out += motionTable(members);
     out += modelGapTable(members);
+    out += perceptionTable(members);
     if (known && !findSuite(suite).variants.empty()) out += ablationTable(findSuite(suite), members);
   }
   return out;

@@ -37,6 +37,13 @@ struct GroupSummary {
   PhaseTimes phases;  // summed over the trials
   // The largest planning time past the budget among the trials the budget ended (NaN: none did).
   double max_overrun_s = 0;
+  // Perception by camera (issue #16), over the trials whose lines carry it: counts summed, and
+  // each trial's own median and 90th percentile of the pose error and its observation cost.
+  struct Perception {
+    int trials = 0, observations = 0, sightings = 0, detected = 0, occluded = 0, missed_occluded = 0;
+    std::vector<double> error_mm_median, error_mm_p90, error_deg_median, error_deg_p90, observe_ms_median;
+    double observe_ms_max = 0;
+  } perception;
   // Where executed time and actions go, over the successful trials (issue #12). The transit sums
   // come from lines that recorded them (motion_trials of them).
   struct Motion {

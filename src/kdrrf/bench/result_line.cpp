@@ -192,6 +192,31 @@ TrialRecord parseRecord(const json& line) {
     };
     r.gap_object_mm = values("object_mm"), r.gap_yaw_rad = values("yaw_rad"), r.gap_tool_mm = values("tool_mm");
   }
+  if (line.contains("perception")) {
+    const json& p = field(line, "perception");
+    if (!p.is_object()) throw RecordError("field 'perception' is not an object");
+    const auto count = [&p](const char* name) {
+      const json& v = field(p, name);
+      if (!v.is_number_integer() || v.get<long long>() < 0)
+        throw RecordError(fmt::format("field 'perception.{}' is not a count", name));
+      return v.get<int>();
+    };
+    const auto figure = [&p](const char* group, const char* name) {
+      const json& g = field(p, group);
+      if (!g.is_object() || !g.contains(name) || !g[name].is_number())
+        throw RecordError(fmt::format("field 'perception.{}.{}' is missing or not a number", group, name));
+      return g[name].get<double>();
+    };
+    PerceptionStats st;
+    st.observations = count("observations"), st.sightings = count("sightings"), st.detected = count("detected");
+    st.occluded = count("occluded"), st.missed_occluded = count("missed_occluded");
+    if (st.detected > st.sightings || st.occluded > st.sightings)
+      throw RecordError("field 'perception': more detections or occlusions than sightings");
+    st.error_mm_median = figure("error_mm", "median"), st.error_mm_p90 = figure("error_mm", "p90");
+    st.error_deg_median = figure("error_deg", "median"), st.error_deg_p90 = figure("error_deg", "p90");
+    st.observe_ms_median = figure("observe_ms", "median"), st.observe_ms_max = figure("observe_ms", "max");
+    r.perception = st;
+  }
   r.max_transit_displacement_m = line.contains("max_transit_displacement_m")
                                      ? number(line, "max_transit_displacement_m")
                                      : std::numeric_limits<double>::quiet_NaN();

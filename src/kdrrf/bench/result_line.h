@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,7 @@
 
 #include "kdrrf/bench/trial.h"
 #include "kdrrf/execution/closed_loop.h"
+#include "kdrrf/perception/perception_log.h"
 
 namespace kdrrf::bench {
 
@@ -64,6 +66,8 @@ struct TrialRecord {
   int num_transits_over_tolerance = 0;
   double transit_time_s = 0, transit_straight_m = 0, transit_lift_total_m = 0;
   PhaseTimes phases;                      // all zero in lines written before they were recorded
+  // --perception camera: the line's "perception" figures (issue #16); absent for Gaussian noise.
+  std::optional<PerceptionStats> perception;
   int scene_objects = 0, scene_classes = 0;  // of the generated scene; 0 when unknown (an error line)
   double transit_path_m = 0, rearrange_path_m = 0, transit_joint_rad = 0;
   double heuristic_start = 0, heuristic_final = 0;
@@ -71,11 +75,11 @@ struct TrialRecord {
   std::string host, cpu, finished_at, version;
   int jobs = 1, threads = 1;
 
-  // The row a report gives the trial: the variant's name, else the planner's.
-  // Full-executor trials are rows of their own: "<label>@full".
+  // The row a report gives the trial: the variant's name, else the planner's. Full-executor and
+  // camera trials are rows of their own: "<label>@full", "<label>@camera".
   std::string label() const {
     const std::string& base = variant.empty() ? planner : variant;
-    return executor == "full" ? base + "@full" : base;
+    return base + (executor == "full" ? "@full" : "") + (perception ? "@camera" : "");
   }
 };
 
