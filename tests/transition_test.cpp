@@ -125,8 +125,8 @@ TEST(Transition, CountsTheConcurrentObjectContactsOfAnEdge) {
   World world(s);
   MjDataPtr d = world.makeData();
   TransitionFunction gamma(world);
-  const State q = stateWithArmAt(world, d.get(), {0.48, 0.0, kPi / 2});
-  const TransitionResult push = gamma(d.get(), q, {0.15, 0.0, 0.0}, 1.2);
+  const State q = stateWithArmAt(world, d.get(), {0.44, 0.0, kPi / 2});
+  const TransitionResult push = gamma(d.get(), q, {0.15, 0.0, 0.0}, 1.4);
   ASSERT_TRUE(push.ok()) << push.reason;
   EXPECT_GE(push.max_object_contact_pairs, 2);  // finger-a and a-b at once
   EXPECT_LE(push.max_object_contact_pairs, 4);  // both fingers at most, not every contact point
@@ -137,7 +137,8 @@ TEST(Transition, CountsTheConcurrentObjectContactsOfAnEdge) {
   EXPECT_EQ(free.max_object_penetration, 0.0);
 }
 
-// A cube pushed against a wall: the planner's soft model squeezes it into the wall by millimetres;
+// The hand starts 3 mm short of the cube (the other tests' start at 0.48 m already presses a finger
+// 8.5 mm into it). A cube pushed against a wall: the planner's soft model squeezes it in;
 // with max_penetration set, the step that squeezes deeper is outside Q_valid.
 TEST(Transition, ThePenetrationBoundRefusesASqueeze) {
   Scene s;
@@ -149,7 +150,7 @@ TEST(Transition, ThePenetrationBoundRefusesASqueeze) {
   s.obstacles.push_back(wall);
   World world(s);
   MjDataPtr d = world.makeData();
-  const State q = stateWithArmAt(world, d.get(), {0.48, 0.0, kPi / 2});
+  const State q = stateWithArmAt(world, d.get(), {0.44, 0.0, kPi / 2});
   const TransitionResult soft = TransitionFunction(world)(d.get(), q, {0.2, 0.0, 0.0}, 1.0);
   ASSERT_GT(soft.max_object_penetration, 0.002) << soft.reason;  // squeezed (or stopped) past 2 mm
   TransitionParams bounded;
