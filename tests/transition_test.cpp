@@ -231,6 +231,36 @@ TEST(Transition, StartOffTheManifoldIsAProjectionFailure) {
   EXPECT_EQ(r.steps, 0);
 }
 
+// A control that ends off M is refused, so that no node or executed state leaves M. The start is
+// 3 mm above M (inside the 5 mm start tolerance). With the default height feedback the tool returns
+// to M; with the feedback reversed (-5 / s) the error grows to 3 mm * e^(5 * 0.2) = 8 mm, past the
+// tolerance, and the same control is refused, having run every step.
+TEST(Transition, AControlThatEndsOffTheManifoldIsRefused) {
+  World world(Scene{});
+  MjDataPtr d = world.makeData();
+  const double h = world.scene().robot.push_height;
+  Rng rng(1);
+  const auto high = solvePlanarIk(world, d.get(), {0.45, 0.1, 0.3}, h + 0.003, testing::kReadyJoints, rng);
+  ASSERT_TRUE(high.has_value());
+  State q(0);
+  q.setRobot(*high);
+  const Twist2 v{0.05, 0.0, 0.0};
+
+  const TransitionResult held = TransitionFunction(world)(d.get(), q, v, 0.2);
+  ASSERT_TRUE(held.ok()) << held.reason;
+  setArm(world, d.get(), held.state.robot());
+  EXPECT_LT(std::abs(tcpPose(world, d.get()).position.z() - h), 0.001);
+
+  TransitionParams reversed;
+  reversed.height_gain = -5;
+  const TransitionResult drifted = TransitionFunction(world, reversed)(d.get(), q, v, 0.2);
+  EXPECT_EQ(drifted.status, TransitionStatus::ProjectionFailed);
+  EXPECT_NE(drifted.reason.find("the control ends off the manifold"), std::string::npos) << drifted.reason;
+  EXPECT_EQ(drifted.steps, held.steps);
+  setArm(world, d.get(), drifted.state.robot());
+  EXPECT_GT(tcpPose(world, d.get()).position.z() - h, 0.006);
+}
+
 // The Jacobian projection fails, rather than clamps, at the manipulability threshold: with the
 // threshold a hair above the lowest manipulability a rollout meets, the same rollout fails where it
 // meets it; a hair below, it is the same rollout as with the default threshold, bit for bit.

@@ -1,6 +1,8 @@
 // What the browser tests of the replay page share (viewer.test.mjs, camera.test.mjs): the paths
 // CTest passes, headless Chromium (Debian's, driven by playwright-core), pages that record their
 // errors, and a few read-outs.
+import { execFileSync } from 'node:child_process';
+import fs from 'node:fs';
 import { createRequire } from 'node:module';
 import path from 'node:path';
 
@@ -61,4 +63,21 @@ export async function scrubTo(page, k) {
     },
     k,
   );
+}
+
+// A fresh <build>/<dirName>/ with a run of the example relocating scene planned by kdRRF
+// (`kdrrf plan` with planArgs added) and its replay page (`kdrrf view` with viewArgs added).
+export function prepareRun(dirName, planArgs, viewArgs = []) {
+  const workDir = path.join(buildDir, dirName);
+  const runPath = path.join(workDir, 'run.json');
+  const pagePath = path.join(workDir, 'run.html');
+  fs.rmSync(workDir, { recursive: true, force: true });
+  fs.mkdirSync(workDir, { recursive: true });
+  const scene = path.join(sourceDir, 'scenes', 'example-relocating.yaml');
+  const plan = ['plan', scene, '--planner', 'kdrrf', ...planArgs, '-o', runPath];
+  process.stdout.write(execFileSync(kdrrf, plan, { encoding: 'utf8', timeout: 300_000 }));
+  const run = JSON.parse(fs.readFileSync(runPath, 'utf8'));
+  const view = ['view', runPath, '-o', pagePath, ...viewArgs];
+  process.stdout.write(execFileSync(kdrrf, view, { encoding: 'utf8', timeout: 300_000 }));
+  return { workDir, runPath, pagePath, run };
 }

@@ -10,23 +10,19 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
 
-import { buildDir, kdrrf, launchBrowser, openPage, scrubTo, sourceDir, text } from './browser.mjs';
+import { kdrrf, launchBrowser, openPage, prepareRun, scrubTo, sourceDir, text } from './browser.mjs';
 
-const workDir = path.join(buildDir, 'viewer-camera-test');
-const runPath = path.join(workDir, 'run.json');
-const pagePath = path.join(workDir, 'run.html');
+let workDir;
+let pagePath;
 let run;
 let browser;
 
 before(async () => {
-  fs.rmSync(workDir, { recursive: true, force: true });
-  fs.mkdirSync(workDir, { recursive: true });
-  const scene = path.join(sourceDir, 'scenes', 'example-relocating.yaml');
-  const plan = ['plan', scene, '--planner', 'kdrrf', '--budget', '30', '--perception', 'camera', '-o', runPath];
-  process.stdout.write(execFileSync(kdrrf, plan, { encoding: 'utf8', timeout: 300_000 }));
-  run = JSON.parse(fs.readFileSync(runPath, 'utf8'));
-  const view = ['view', runPath, '-o', pagePath, '--camera', '--camera-width', '320'];
-  process.stdout.write(execFileSync(kdrrf, view, { encoding: 'utf8', timeout: 300_000 }));
+  ({ workDir, pagePath, run } = prepareRun(
+    'viewer-camera-test',
+    ['--budget', '30', '--perception', 'camera'],
+    ['--camera', '--camera-width', '320'],
+  ));
   browser = await launchBrowser();
 });
 

@@ -7,28 +7,22 @@
 // A second test serves the page with `kdrrf view --serve` and loads it over HTTP.
 // Screenshots are left in <build>/viewer-test/ for a look.
 import assert from 'node:assert/strict';
-import { execFileSync, spawn } from 'node:child_process';
+import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import http from 'node:http';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
 
-import { buildDir, kdrrf, launchBrowser, openPage as openIn, scrubTo, sourceDir, text } from './browser.mjs';
+import { kdrrf, launchBrowser, openPage as openIn, prepareRun, scrubTo, text } from './browser.mjs';
 
-const workDir = path.join(buildDir, 'viewer-test');
-const runPath = path.join(workDir, 'run.json');
-const pagePath = path.join(workDir, 'run.html');
+let workDir;
+let runPath;
+let pagePath;
 let run;
 let browser;
 
 before(async () => {
-  fs.rmSync(workDir, { recursive: true, force: true });
-  fs.mkdirSync(workDir, { recursive: true });
-  const scene = path.join(sourceDir, 'scenes', 'example-relocating.yaml');
-  const plan = ['plan', scene, '--planner', 'kdrrf', '--budget', '60', '--param', 'record_forest=true', '-o', runPath];
-  process.stdout.write(execFileSync(kdrrf, plan, { encoding: 'utf8', timeout: 300_000 }));
-  run = JSON.parse(fs.readFileSync(runPath, 'utf8'));
-  process.stdout.write(execFileSync(kdrrf, ['view', runPath, '-o', pagePath], { encoding: 'utf8', timeout: 60_000 }));
+  ({ workDir, runPath, pagePath, run } = prepareRun('viewer-test', ['--budget', '60', '--param', 'record_forest=true']));
   browser = await launchBrowser();
 });
 

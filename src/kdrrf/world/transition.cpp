@@ -45,10 +45,11 @@ void TransitionFunction::checkTwist(const Twist2& v) const {
 
 namespace {
 
-std::string manifoldErrorAt(const TcpPose& pose, double height, const TransitionParams& params) {
+// `what` names the state checked: "start is" or "the control ends".
+std::string manifoldErrorAt(const TcpPose& pose, double height, const TransitionParams& params, const char* what) {
   const double dz = std::abs(pose.position.z() - height);
   if (dz > params.manifold_height_tolerance || pose.tilt() > params.manifold_tilt_tolerance)
-    return fmt::format("start is off the manifold: height error {:.4f} m, tilt {:.4f} rad", dz, pose.tilt());
+    return fmt::format("{} off the manifold: height error {:.4f} m, tilt {:.4f} rad", what, dz, pose.tilt());
   return "";
 }
 
@@ -56,7 +57,7 @@ std::string manifoldErrorAt(const TcpPose& pose, double height, const Transition
 
 std::string TransitionFunction::manifoldError(mjData* d, const State& q) const {
   setArm(world_, d, q.robot());
-  return manifoldErrorAt(tcpPose(world_, d), world_.scene().robot.push_height, params_);
+  return manifoldErrorAt(tcpPose(world_, d), world_.scene().robot.push_height, params_, "start is");
 }
 
 TransitionResult TransitionFunction::operator()(mjData* d, const State& q, const Twist2& v, double duration,
@@ -160,7 +161,7 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     });
     const TcpPose pose = tcpPose(world_, d);
     if (step == 0) {
-      std::string off = manifoldErrorAt(pose, world_.scene().robot.push_height, params_);
+      std::string off = manifoldErrorAt(pose, world_.scene().robot.push_height, params_, "start is");
       if (!off.empty()) return finish(TransitionStatus::ProjectionFailed, std::move(off));
     }
     std::string failure;
@@ -206,6 +207,15 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     result.validity = last.validity;
     return finish(TransitionStatus::Invalid, toString(last.validity));
   }
+  // Gamma's states lie on M. The feedback holds the tool there while it moves freely, but a jammed
+  // push can press it up or tilt it for as long as the contact lasts (the arm's velocities are set,
+  // the contact forces still act through the integrator). A control that ends off M would leave a
+  // node, and in execution a state, from which no further control starts: a planner without
+  // transits could not go on (sim relocating, dhrrt seed 7: 6.3 mm, 1.2 degrees).
+  if (std::string off = manifoldErrorAt(tcpPose(world_, d), world_.scene().robot.push_height, params_,
+                                        "the control ends");
+      !off.empty())
+    return finish(TransitionStatus::ProjectionFailed, std::move(off));
   return finish(TransitionStatus::Ok, "");
 }
 

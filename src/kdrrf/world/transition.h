@@ -25,7 +25,8 @@ struct TransitionParams {
   // Null-space motion towards the middle of the joint ranges, so that the redundant joint does
   // not drift into a limit over long pushes.
   double nullspace_gain = 0.5;        // 1/s
-  // A start state farther than this from M is refused (it was not produced on M).
+  // A start state farther than this from M is refused (it was not produced on M), and so is a
+  // control that ends farther than this from M.
   double manifold_height_tolerance = 0.005;  // m
   double manifold_tilt_tolerance = 0.035;    // rad (2 deg)
   // A planner-side bound on squeezing (ours, issue #13): a step in which a contact involving an
@@ -38,7 +39,7 @@ struct TransitionParams {
 enum class TransitionStatus {
   Ok,                // every step valid, projection succeeded throughout
   Invalid,           // a step left Q_valid (see TransitionResult::validity)
-  ProjectionFailed,  // singular Jacobian, joint-velocity limit, or a start off the manifold
+  ProjectionFailed,  // singular Jacobian, joint-velocity limit, or a start or an end off the manifold
   SimulationFailed,  // a full contact or constraint buffer, or a diverged step (bad qacc)
 };
 const char* toString(TransitionStatus s);
