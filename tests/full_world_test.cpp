@@ -157,6 +157,36 @@ TEST(FullExecutor, UnperturbedPushReproducesThePlannersDisplacement) {
   EXPECT_NEAR(full.groundTruth()->object(1).x, 0.7, 1e-4);
 }
 
+// A natural transit (lift 8 cm, move across, descend) ends at the pushing height without touching
+// the table: the servo follows each segment from rest to rest. Run at a constant joint speed, the
+// descent stopped at 0.6 m/s, and the servo's response to that velocity step carried the tool
+// about 9 mm on, onto the table top (real set-up, grasping, scene seeds 2, 3 and 5). Rest to rest
+// it dips 3.2 mm below M at the end of the descent and returns.
+TEST(FullExecutor, ATransitDescendsOntoThePushingHeightWithoutTouchingTheTable) {
+  const Scene scene = smallScene("sorting-goals", {cube("a", 0.75, -0.3)});
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  const double h = scene.robot.push_height, lift = 0.08;
+  const panda::Joints start = *scene.robot.initial_joints;
+  Rng rng(3);
+  const auto up = solvePlanarIk(world, d.get(), {0.33, 0.0, kPi / 2}, h + lift, start, rng);
+  const auto across = solvePlanarIk(world, d.get(), {0.55, 0.2, 1.0}, h + lift, *up, rng);
+  const auto down = solvePlanarIk(world, d.get(), {0.55, 0.2, 1.0}, h, *across, rng);
+  ASSERT_TRUE(up && across && down);
+  FullExecutor exec(scene, world.initialState(), {}, {}, 1);
+  exec.settle();
+  const ExecutionReport r = exec.follow({start, *up, *across, *down});
+  EXPECT_TRUE(r.ok) << r.reason;
+  EXPECT_EQ(r.reason, "");
+  double lowest = 1;
+  for (const TrajectoryFrame& f : exec.trajectory()) lowest = std::min(lowest, f.tcp[2]);
+  EXPECT_GT(lowest, h - 0.004);  // 3.2 mm below at the end of the descent, then back (0.1 mm above the table before)
+  const TrajectoryFrame& last = exec.trajectory().back();
+  EXPECT_NEAR(last.tcp[0], 0.55, 0.002);
+  EXPECT_NEAR(last.tcp[1], 0.2, 0.002);
+  EXPECT_NEAR(last.tcp[2], h, 0.002);
+}
+
 TEST(FullExecutor, ABoxPushedOffTheTableEdgeFallsAndIsNamed) {
   // The table's side edge is y = 0.5: the box starts 10 cm from it and the tool pushes 0.2 m on.
   const Scene scene = withToolAt(smallScene("sorting-goals", {cube("edge", 0.5, 0.4), cube("b", 0.5, -0.2)}),

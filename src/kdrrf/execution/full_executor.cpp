@@ -150,8 +150,12 @@ FullExecutor::StepOutcome FullExecutor::step(const std::function<std::string()>&
   return out;
 }
 
-// The arm follows the path at half its joint-velocity limits (the simple executor's timing), then
-// holds its last configuration until it has settled there (at most kConvergeS).
+// The arm follows the path segment by segment, each from rest to rest on a minimum-jerk profile
+// (s = 10 t^3 - 15 t^4 + 6 t^5) whose peak joint speed is half the joint-velocity limits, then holds
+// its last configuration until it has settled there (at most kConvergeS). At a constant speed (the
+// simple executor's timing, where the arm is set kinematically) the reference's velocity would jump
+// at every waypoint, and the servo's response to a jump of v carries the arm about v / (omega e) on:
+// 7-9 mm at the end of a 0.6 m/s descent, onto the table.
 ExecutionReport FullExecutor::follow(const JointPath& path) {
   ExecutionReport report;
   if (path.size() < 2) return report;
@@ -192,13 +196,16 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
   };
   for (size_t k = 1; k < path.size() && !stopped; ++k) {
     const JointVector a = toVector(path[k - 1]), b = toVector(path[k]);
+    static constexpr double kMinimumJerkPeak = 1.875;  // peak ds/dt times the duration
     double seconds = 0;
     for (int j = 0; j < panda::kDof; ++j)
-      seconds = std::max(seconds, std::abs(b[j] - a[j]) / (0.5 * panda::kJointVelocityLimit[j]));
+      seconds = std::max(seconds, kMinimumJerkPeak * std::abs(b[j] - a[j]) / (0.5 * panda::kJointVelocityLimit[j]));
     const int steps = std::max(1, static_cast<int>(std::ceil(seconds / dt_)));
+    const double duration = steps * dt_;
     for (int s = 1; s <= steps && !stopped; ++s) {
-      q_ref_ = a + (static_cast<double>(s) / steps) * (b - a);
-      qd_ref_ = (b - a) / (steps * dt_);
+      const double t = static_cast<double>(s) / steps;
+      q_ref_ = a + (t * t * t * (10 - 15 * t + 6 * t * t)) * (b - a);
+      qd_ref_ = (30 * t * t * (1 - t) * (1 - t) / duration) * (b - a);
       stopped = !advance();
     }
   }
