@@ -3,7 +3,9 @@
 // implement the same interface.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
@@ -14,6 +16,15 @@
 #include "kdrrf/world/state.h"
 
 namespace kdrrf {
+
+// The time a straight joint-space segment from a to b takes with no joint moving faster than half
+// its velocity limit: the executors' transit speed.
+inline double halfSpeedSeconds(const panda::Joints& a, const panda::Joints& b) {
+  double seconds = 0;
+  for (int j = 0; j < panda::kDof; ++j)
+    seconds = std::max(seconds, std::abs(b[j] - a[j]) / (0.5 * panda::kJointVelocityLimit[j]));
+  return seconds;
+}
 
 // One recorded instant of the executed trajectory.
 struct TrajectoryFrame {

@@ -160,6 +160,7 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
   ExecutionReport report;
   if (path.size() < 2) return report;
   static constexpr double kConvergeS = 0.5, kConvergeQ = 1e-3, kConvergeQd = 1e-2;
+  static constexpr double kMinimumJerkPeak = 1.875;  // the profile's peak ds/dt times its duration
   const State start = world_->readState(data_.get());
   mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(world_->model(), data_.get()); });
   const Eigen::Vector3d tool_start = tcpPoseAt(data_.get(), world_->tcpSite()).position;
@@ -196,10 +197,7 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
   };
   for (size_t k = 1; k < path.size() && !stopped; ++k) {
     const JointVector a = toVector(path[k - 1]), b = toVector(path[k]);
-    static constexpr double kMinimumJerkPeak = 1.875;  // peak ds/dt times the duration
-    double seconds = 0;
-    for (int j = 0; j < panda::kDof; ++j)
-      seconds = std::max(seconds, kMinimumJerkPeak * std::abs(b[j] - a[j]) / (0.5 * panda::kJointVelocityLimit[j]));
+    const double seconds = kMinimumJerkPeak * halfSpeedSeconds(path[k - 1], path[k]);
     const int steps = std::max(1, static_cast<int>(std::ceil(seconds / dt_)));
     const double duration = steps * dt_;
     for (int s = 1; s <= steps && !stopped; ++s) {

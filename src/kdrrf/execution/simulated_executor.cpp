@@ -146,10 +146,7 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
   for (size_t k = 1; k < path.size() && !stopped; ++k) {
     const panda::Joints& a = path[k - 1];
     const panda::Joints& b = path[k];
-    double seconds = 0;
-    for (int j = 0; j < panda::kDof; ++j)
-      seconds = std::max(seconds, std::abs(b[j] - a[j]) / (0.5 * panda::kJointVelocityLimit[j]));
-    const int steps = std::max(1, static_cast<int>(std::ceil(seconds / dt)));
+    const int steps = std::max(1, static_cast<int>(std::ceil(halfSpeedSeconds(a, b) / dt)));
     for (int s = 1; s <= steps && !stopped; ++s) {
       const double t = static_cast<double>(s) / steps;
       for (int j = 0; j < panda::kDof; ++j) {
