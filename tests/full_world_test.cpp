@@ -1,5 +1,6 @@
 // The full-physics executor (issue #13): free boxes under gravity, a torque-limited arm with a
 // collision reflex, and the exports that open in the scene's start state.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -185,6 +186,82 @@ TEST(FullExecutor, ATransitDescendsOntoThePushingHeightWithoutTouchingTheTable) 
   EXPECT_NEAR(last.tcp[0], 0.55, 0.002);
   EXPECT_NEAR(last.tcp[1], 0.2, 0.002);
   EXPECT_NEAR(last.tcp[2], h, 0.002);
+}
+
+// Two transit paths the planner gave on the real suite (build e487232248, full executor), both at
+// the table's far edge, where gravity takes most of joint 2's torque: a descent onto the pushing
+// height (sorting, kdrrf-guided, seed 1, cycle 11), and a move that reaches joint 2's upper limit
+// (sorting with goals, kdrrf, seed 1, cycle 48). Timed by velocity alone, the first ran into the
+// reflex (joint 3 lagging 0.05 rad) 6 mm below the pushing height, the second carried joint 2
+// past its limit. Within the acceleration limits both arrive.
+TEST(FullExecutor, TransitsAtTheFarEdgeArriveWithinTheJointLimitsAndAboveTheTable) {
+  const std::vector<std::vector<panda::Joints>> paths = {
+      {
+        {1.782081, -1.251490, -2.003534, -1.996373, -1.430873, 2.085398, -0.162407},
+        {1.780192, -1.253385, -2.004174, -1.987359, -1.427972, 2.084188, -0.173690},
+        {1.764558, -1.232205, -1.975949, -2.002001, -1.403533, 2.067556, -0.179395},
+        {1.749052, -1.211886, -1.947023, -2.014764, -1.378613, 2.050510, -0.185614},
+        {1.733724, -1.192428, -1.917475, -2.025637, -1.353308, 2.033008, -0.192287},
+        {1.718635, -1.173826, -1.887395, -2.034605, -1.327717, 2.015015, -0.199360},
+        {1.703852, -1.156075, -1.856879, -2.041650, -1.301939, 1.996498, -0.206776},
+        {1.754717, -1.179137, -1.862105, -1.977306, -1.300140, 1.976603, -0.318751},
+        {1.805671, -1.202210, -1.866591, -1.910632, -1.298620, 1.956779, -0.432644},
+        {1.857009, -1.225298, -1.870388, -1.841318, -1.297353, 1.937023, -0.548512},
+        {1.909071, -1.248423, -1.873544, -1.768960, -1.296305, 1.917313, -0.666464},
+        {1.962248, -1.271629, -1.876108, -1.693038, -1.295439, 1.897617, -0.786655},
+        {2.017018, -1.294985, -1.878129, -1.612868, -1.294707, 1.877881, -0.909316},
+        {2.073988, -1.318599, -1.879658, -1.527520, -1.294052, 1.858018, -1.034777},
+        {2.133976, -1.342638, -1.880753, -1.435678, -1.293396, 1.837899, -1.163526},
+        {2.198164, -1.367371, -1.881480, -1.335373, -1.292632, 1.817312, -1.296314},
+        {2.268412, -1.393258, -1.881923, -1.223420, -1.291594, 1.795895, -1.434377},
+        {2.349046, -1.419182, -1.885532, -1.093580, -1.286456, 1.774661, -1.580621},
+        {2.357023, -1.445946, -1.901644, -1.082763, -1.299404, 1.799075, -1.582250},
+        {2.367284, -1.473807, -1.917463, -1.066934, -1.311741, 1.822846, -1.585643},
+        {2.379957, -1.502905, -1.932766, -1.045789, -1.323275, 1.845974, -1.590990},
+        {2.395310, -1.533431, -1.947305, -1.018785, -1.333778, 1.868430, -1.598587}
+      },
+      {
+        {2.454566, -1.341233, -1.930439, -2.110826, -1.549989, 1.994285, 0.586083},
+        {2.440239, -1.322738, -1.899938, -2.125232, -1.523107, 1.977580, 0.581306},
+        {2.426152, -1.305144, -1.868707, -2.137758, -1.495757, 1.960501, 0.576073},
+        {2.412371, -1.288438, -1.836839, -2.148389, -1.468038, 1.943004, 0.570439},
+        {2.398968, -1.272607, -1.804435, -2.157104, -1.440048, 1.925053, 0.564458},
+        {2.386021, -1.257627, -1.771605, -2.163882, -1.411889, 1.906616, 0.558179},
+        {1.211571, 1.668838, -1.613676, -1.249266, 1.677353, 1.561257, -1.627623},
+        {1.208657, 1.691949, -1.595158, -1.240948, 1.693292, 1.587067, -1.624353},
+        {1.203694, 1.715094, -1.577171, -1.228487, 1.708931, 1.613135, -1.619803},
+        {1.196560, 1.738356, -1.559908, -1.211729, 1.724125, 1.639508, -1.613905},
+        {1.187113, 1.761800, -1.543526, -1.190540, 1.738823, 1.666313, -1.606632}
+      }};
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const std::vector<panda::Joints>& path = paths[i];
+    const Scene scene = smallScene("sorting-goals", {cube("far", 0.25, -0.4)});
+    World world(scene);
+    State start = world.initialState();
+    start.setRobot(path.front());
+    FullExecutor exec(scene, start, {}, {}, 1);
+    exec.settle();
+    const ExecutionReport r = exec.follow(path);
+    EXPECT_TRUE(r.ok) << "path " << i << ": " << r.reason;
+    EXPECT_FALSE(r.reflex) << "path " << i << ": " << r.reason;
+    EXPECT_EQ(r.reason, "") << "path " << i;
+    double lowest = 1;
+    for (const TrajectoryFrame& f : exec.trajectory()) {
+      lowest = std::min(lowest, f.tcp[2]);
+      for (int j = 0; j < panda::kDof; ++j) {
+        EXPECT_GE(f.robot[j], panda::kJointLower[j]) << "path " << i << " joint " << j + 1 << " at " << f.time;
+        EXPECT_LE(f.robot[j], panda::kJointUpper[j]) << "path " << i << " joint " << j + 1 << " at " << f.time;
+      }
+    }
+    EXPECT_GT(lowest, scene.robot.push_height - 0.004) << "path " << i;
+    // It ends at the path's end, or kReferenceLimitMargin inside a joint limit that the path reaches.
+    const panda::Joints end = exec.trajectory().back().robot;
+    for (int j = 0; j < panda::kDof; ++j) {
+      const double target = std::clamp(path.back()[j], panda::kJointLower[j] + FullExecutor::kReferenceLimitMargin,
+                                       panda::kJointUpper[j] - FullExecutor::kReferenceLimitMargin);
+      EXPECT_NEAR(end[j], target, 0.003) << "path " << i << " joint " << j + 1;
+    }
+  }
 }
 
 TEST(FullExecutor, ABoxPushedOffTheTableEdgeFallsAndIsNamed) {

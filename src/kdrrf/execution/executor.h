@@ -18,7 +18,8 @@
 namespace kdrrf {
 
 // The time a straight joint-space segment from a to b takes with no joint moving faster than half
-// its velocity limit: the executors' transit speed.
+// its velocity limit: the simple executor's transit speed, where the arm is set kinematically (the
+// full executor's servo needs the acceleration bounded too: transit_timing.h).
 inline double halfSpeedSeconds(const panda::Joints& a, const panda::Joints& b) {
   double seconds = 0;
   for (int j = 0; j < panda::kDof; ++j)

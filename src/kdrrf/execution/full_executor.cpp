@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "kdrrf/execution/transit_timing.h"
 #include "kdrrf/model/mjcf_builder.h"
 
 namespace kdrrf {
@@ -150,17 +151,16 @@ FullExecutor::StepOutcome FullExecutor::step(const std::function<std::string()>&
   return out;
 }
 
-// The arm follows the path segment by segment, each from rest to rest on a minimum-jerk profile
-// (s = 10 t^3 - 15 t^4 + 6 t^5) whose peak joint speed is half the joint-velocity limits, then holds
-// its last configuration until it has settled there (at most kConvergeS). At a constant speed (the
-// simple executor's timing, where the arm is set kinematically) the reference's velocity would jump
-// at every waypoint, and the servo's response to a jump of v carries the arm about v / (omega e) on:
-// 7-9 mm at the end of a 0.6 m/s descent, onto the table.
+// The arm follows the path stroke by stroke (transit_timing.h): each from rest to rest on one
+// minimum-jerk profile within half the joint velocity and acceleration limits, then it holds the
+// path's last configuration until it has settled there (at most kConvergeS). At a constant speed
+// (the simple executor's timing, where the arm is set kinematically) the reference's velocity
+// would jump at every waypoint, and the servo's response to a jump of v carries the arm about
+// v / (omega e) on: 7-9 mm at the end of a 0.6 m/s descent, onto the table.
 ExecutionReport FullExecutor::follow(const JointPath& path) {
   ExecutionReport report;
   if (path.size() < 2) return report;
   static constexpr double kConvergeS = 0.5, kConvergeQ = 1e-3, kConvergeQd = 1e-2;
-  static constexpr double kMinimumJerkPeak = 1.875;  // the profile's peak ds/dt times its duration
   const State start = world_->readState(data_.get());
   mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(world_->model(), data_.get()); });
   const Eigen::Vector3d tool_start = tcpPoseAt(data_.get(), world_->tcpSite()).position;
@@ -195,15 +195,11 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
     maybeRecord(TrajectoryFrame::Phase::Transit);
     return true;
   };
-  for (size_t k = 1; k < path.size() && !stopped; ++k) {
-    const JointVector a = toVector(path[k - 1]), b = toVector(path[k]);
-    const double seconds = kMinimumJerkPeak * halfSpeedSeconds(path[k - 1], path[k]);
-    const int steps = std::max(1, static_cast<int>(std::ceil(seconds / dt_)));
-    const double duration = steps * dt_;
+  for (const TransitStroke& stroke : transitStrokes(path)) {
+    if (stopped) break;
+    const int steps = std::max(1, static_cast<int>(std::ceil(stroke.duration() / dt_ - 1e-9)));
     for (int s = 1; s <= steps && !stopped; ++s) {
-      const double t = static_cast<double>(s) / steps;
-      q_ref_ = a + (t * t * t * (10 - 15 * t + 6 * t * t)) * (b - a);
-      qd_ref_ = (30 * t * t * (1 - t) * (1 - t) / duration) * (b - a);
+      stroke.sample(static_cast<double>(s) / steps, steps * dt_, q_ref_, qd_ref_);
       stopped = !advance();
     }
   }

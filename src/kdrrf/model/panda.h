@@ -1,6 +1,6 @@
 // Published facts about the Franka Emika Panda that the MJCF (models/panda_body.xml), the tests and
-// the planners share: joint limits, velocity limits, and the Craig DH parameters with a reference
-// forward kinematics written from them alone (used to check the MJCF).
+// the planners share: joint limits, velocity and acceleration limits, and the Craig DH parameters
+// with a reference forward kinematics written from them alone (used to check the MJCF).
 #pragma once
 
 #include <array>
@@ -16,6 +16,7 @@ using Joints = std::array<double, kDof>;
 inline constexpr Joints kJointLower = {-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
 inline constexpr Joints kJointUpper = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
 inline constexpr Joints kJointVelocityLimit = {2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
+inline constexpr Joints kJointAccelerationLimit = {15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};  // rad/s^2
 
 // Modified DH (Craig) parameters a_{i-1}, d_i, alpha_{i-1} for joints 1..7, then the flange.
 struct DhRow {
