@@ -424,6 +424,42 @@ TEST(Merge, DedupesSortsAndRefusesConflicts) {
   EXPECT_THROW(mergeLines({broken}), RecordError);
 }
 
+// A camera trial is a row of its own (@camera), as a full-executor trial is (@full): its key says
+// so, and a Gaussian and a camera line of one trial merge into two rows, also from files whose
+// camera lines were keyed like the Gaussian ones (builds before 2026-12-17).
+TEST(Merge, KeepsCameraAndGaussianTrialsApart) {
+  Trial trial = quickTrials().front();
+  const json gaussian = fakeLine(trial, true, 1.0, 5);
+  trial.perception = "camera";
+  const std::string label = trial.variant.empty() ? trial.planner : trial.variant;
+  EXPECT_EQ(trial.key(), trialKey(trial.suite, trial.task, label + "@camera", trial.scene_seed));
+  EXPECT_EQ(gaussian["key"], trialKey(trial.suite, trial.task, label, trial.scene_seed));
+  json camera = fakeLine(trial, true, 2.0, 7);
+  camera["perception"] = {{"observations", 3}, {"sightings", 30}, {"detected", 27}, {"occluded", 2},
+                          {"missed_occluded", 2}, {"error_mm", {{"median", 0.7}, {"p90", 1.8}}},
+                          {"error_deg", {{"median", 0.05}, {"p90", 0.3}}},
+                          {"observe_ms", {{"median", 350.0}, {"max", 420.0}}}};
+  json old_camera = camera;
+  old_camera["key"] = gaussian["key"];
+  for (const json& c : {camera, old_camera}) {
+    const std::vector<json> merged = mergeLines({{"gaussian", {gaussian}}, {"camera", {c}}});
+    ASSERT_EQ(merged.size(), 2u);
+    std::set<std::string> labels;
+    for (const json& l : merged) labels.insert(parseRecord(l).label());
+    EXPECT_EQ(labels, (std::set<std::string>{"kdrrf", "kdrrf@camera"}));
+  }
+  // A camera option is a row of its own too, named by its --perception name.
+  trial.perception = "camera+predict";
+  EXPECT_EQ(trial.key(), trialKey(trial.suite, trial.task, label + "@camera+predict", trial.scene_seed));
+  json predicted = camera;
+  predicted["key"] = trial.key();
+  predicted["perception_mode"] = "camera+predict";
+  EXPECT_EQ(parseRecord(predicted).label(), "kdrrf@camera+predict");
+  EXPECT_EQ(mergeLines({{"camera", {camera}}, {"predicted", {predicted}}}).size(), 2u);
+  predicted["perception_mode"] = "gaussian";
+  EXPECT_THROW(parseRecord(predicted), RecordError);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Report, plot, OMPL log
 

@@ -540,6 +540,116 @@ TEST(ClosedLoop, AnObjectOffTheTableIsNoSuccess) {
   EXPECT_EQ(world.objectOffTable(r.final_state), 1);
 }
 
+bool sameArm(const panda::Joints& a, const panda::Joints& b) {
+  for (int j = 0; j < panda::kDof; ++j)
+    if (std::abs(a[j] - b[j]) > 1e-6) return false;
+  return true;
+}
+
+// An executor unsure of what it saw after its first observation (camera+confirm with a tag
+// missed, as CameraExecutor::confirmGoal says), for as long as `unsure` holds.
+class UnsureAfterTheFirstLook : public BiasedPerception {
+ public:
+  explicit UnsureAfterTheFirstLook(SimulatedExecutor& real) : BiasedPerception(real, 0, 0.0) {}
+  State observe() override {
+    ++observations;
+    return BiasedPerception::observe();
+  }
+  bool confirmGoal() const override { return unsure && observations >= 2; }
+  bool unsure = true;
+  int observations = 0;
+};
+
+// A goal seen while the executor is unsure of an object is looked at again: the arm follows a free
+// path back to the configuration the run started in, the loop observes once more, and the run ends
+// on that look (there, back where it started, the executor may still be unsure: the loop does not
+// move again). An executor that is sure ends the run on the first sighting of the goal.
+TEST(ClosedLoop, AGoalSeenUnsurelyIsLookedAtAgainFromTheStart) {
+  const Scene scene = targetAndOneCube(0.5, -0.155);
+  const auto task = makeTask(scene);
+  World world(scene);
+  const panda::Joints start = world.initialState().robot();
+  std::vector<RunResult> runs;
+  for (const bool unsure : {true, false}) {
+    ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 1);
+    SimulatedExecutor real(scene, world.initialState(), planner.transition().params(), {}, 2);
+    UnsureAfterTheFirstLook seen(real);
+    seen.unsure = unsure;
+    RunOptions options;
+    options.budget_s = 60;
+    runs.push_back(runClosedLoop(planner, *task, seen, options));
+    const RunResult& r = runs.back();
+    ASSERT_EQ(r.outcome, RunOutcome::Goal) << r.message;
+    ASSERT_GE(r.cycles.size(), 1u);
+    const auto looks = std::count_if(r.cycles.begin(), r.cycles.end(),
+                                     [](const CycleRecord& c) { return c.reason == "look-again"; });
+    if (!unsure) {
+      EXPECT_EQ(looks, 0);
+      EXPECT_EQ(seen.observations, static_cast<int>(r.cycles.size()) + 1);
+      continue;
+    }
+    ASSERT_EQ(looks, 1);
+    ASSERT_GE(r.cycles.size(), 2u);
+    const CycleRecord& look = r.cycles.back();
+    EXPECT_EQ(look.reason, "look-again");
+    EXPECT_EQ(look.cycle, r.cycles[r.cycles.size() - 2].cycle + 1);
+    ASSERT_TRUE(look.transit);
+    EXPECT_EQ(look.executed_controls, 0);
+    ASSERT_GE(look.transit_path.size(), 2u);
+    // It starts where the last push left the arm and ends at the start configuration.
+    const auto first = std::find_if(r.trajectory.begin(), r.trajectory.end(),
+                                    [&](const TrajectoryFrame& f) { return f.cycle == look.cycle; });
+    ASSERT_NE(first, r.trajectory.end());
+    ASSERT_NE(first, r.trajectory.begin());
+    for (int j = 0; j < panda::kDof; ++j) EXPECT_NEAR(look.transit_path.front()[j], (first - 1)->robot[j], 1e-6);
+    EXPECT_EQ(look.transit_path.back(), start);
+    // The arm is back where it started, and the run ended on the observation taken there.
+    for (int j = 0; j < panda::kDof; ++j) EXPECT_NEAR(r.final_state.robot()[j], start[j], 1e-6) << "joint " << j;
+    EXPECT_EQ(seen.observations, static_cast<int>(r.cycles.size()) + 1);
+    EXPECT_EQ(r.trajectory.back().cycle, look.cycle);
+    expectTruthful(r, world, *task, planner);
+  }
+  // The look changed nothing before it: the same cycles, one more motion.
+  ASSERT_EQ(runs[0].cycles.size(), runs[1].cycles.size() + 1);
+  EXPECT_EQ(runs[0].num_actions, runs[1].num_actions);
+  EXPECT_EQ(runs[0].num_transit_motions, runs[1].num_transit_motions + 1);
+}
+
+// A goal that reads the tool (grasping: the target between the fingers) cannot hold with the arm
+// back at the start. The look-again judges the goal on what it saw with the arm where it held,
+// and then the arm goes back there ("return") and the run ends on the observation taken there,
+// with the target in the grasp; or, where no free path leads back, the loop plans on.
+TEST(ClosedLoop, AGraspSeenUnsurelyIsConfirmedAndTheArmReturns) {
+  const Scene scene = testing::graspingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  const panda::Joints start = world.initialState().robot();
+  ForestPlanner planner(world, *task, plannerParams("kdrrf", "grasping"), 1);
+  SimulatedExecutor real(scene, world.initialState(), planner.transition().params(), {}, 2);
+  UnsureAfterTheFirstLook seen(real);
+  RunOptions options;
+  options.budget_s = 60;
+  const RunResult r = runClosedLoop(planner, *task, seen, options);
+  ASSERT_EQ(r.outcome, RunOutcome::Goal) << r.message;
+  const auto look = std::find_if(r.cycles.begin(), r.cycles.end(),
+                                 [](const CycleRecord& c) { return c.reason == "look-again"; });
+  ASSERT_NE(look, r.cycles.end()) << "the goal was seen with the arm at its start: the scene tests nothing";
+  ASSERT_TRUE(look->transit);
+  EXPECT_EQ(look->transit_path.back(), start);
+  const CycleRecord& last = r.cycles.back();
+  EXPECT_EQ(last.reason, "return");
+  ASSERT_TRUE(last.transit);
+  // It went back to where the arm held before its last look, and the goal holds there.
+  const auto last_look = std::find_if(r.cycles.rbegin(), r.cycles.rend(),
+                                      [](const CycleRecord& c) { return c.reason == "look-again"; });
+  ASSERT_NE(last_look, r.cycles.rend());
+  EXPECT_EQ(last.transit_path.back(), last_look->transit_path.front());
+  EXPECT_EQ(last.transit_path.front(), start);
+  EXPECT_FALSE(sameArm(r.final_state.robot(), start));
+  EXPECT_TRUE(task->goal(r.final_state, planner.toolPose(r.final_state)));
+  expectTruthful(r, world, *task, planner);
+}
+
 // A transit that moved an object past the tolerance leaves its segment's controls unexecuted; the
 // loop observes, replans and still reaches the goal, and the run file counts and explains it.
 TEST(ClosedLoop, ATransitStoppedForMovingAnObjectIsReplanned) {

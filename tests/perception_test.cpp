@@ -94,6 +94,65 @@ TEST(Perception, ObjectUnderTheHandIsMissedAndStale) {
   for (size_t i : {0u, 2u, 3u, 4u}) EXPECT_TRUE(second.objects[i].detected) << s.objects[i].id;
 }
 
+// camera+predict: the same hidden object takes the pose the planner expected, not its last seen
+// one, while every object whose tag is seen keeps what the camera found; the next observation that
+// misses it again, with no new prediction, keeps the predicted pose.
+TEST(Perception, MissedObjectTakesThePredictionWhenGivenOne) {
+  Scene s = tagScene();
+  s.robot.push_height = 0.08;
+  CameraPerception camera(s, s);
+  World world(s);
+  MjDataPtr d = world.makeData();
+  State truth = world.initialState();
+  camera.observe(truth);
+
+  const Pose2 moved{0.64, 0.01, 2.6};
+  truth.setObject(1, moved);
+  truth.setRobot(testing::armAt(world, d.get(), {moved.x, moved.y, moved.yaw + kPi / 2}));
+  State expected = truth;  // the planner's prediction: near the truth, off by a few mm everywhere
+  for (int i = 0; i < expected.numObjects(); ++i) {
+    Pose2 p = expected.object(i);
+    p.x += 0.004, p.y -= 0.003, p.yaw += 0.05;
+    expected.setObject(i, p);
+  }
+  PerceptionFrame frame;
+  const State seen = camera.observe(truth, &frame, &expected);
+  const ObjectSighting& b = frame.objects[1];
+  EXPECT_FALSE(b.detected);
+  EXPECT_TRUE(b.stale);
+  EXPECT_TRUE(b.predicted);
+  EXPECT_EQ(seen.object(1).x, expected.object(1).x);
+  EXPECT_EQ(seen.object(1).y, expected.object(1).y);
+  EXPECT_EQ(seen.object(1).yaw, expected.object(1).yaw);
+  for (int i : {0, 2, 3, 4}) {
+    SCOPED_TRACE(s.objects[i].id);
+    ASSERT_TRUE(frame.objects[i].detected);
+    EXPECT_FALSE(frame.objects[i].predicted);
+    EXPECT_LT(std::hypot(seen.object(i).x - truth.object(i).x, seen.object(i).y - truth.object(i).y), 0.001);
+  }
+  PerceptionFrame again;
+  const State later = camera.observe(truth, &again);
+  EXPECT_TRUE(again.objects[1].stale);
+  EXPECT_FALSE(again.objects[1].predicted);
+  EXPECT_EQ(later.object(1).x, expected.object(1).x);
+  EXPECT_EQ(later.object(1).y, expected.object(1).y);
+}
+
+// The --perception names and their options, both ways; a wrong name lists the right ones.
+TEST(Perception, NamesParseToTheirOptions) {
+  for (const std::string& name : perceptionNames()) EXPECT_EQ(parsePerception(name).name(), name);
+  const Perception both = parsePerception("camera+predict+confirm");
+  EXPECT_TRUE(both.camera && both.predict_missed && both.confirm_goal);
+  const Perception gaussian = parsePerception("gaussian");
+  EXPECT_FALSE(gaussian.camera || gaussian.predict_missed || gaussian.confirm_goal);
+  try {
+    parsePerception("camera+confirm+predict");
+    FAIL() << "accepted a misordered name";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("camera+predict+confirm"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Perception, SameStateGivesTheSameImageAndDetections) {
   const Scene s = tagScene();
   const State truth = initialState(s);
@@ -115,7 +174,7 @@ TEST(Perception, SameStateGivesTheSameImageAndDetections) {
 TEST(Perception, CameraRunIsDeterministic) {
   const Scene s = testing::relocatingScene();
   SimulatedRunSpec spec;
-  spec.perception = Perception::Camera;
+  spec.perception = parsePerception("camera");
   spec.run.budget_s = 3;
   const ParamSet params = plannerParams("kdrrf", s.task.type);
   const RunResult r1 = runSimulated(s, params, spec), r2 = runSimulated(s, params, spec);
@@ -140,9 +199,47 @@ TEST(Perception, CameraRunIsDeterministic) {
   EXPECT_EQ(j["perception"]["observations"][0]["cycle"], -1);
   EXPECT_EQ(j["perception"]["stats"]["observations"], r1.perception->frames.size());
   // A Gaussian run's file has no perception block.
-  spec.perception = Perception::Gaussian;
+  spec.perception = parsePerception("gaussian");
   spec.run.budget_s = 1;
   EXPECT_FALSE(toJson(runSimulated(s, params, spec)).contains("perception"));
+}
+
+// camera+predict+confirm in a closed loop: every object the camera missed after a segment of
+// controls takes the planner's pose (so it is not left where the hand hid it), the run file names
+// the mode and lists them, and the run ends on a look from the start configuration when it ended
+// on a goal with a tag missed.
+TEST(Perception, CameraOptionsRunInTheLoop) {
+  const Scene s = testing::relocatingScene();
+  SimulatedRunSpec spec;
+  spec.perception = parsePerception("camera+predict+confirm");
+  spec.run.budget_s = 20;
+  const RunResult r = runSimulated(s, plannerParams("kdrrf", s.task.type), spec);
+  ASSERT_TRUE(r.perception);
+  EXPECT_EQ(r.perception->mode, "camera+predict+confirm");
+  int predicted = 0;
+  for (const PerceptionFrame& f : r.perception->frames)
+    for (const ObjectSighting& o : f.objects) {
+      if (o.predicted) {
+        EXPECT_TRUE(o.stale);
+      }
+      predicted += o.predicted;
+    }
+  EXPECT_GT(predicted, 0) << "the hand hid no tag after a push: the scene no longer tests the option";
+  const nlohmann::json j = toJson(r);
+  EXPECT_EQ(j["perception"]["mode"], "camera+predict+confirm");
+  size_t listed = 0;
+  for (const auto& o : j["perception"]["observations"]) listed += o["predicted"].size();
+  EXPECT_EQ(listed, static_cast<size_t>(predicted));
+  if (r.outcome == RunOutcome::Goal) {
+    const PerceptionFrame& last = r.perception->frames.back();
+    const bool missed = std::any_of(last.objects.begin(), last.objects.end(), [](const ObjectSighting& o) { return o.stale; });
+    // Either the arm was back at its start already, or the loop took it there to look again.
+    const World world(s);
+    const bool at_start = r.final_state.robot() == world.initialState().robot();
+    if (missed) {
+      EXPECT_TRUE(at_start || (!r.cycles.empty() && r.cycles.back().reason == "look-again"));
+    }
+  }
 }
 
 // kdrrf view --camera: one picture per observation, scaled to the width asked for, as PNG in
@@ -150,7 +247,7 @@ TEST(Perception, CameraRunIsDeterministic) {
 TEST(Perception, ReplayPageCarriesTheCameraPictures) {
   const Scene s = testing::relocatingScene();
   SimulatedRunSpec spec;
-  spec.perception = Perception::Camera;
+  spec.perception = parsePerception("camera");
   spec.run.budget_s = 3;
   const ParamSet params = plannerParams("kdrrf", s.task.type);
   const viz::RunFile run = viz::parseRunFile(toJson(runSimulated(s, params, spec)).dump(), "camera-run.json");

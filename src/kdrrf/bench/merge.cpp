@@ -8,6 +8,7 @@
 
 #include "kdrrf/bench/result_line.h"
 #include "kdrrf/bench/suite.h"
+#include "kdrrf/bench/trial.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/task_registry.h"
 
@@ -47,7 +48,10 @@ std::vector<nlohmann::json> mergeLines(const std::vector<NamedLines>& inputs) {
       } catch (const RecordError& e) {
         throw RecordError(fmt::format("{}: line {}: {}", input.name, i + 1, e.what()));
       }
-      const auto [it, fresh] = by_key.emplace(record.key, entries.size());
+      // One trial: suite, task, row label and scene seed. The label, not the line's key, tells a
+      // camera trial from a Gaussian one: builds before 2026-12-17 keyed both alike.
+      const auto [it, fresh] = by_key.emplace(trialKey(record.suite, record.task, record.label(), record.scene_seed),
+                                              entries.size());
       if (!fresh) {
         const Entry& seen = entries[it->second];
         if (seen.line != line)

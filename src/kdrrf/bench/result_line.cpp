@@ -77,7 +77,10 @@ json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, co
   line["transit_lift_total_m"] = run.transit_lift_total_m;
   line["phases_s"] = toJson(run.phases);
   // --perception camera: the run's perception figures (docs/benchmark.md).
-  if (run.perception) line["perception"] = toJson(summarize(run.perception->frames));
+  if (run.perception) {
+    line["perception"] = toJson(summarize(run.perception->frames));
+    line["perception_mode"] = run.perception->mode;
+  }
   line["num_cycles"] = run.cycles.size();
   line["ee_path_length_m"] = {{"transit", run.transit_path_length_m}, {"rearrange", run.rearrange_path_length_m}};
   line["transit_joint_length_rad"] = run.transit_joint_length_rad;
@@ -216,6 +219,9 @@ TrialRecord parseRecord(const json& line) {
     st.error_deg_median = figure("error_deg", "median"), st.error_deg_p90 = figure("error_deg", "p90");
     st.observe_ms_median = figure("observe_ms", "median"), st.observe_ms_max = figure("observe_ms", "max");
     r.perception = st;
+    r.perception_mode = line.contains("perception_mode") ? text(line, "perception_mode") : "camera";
+    if (r.perception_mode.rfind("camera", 0) != 0)
+      throw RecordError(fmt::format("field 'perception_mode': expected a camera mode, got '{}'", r.perception_mode));
   }
   r.max_transit_displacement_m = line.contains("max_transit_displacement_m")
                                      ? number(line, "max_transit_displacement_m")

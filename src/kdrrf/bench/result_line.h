@@ -68,6 +68,7 @@ struct TrialRecord {
   PhaseTimes phases;                      // all zero in lines written before they were recorded
   // --perception camera: the line's "perception" figures (issue #16); absent for Gaussian noise.
   std::optional<PerceptionStats> perception;
+  std::string perception_mode;  // its --perception name ("camera" in lines written before it was recorded)
   int scene_objects = 0, scene_classes = 0;  // of the generated scene; 0 when unknown (an error line)
   double transit_path_m = 0, rearrange_path_m = 0, transit_joint_rad = 0;
   double heuristic_start = 0, heuristic_final = 0;
@@ -76,10 +77,10 @@ struct TrialRecord {
   int jobs = 1, threads = 1;
 
   // The row a report gives the trial: the variant's name, else the planner's. Full-executor and
-  // camera trials are rows of their own: "<label>@full", "<label>@camera".
+  // camera trials are rows of their own: "<label>@full", "<label>@camera", "<label>@camera+predict"...
   std::string label() const {
     const std::string& base = variant.empty() ? planner : variant;
-    return base + (executor == "full" ? "@full" : "") + (perception ? "@camera" : "");
+    return base + (executor == "full" ? "@full" : "") + (perception ? "@" + perception_mode : "");
   }
 };
 

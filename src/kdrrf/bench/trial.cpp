@@ -31,7 +31,9 @@ std::string trialKey(const std::string& suite, const std::string& task, const st
 
 std::string Trial::key() const {
   const std::string label = variant.empty() ? planner : variant;
-  return trialKey(suite, task, executor == ExecutorKind::Full ? label + "@full" : label, scene_seed);
+  return trialKey(suite, task,
+                  label + (executor == ExecutorKind::Full ? "@full" : "") + (perception != "gaussian" ? "@" + perception : ""),
+                  scene_seed);
 }
 
 std::uint64_t Trial::plannerSeed() const { return deriveSeed(trialSeed(task, scene_seed), 0); }

@@ -27,7 +27,7 @@ struct Trial {
   ParamSet params;               // the planner's parameters with the suite's and the user's overrides
   ExecutorPerturbation perturbation;
   ExecutorKind executor = ExecutorKind::Simple;  // a full-executor trial's key and row end in "@full"
-  std::string perception = "gaussian";  // how the executor observes (execution/simulated_run.h)
+  std::string perception = "gaussian";  // how the executor observes (execution/simulated_run.h); "camera...": "@camera..."
 
   // "suite/task/L/seed-S" with L the variant's name, else the planner's.
   std::string key() const;

@@ -3,9 +3,11 @@
 // docs/benchmark.md describes the suites, the results format and a cluster workflow.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -132,7 +134,15 @@ void runBench(const RunArgs& args) {
   std::fflush(stdout);
   if (args.dry_run || todo.empty()) return;
   if (!args.runs_dir.empty()) std::filesystem::create_directories(args.runs_dir);
-
+  // Mesa's llvmpipe rasterises on as many threads as the machine has cores, in each camera trial:
+  // one trial rendering on all of them while the others plan oversubscribes the cores, and the
+  // planning budget is wall time (measured: 80 % of a core per trial, 2 trials on 2 cores). The
+  // cores are shared out among the trials instead; the pixels do not depend on the count. A value
+  // the user set stays. Set before the first camera opens EGL, which reads it.
+  if (args.request.perception != "gaussian") {
+    const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    setenv("LP_NUM_THREADS", std::to_string(std::max(1, cores / (jobs * std::max(1, args.threads)))).c_str(), 0);
+  }
 
   ParallelRunOptions options;
   options.jobs = jobs;
@@ -210,7 +220,9 @@ void addRunCommand(CLI::App& bench) {
       ->check(CLI::IsMember({"simple", "full"}))
       ->capture_default_str();
   run->add_option("--perception", args->request.perception,
-                  "how the executor observes objects: gaussian (the suite's noise) or camera (AprilTags)")
+                  "how the executor observes objects: gaussian (the suite's noise) or camera (AprilTags), "
+                  "camera+predict, camera+confirm, camera+predict+confirm (docs/perception.md); camera trials "
+                  "are keyed and reported as <planner>@<perception>")
       ->check(CLI::IsMember(perceptionNames()))
       ->capture_default_str();
   run->add_option("--runs-dir", args->runs_dir, "also write each trial's full run JSON (with trajectory) here");

@@ -37,7 +37,9 @@ void addPlanOptions(CLI::App& cmd, PlanOptions& opts) {
       ->check(CLI::Range(0.0, 1.0));
   cmd.add_option("--perception", opts.perception,
                  "executor: how objects are observed: gaussian (exact poses plus the noise above) or camera "
-                 "(rendered camera image and AprilTags; the noise options are then unused)")
+                 "(rendered camera image and AprilTags; the noise options are then unused), with options: "
+                 "+predict (a missed tag's object takes the planner's prediction), +confirm (a goal seen with "
+                 "tags missed is looked at again from the start configuration); docs/perception.md")
       ->check(CLI::IsMember(perceptionNames()))
       ->capture_default_str();
   cmd.add_option("--disturbance-period", opts.perturbation.disturbance_period,

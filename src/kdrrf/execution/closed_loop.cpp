@@ -49,6 +49,31 @@ ModelGap modelGap(ForestPlanner& planner, const State& predicted, const State& t
   return g;
 }
 
+// A transit as executed, into the cycle's record and the run's totals.
+void recordTransit(RunResult& result, CycleRecord& rec, const ExecutionReport& report, const JointPath& path,
+                   double lift_m) {
+  ++result.num_transit_motions;
+  result.transit_joint_length_rad += jointPathLength(path);
+  rec.transit_report = report;
+  result.transit_time_s += report.duration_s;
+  result.transit_straight_m += report.tool_straight_m;
+  result.transit_lift_total_m += lift_m;
+  result.max_transit_displacement_m = std::max(result.max_transit_displacement_m, report.max_displacement_m);
+  if (report.displaced_object >= 0) ++result.num_transits_over_tolerance;
+  if (report.displaced_object >= 0 || !report.ok || report.reflex) rec.transit_stopped = report.reason;
+  if (report.reflex) rec.reflex = true, ++result.reflex_stops;
+}
+
+// What moving the arm on its own (ArmMove in runClosedLoop) came to.
+enum class ArmMove { Moved, NoPath, Failed };
+constexpr int kArmMoveAttempts = 3;  // a move stopped early (it nudged an object) is planned again
+
+bool sameJoints(const panda::Joints& a, const panda::Joints& b) {
+  for (int j = 0; j < panda::kDof; ++j)
+    if (std::abs(a[j] - b[j]) > 1e-3) return false;
+  return true;
+}
+
 }  // namespace
 
 RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& executor, const RunOptions& options) {
@@ -67,9 +92,48 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   const auto reached = [&](const State& s) { return world.objectOffTable(s) < 0 && task.goal(s, planner.toolPose(s)); };
   State q = executor.observe();
   const Pose2 start_tcp = planner.toolPose(q);
+  const panda::Joints start_joints = q.robot();  // where the first observation saw the scene from
   result.heuristic_start = task.heuristic(q, start_tcp);
   bool goal = reached(q);
   MjDataPtr scratch = world.makeData();
+  // A cycle of its own that moves the arm to `to` (camera+confirm's look-again, and its return)
+  // on a path planned like a transit, on the planning budget, then settles and observes.
+  const auto moveArm = [&](int cycle, const panda::Joints& to, const char* reason) {
+    CycleRecord move;
+    move.cycle = cycle;
+    move.reason = reason;
+    move.stats.heuristic_start = move.heuristic_predicted = task.heuristic(q, planner.toolPose(q));
+    double lift = 0;
+    const double before = clock.elapsed();
+    clock.start();
+    const std::optional<JointPath> path = planner.transitTo(q, to, ptc, &lift);
+    clock.stop();
+    move.planning_time_s = clock.elapsed() - before;
+    ArmMove outcome = ArmMove::NoPath;
+    if (path && path->size() >= 2) {
+      move.planned = move.transit = true;
+      move.transit_path = *path;
+      move.transit_lift_m = lift;
+      executor.setLabels(cycle, result.num_actions);
+      ExecutionReport report = executor.follow(*path);
+      recordTransit(result, move, report, *path, lift);
+      executor.settle();
+      if (const std::string lost = executor.lost(); !lost.empty() && report.ok) report.ok = false, report.reason = lost;
+      q = executor.observe();
+      outcome = ArmMove::Moved;
+      if (!report.ok) {
+        outcome = ArmMove::Failed;
+        result.outcome = RunOutcome::ExecutionFailed;
+        result.message = report.reason;
+      }
+    } else {
+      move.transit_stopped = "no free path found: the arm stays";
+    }
+    move.heuristic_observed = task.heuristic(q, planner.toolPose(q));
+    result.cycles.push_back(std::move(move));
+    if (options.on_cycle) options.on_cycle(result.cycles.back(), clock.elapsed());
+    return outcome;
+  };
   for (int cycle = 0; !goal; ++cycle) {
     if (options.cancel && options.cancel->load()) {
       result.outcome = RunOutcome::Cancelled;
@@ -118,16 +182,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
     ExecutionReport report;
     if (rec.transit) {
       report = executor.follow(segment->transit);
-      ++result.num_transit_motions;
-      result.transit_joint_length_rad += jointPathLength(segment->transit);
-      rec.transit_report = report;
-      result.transit_time_s += report.duration_s;
-      result.transit_straight_m += report.tool_straight_m;
-      result.transit_lift_total_m += segment->transit_lift_m;
-      result.max_transit_displacement_m = std::max(result.max_transit_displacement_m, report.max_displacement_m);
-      if (report.displaced_object >= 0) ++result.num_transits_over_tolerance;
-      if (report.displaced_object >= 0 || !report.ok || report.reflex) rec.transit_stopped = report.reason;
-      if (report.reflex) rec.reflex = true, ++result.reflex_stops;
+      recordTransit(result, rec, report, segment->transit, segment->transit_lift_m);
     }
     // A transit stopped for moving an object (or by the reflex) leaves the segment's controls
     // without the state they were planned from: observe and replan.
@@ -154,6 +209,30 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
       result.outcome = RunOutcome::ExecutionFailed;
       result.message = report.reason;
       break;
+    }
+    // A goal seen while some objects were not (camera+confirm): look again, with the arm out of
+    // the camera's way where the run started (Executor::confirmGoal).
+    if (goal && executor.confirmGoal() && !sameJoints(q.robot(), start_joints)) {
+      const panda::Joints held = q.robot();
+      ArmMove move = ArmMove::Moved;
+      for (int attempt = 0; attempt < kArmMoveAttempts && move == ArmMove::Moved && !sameJoints(q.robot(), start_joints);
+           ++attempt)
+        move = moveArm(++cycle, start_joints, "look-again");
+      if (move != ArmMove::Failed) {
+        // The goal on what the look saw, with the arm where it was: a goal that reads the tool
+        // (grasping) cannot hold with the arm away, so the arm goes back to where it held.
+        State check = q;
+        check.setRobot(held);
+        goal = reached(check);
+        if (goal && !reached(q)) {
+          move = ArmMove::Moved;
+          for (int attempt = 0; attempt < kArmMoveAttempts && move == ArmMove::Moved && !sameJoints(q.robot(), held);
+               ++attempt)
+            move = moveArm(++cycle, held, "return");
+          goal = reached(q);
+        }
+      }
+      if (move == ArmMove::Failed) break;
     }
     if (!goal && !planner.replans()) {
       result.outcome = RunOutcome::OpenLoopMiss;

@@ -80,6 +80,10 @@ class Executor {
   // Holds the arm still until the objects have come to rest, so that the next observation (and a
   // transit planned on it) sees where they stay. The closed loop calls it after every segment.
   virtual void settle() {}
+  // Whether the goal seen on the last observation should be looked at again before the run ends
+  // on it: some objects were not seen (camera+confirm: their tags were missed, their poses are
+  // stale). The loop then moves the arm back to where the run started and observes again.
+  virtual bool confirmGoal() const { return false; }
   // Why the world can no longer be rearranged (an object left the table or tipped over, naming
   // it), or "": the loop stops there. Executors whose objects cannot leave the plane return "".
   virtual std::string lost() const { return ""; }

@@ -38,11 +38,12 @@ json toJson(const PerceptionRun& p) {
   json frames = json::array();
   for (const PerceptionFrame& f : p.frames) {
     json detected = json::array(), stale = json::array(), occluded = json::array(), observed = json::array(),
-         truth = json::array(), margin = json::array();
+         truth = json::array(), margin = json::array(), predicted = json::array();
     for (size_t i = 0; i < f.objects.size(); ++i) {
       const ObjectSighting& s = f.objects[i];
       detected.push_back(s.detected);
       if (s.stale) stale.push_back(i);
+      if (s.predicted) predicted.push_back(i);
       if (s.occluded) occluded.push_back(i);
       observed.push_back({s.observed.x, s.observed.y, s.observed.yaw});
       truth.push_back({s.truth.x, s.truth.y, s.truth.yaw});
@@ -53,6 +54,7 @@ json toJson(const PerceptionRun& p) {
                       {"robot", f.robot},
                       {"detected", detected},
                       {"stale", stale},
+                      {"predicted", predicted},
                       {"occluded", occluded},
                       {"observed", observed},
                       {"true", truth},
@@ -61,7 +63,7 @@ json toJson(const PerceptionRun& p) {
                       {"detect_ms", f.detect_ms}});
   }
   const CameraSpec& c = p.camera;
-  return {{"mode", "camera"},
+  return {{"mode", p.mode},
           {"camera",
            {{"position", c.position}, {"look_at", c.look_at}, {"fovy", c.fovy_deg}, {"width", c.width},
             {"height", c.height}, {"focal_px", c.focalPx()}}},

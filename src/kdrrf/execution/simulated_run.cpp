@@ -11,17 +11,27 @@
 
 namespace kdrrf {
 
-const char* toString(Perception p) { return p == Perception::Camera ? "camera" : "gaussian"; }
-
-Perception parsePerception(const std::string& name) {
-  if (name == "gaussian") return Perception::Gaussian;
-  if (name == "camera") return Perception::Camera;
-  throw std::invalid_argument("unknown perception '" + name + "' (gaussian or camera)");
+std::string Perception::name() const {
+  if (!camera) return "gaussian";
+  return std::string("camera") + (predict_missed ? "+predict" : "") + (confirm_goal ? "+confirm" : "");
 }
 
 const std::vector<std::string>& perceptionNames() {
-  static const std::vector<std::string> names = {"gaussian", "camera"};
+  static const std::vector<std::string> names = {"gaussian", "camera", "camera+predict", "camera+confirm",
+                                                 "camera+predict+confirm"};
   return names;
+}
+
+Perception parsePerception(const std::string& name) {
+  for (const bool predict : {false, true})
+    for (const bool confirm : {false, true}) {
+      const Perception p{true, predict, confirm};
+      if (name == p.name()) return p;
+    }
+  if (name == "gaussian") return {};
+  std::string choices;
+  for (const std::string& n : perceptionNames()) choices += (choices.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown perception '" + name + "' (one of " + choices + ")");
 }
 
 const char* toString(ExecutorKind k) { return k == ExecutorKind::Full ? "full" : "simple"; }
@@ -51,7 +61,7 @@ RunResult runAssembled(const Scene& given, const ParamSet& params, std::uint64_t
 }  // namespace
 
 RunResult runSimulated(const Scene& scene, const ParamSet& params, const SimulatedRunSpec& spec) {
-  if (spec.executor == ExecutorKind::Full && spec.perception == Perception::Camera)
+  if (spec.executor == ExecutorKind::Full && spec.perception.camera)
     throw std::invalid_argument("perception camera: works with the simple executor only (the camera looks at its "
                                 "world's true state); use --executor simple or --perception gaussian");
   std::unique_ptr<Executor> executor;
@@ -64,8 +74,9 @@ RunResult runSimulated(const Scene& scene, const ParamSet& params, const Simulat
     } else {
       auto simple = std::make_unique<SimulatedExecutor>(s, world.initialState(), planner.transition().params(),
                                                         spec.perturbation, spec.executor_seed);
-      if (spec.perception == Perception::Camera) {
-        auto wrapped = std::make_unique<CameraExecutor>(std::move(simple), s);
+      if (spec.perception.camera) {
+        auto wrapped = std::make_unique<CameraExecutor>(std::move(simple), s, spec.perception.predict_missed,
+                                                        spec.perception.confirm_goal);
         camera = wrapped.get();
         executor = std::move(wrapped);
       } else {
@@ -77,6 +88,7 @@ RunResult runSimulated(const Scene& scene, const ParamSet& params, const Simulat
   RunResult result = runAssembled(scene, params, spec.planner_seed, spec.threads, make, spec.run);
   if (camera) {
     PerceptionRun& p = result.perception.emplace();
+    p.mode = spec.perception.name();
     p.camera = camera->perception().world().camera();
     for (const ObjectSpec& o : camera->inner().world().scene().objects) p.object_sizes.push_back({o.size_x, o.size_y, o.size_z});
     p.frames = camera->perceptionFrames();

@@ -18,10 +18,24 @@ const char* toString(ExecutorKind k);
 // "simple" or "full"; throws std::invalid_argument naming the value otherwise.
 ExecutorKind parseExecutorKind(const std::string& name);
 // How the executor observes objects: exact poses plus the perturbation's Gaussian noise (the
-// default, as before), or a camera and AprilTags (execution/camera_executor.h).
-enum class Perception { Gaussian, Camera };
-const char* toString(Perception p);
-// "gaussian" | "camera"; throws std::invalid_argument otherwise.
+// default, as before), or a camera and AprilTags (execution/camera_executor.h). The camera takes
+// two options of ours (issue #16), each named by a suffix of "camera", in this order:
+//  - "+predict": an object whose tag is missed takes the planner's prediction of where the last
+//    segment left it, rather than its last seen pose (the hand hides what it pushes);
+//  - "+confirm": a goal seen while some tag is missed is looked at again, with the arm moved back
+//    to where the run started (where the first observation saw every object), before the run
+//    ends on it.
+struct Perception {
+  bool camera = false;
+  bool predict_missed = false;
+  bool confirm_goal = false;
+  // "gaussian", "camera", "camera+predict", "camera+confirm" or "camera+predict+confirm".
+  std::string name() const;
+  bool operator==(const Perception& o) const {
+    return camera == o.camera && predict_missed == o.predict_missed && confirm_goal == o.confirm_goal;
+  }
+};
+// One of perceptionNames(); throws std::invalid_argument naming the value and the choices otherwise.
 Perception parsePerception(const std::string& name);
 const std::vector<std::string>& perceptionNames();
 
@@ -30,7 +44,7 @@ struct SimulatedRunSpec {
   std::uint64_t planner_seed = 0;
   std::uint64_t executor_seed = 1;
   ExecutorPerturbation perturbation;
-  Perception perception = Perception::Gaussian;
+  Perception perception;  // Gaussian noise
   RunOptions run;
   int threads = 1;  // of the planner (the run is the same for every count)
 };

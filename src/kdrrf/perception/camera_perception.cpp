@@ -50,7 +50,7 @@ bool CameraPerception::tagHidden(int i, const Pose2& truth) const {
   return false;
 }
 
-State CameraPerception::observe(const State& truth, PerceptionFrame* frame) {
+State CameraPerception::observe(const State& truth, PerceptionFrame* frame, const State* expected) {
   const auto start = std::chrono::steady_clock::now();
   const Image image = render(truth);
   const double render_ms = msSince(start);
@@ -73,7 +73,12 @@ State CameraPerception::observe(const State& truth, PerceptionFrame* frame) {
   for (int i = 0; i < n; ++i) {
     ObjectSighting& s = seen[i];
     s.truth = truth.object(i);
-    if (s.detected) last_[i] = s.observed;
+    if (s.detected) {
+      last_[i] = s.observed;
+    } else if (expected) {
+      last_[i] = expected->object(i);
+      s.predicted = true;
+    }
     s.stale = !s.detected;
     s.observed = last_[i];
     s.occluded = tagHidden(i, s.truth);

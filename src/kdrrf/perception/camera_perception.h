@@ -7,7 +7,8 @@
 //    tag's face (the object's known height). A monocular tag pose is weakest along the ray, and
 //    objects rest on the table, so the height is known; the tag's pixels fix the direction.
 // An object whose tag is not detected keeps its last observed pose and is marked stale; before
-// any detection that is its pose in the planner's scene. The rendering is Mesa's software
+// any detection that is its pose in the planner's scene. Given an expected state (the planner's
+// prediction, camera+predict), a missed object takes its pose from that instead. The rendering is Mesa's software
 // rasterizer and the detector runs on one thread, so the same state gives the same observation.
 #pragma once
 
@@ -27,8 +28,9 @@ class CameraPerception {
   CameraPerception(const Scene& executor_scene, const Scene& nominal);
 
   // Observes the true state q: the arm's joints as they are (proprioception), the objects as the
-  // camera finds them. `frame` receives what was seen (for the run file).
-  State observe(const State& truth, PerceptionFrame* frame = nullptr);
+  // camera finds them. `frame` receives what was seen (for the run file). An object whose tag is
+  // missed is where `expected` has it, if given, else where it was last observed.
+  State observe(const State& truth, PerceptionFrame* frame = nullptr, const State* expected = nullptr);
 
   // The camera's image of a state, and the tags found in it (for pictures and tests).
   Image render(const State& truth);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "kdrrf/model/camera_spec.h"
@@ -14,7 +15,8 @@ namespace kdrrf {
 
 struct ObjectSighting {
   bool detected = false;  // its tag was found in this image
-  bool stale = false;     // not detected: the pose is the last observed one
+  bool stale = false;     // not detected: the pose is the last observed one, or the predicted one
+  bool predicted = false; // stale, and the pose is the planner's prediction (camera+predict)
   bool occluded = false;  // a ray from the camera to the tag's centre or a corner meets the arm first
   Pose2 observed, truth;
   double margin = 0;      // libapriltag's decision margin (detected only)
@@ -42,6 +44,7 @@ struct PerceptionStats {
 // A run's perception by camera: the camera, the objects' sizes in the executor's world (as its
 // perturbation drew them, so that a picture renders exactly what the camera saw), every frame.
 struct PerceptionRun {
+  std::string mode = "camera";  // the --perception name (execution/simulated_run.h)
   CameraSpec camera;
   std::vector<std::array<double, 3>> object_sizes;
   std::vector<PerceptionFrame> frames;

@@ -196,6 +196,19 @@ bool ForestPlanner::executableTransit(const State& current, MotionSegment& segme
   return true;
 }
 
+std::optional<JointPath> ForestPlanner::transitTo(const State& current, const panda::Joints& to,
+                                                 const TerminationCondition& ptc, double* lift_m) {
+  if (lift_m) *lift_m = 0;
+  transit_.setObstacles(current);
+  std::optional<JointPath> path;
+  if (settings_.natural_transit) path = transit_.executedPath(current.robot(), to, ptc, lift_m);
+  if (path) return path;
+  if (lift_m) *lift_m = 0;
+  const std::optional<JointPath> witness = transit_.plan(current.robot(), to, ptc);
+  if (!witness) return std::nullopt;
+  return transit_.refine(current.robot(), *witness, ptc);
+}
+
 std::optional<MotionSegment> ForestPlanner::growAndChoose(const State& current, const TerminationCondition& ptc) {
   // Without transit motions every node descends from the current state, so it must be on M.
   if (!settings_.transit) {

@@ -121,6 +121,13 @@ class ForestPlanner {
   Twist2 steerTowards(const Pose2& from, const Pose2& to, bool spread);
   double controlDuration() const { return settings_.control_duration; }
 
+  // A path for the arm from `current` to the joints `to`, with the objects where `current` has them,
+  // found and refined as a chosen tree's transit is (lift-move-descend first when natural_transit
+  // is on); nullopt when none is found before `ptc` fires. `lift_m` receives the lift of a
+  // lift-move-descend path, 0 for any other. The loop's look-again move uses it (closed_loop.h).
+  std::optional<JointPath> transitTo(const State& current, const panda::Joints& to, const TerminationCondition& ptc,
+                                     double* lift_m = nullptr);
+
   // The tool's planar pose at the arm joints of q (forward kinematics in the planner's model).
   Pose2 toolPose(const State& q);
 
