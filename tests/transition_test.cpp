@@ -163,6 +163,20 @@ TEST(Transition, ThePenetrationBoundRefusesASqueeze) {
   EXPECT_LE(r.max_object_penetration, soft.max_object_penetration);
   // A push that squeezes nothing is not refused.
   EXPECT_TRUE(gamma(d.get(), q, {-0.1, 0.0, 0.0}, 0.4).ok());
+
+  // A start squeezed past the bound already (the finger 8.5 mm into the cube, as an observed state
+  // can be): backing away is allowed, pressing deeper is not.
+  const State pressed = stateWithArmAt(world, d.get(), {0.48, 0.0, kPi / 2});
+  world.loadState(pressed, d.get());
+  mj_forward(world.model(), d.get());
+  const double start_depth = world.summarizeContacts(d.get()).deepest_object_penetration;
+  ASSERT_GT(start_depth, 0.002);
+  const TransitionResult away = gamma(d.get(), pressed, {-0.1, 0.0, 0.0}, 0.4);
+  EXPECT_TRUE(away.ok()) << away.reason;
+  EXPECT_LE(away.max_object_penetration, start_depth);
+  const TransitionResult deeper = gamma(d.get(), pressed, {0.2, 0.0, 0.0}, 1.0);
+  EXPECT_EQ(deeper.validity, Validity::Squeezed) << toString(deeper.status) << ": " << deeper.reason;
+  EXPECT_GT(deeper.max_object_penetration, start_depth);
 }
 
 TEST(Transition, SameInputsGiveBitIdenticalOutputs) {

@@ -123,11 +123,10 @@ void finishStep(const mjModel* m, mjData* d) {
 
 }  // namespace
 
-void TransitionFunction::noteObjectContacts(ContactSummary& contacts, TransitionResult& result) const {
+void TransitionFunction::noteObjectContacts(ContactSummary& contacts, double bound, TransitionResult& result) const {
   result.max_object_contact_pairs = std::max(result.max_object_contact_pairs, contacts.object_contact_pairs);
   result.max_object_penetration = std::max(result.max_object_penetration, contacts.deepest_object_penetration);
-  if (params_.max_penetration > 0 && contacts.validity == Validity::Valid &&
-      contacts.deepest_object_penetration > params_.max_penetration)
+  if (bound > 0 && contacts.validity == Validity::Valid && contacts.deepest_object_penetration > bound)
     contacts.validity = Validity::Squeezed;
 }
 
@@ -150,6 +149,7 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     return result;
   };
 
+  double squeeze_bound = 0;  // set at the first step when max_penetration is
   mju_zero(d->qacc_warmstart, m->nv);
   // The warnings read below are this rollout's own.
   std::memset(d->warning, 0, sizeof(d->warning));
@@ -163,6 +163,9 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     if (step == 0) {
       std::string off = manifoldErrorAt(pose, world_.scene().robot.push_height, params_, "start is");
       if (!off.empty()) return finish(TransitionStatus::ProjectionFailed, std::move(off));
+      // The squeeze bound of this rollout: no deeper than the bound, or than the start already is.
+      if (params_.max_penetration > 0)
+        squeeze_bound = std::max(params_.max_penetration, world_.summarizeContacts(d).deepest_object_penetration);
     }
     std::string failure;
     const std::optional<JointVector> u = project(d, pose, v, result, failure);
@@ -182,7 +185,7 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     // The step collided the configuration it started from; positions are checked after the step.
     ContactSummary contacts = world_.summarizeStep(d);
     for (int i : contacts.touched_objects) result.touched_objects.push_back(i);
-    noteObjectContacts(contacts, result);
+    noteObjectContacts(contacts, squeeze_bound, result);
     if (contacts.validity != Validity::Valid) {
       result.validity = contacts.validity;
       mujocoCall(d, "mj_kinematics", [&] { mj_kinematics(m, d); });
@@ -199,7 +202,7 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     return finish(TransitionStatus::SimulationFailed, std::move(problem));
   ContactSummary last = world_.summarizeContacts(d);
   for (int i : last.touched_objects) result.touched_objects.push_back(i);
-  noteObjectContacts(last, result);
+  noteObjectContacts(last, squeeze_bound, result);
   std::sort(result.touched_objects.begin(), result.touched_objects.end());
   result.touched_objects.erase(std::unique(result.touched_objects.begin(), result.touched_objects.end()),
                                result.touched_objects.end());

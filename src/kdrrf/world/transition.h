@@ -30,9 +30,12 @@ struct TransitionParams {
   double manifold_height_tolerance = 0.005;  // m
   double manifold_tilt_tolerance = 0.035;    // rad (2 deg)
   // A planner-side bound on squeezing (ours, issue #13): a step in which a contact involving an
-  // object (with the robot, another object or an obstacle) penetrates deeper than this is outside
-  // Q_valid (Validity::Squeezed). The planner's model lets a jammed object be squeezed where a
-  // real one would stop the arm. 0: off (the papers' Q_valid).
+  // object (with the robot, another object or an obstacle) penetrates deeper than this, and deeper
+  // than the deepest such contact at the rollout's start, is outside Q_valid (Validity::Squeezed).
+  // The planner's model lets a jammed object be squeezed where a real one would stop the arm. A
+  // start that is squeezed already (an observed state, say: measured, 2 mm was exceeded at rest
+  // in packed sorting scenes, and every expansion then failed for the rest of the budget) may be
+  // left, but not squeezed further. 0: off (the papers' Q_valid).
   double max_penetration = 0;                // m
 };
 
@@ -99,9 +102,9 @@ class TransitionFunction {
   // position stage, or nullopt with `failure` set; records the manipulability in `result`.
   std::optional<JointVector> project(const mjData* d, const TcpPose& pose, const Twist2& v, TransitionResult& result,
                                      std::string& failure) const;
-  // Adds a step's object contacts to the result's maxima; with max_penetration set, a deeper
-  // contact makes the step Squeezed (contacts.validity), unless it is already invalid.
-  void noteObjectContacts(ContactSummary& contacts, TransitionResult& result) const;
+  // Adds a step's object contacts to the result's maxima; a contact deeper than `bound` (> 0)
+  // makes the step Squeezed (contacts.validity), unless it is already invalid.
+  void noteObjectContacts(ContactSummary& contacts, double bound, TransitionResult& result) const;
 
   const World& world_;
   TransitionParams params_;
