@@ -164,13 +164,18 @@ TEST(Transition, ThePenetrationBoundRefusesASqueeze) {
   // A push that squeezes nothing is not refused.
   EXPECT_TRUE(gamma(d.get(), q, {-0.1, 0.0, 0.0}, 0.4).ok());
 
-  // A start squeezed past the bound already (the finger 8.5 mm into the cube, as an observed state
-  // can be): backing away is allowed, pressing deeper is not.
-  const State pressed = stateWithArmAt(world, d.get(), {0.48, 0.0, kPi / 2});
-  world.loadState(pressed, d.get());
-  mj_forward(world.model(), d.get());
-  const double start_depth = world.summarizeContacts(d.get()).deepest_object_penetration;
-  ASSERT_GT(start_depth, 0.002);
+  // A start squeezed past the bound already (a finger about 3 mm into the cube, as an observed
+  // state can be): backing away is allowed, pressing deeper is not.
+  State pressed;
+  double start_depth = 0;
+  for (double x = 0.445; x < 0.48 && start_depth < 0.003; x += 0.0005) {
+    pressed = stateWithArmAt(world, d.get(), {x, 0.0, kPi / 2});
+    world.loadState(pressed, d.get());
+    mj_forward(world.model(), d.get());
+    start_depth = world.summarizeContacts(d.get()).deepest_object_penetration;
+  }
+  ASSERT_GT(start_depth, 0.003);
+  ASSERT_LT(start_depth, 0.005);
   const TransitionResult away = gamma(d.get(), pressed, {-0.1, 0.0, 0.0}, 0.4);
   EXPECT_TRUE(away.ok()) << away.reason;
   EXPECT_LE(away.max_object_penetration, start_depth);
