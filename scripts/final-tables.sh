@@ -50,17 +50,16 @@ run() {  # results-file-stem, then bench run options
 }
 
 # The cells that compare executors and perception first (issues #13 and #16), with the simple
-# executor's cells of the same planners; then the contact-aware and squeeze-bound options on both
-# executors (issue #13); then the rest of Table II, Table I and the ablation.
+# executor's cells of the same planners; then the contact-aware option on both executors (issue
+# #13); then the rest of Table II, Table I and the ablation. The squeeze bound's cells are not
+# here: the bound changed after build 50780cb218 (docs/planners.md), and its cells ran from the
+# build that has the change (docs/benchmark.md, results/options/).
 run real-full --suite real --executor full --planners kdrrf,dhrrt,kdrrf-guided
 run real-camera --suite real --perception camera --planners kdrrf,dhrrt
 run real --suite real --planners kdrrf,dhrrt,kdrrf-guided
 run contact-full --suite real --executor full --planners kdrrf --param contact_penalty=0.01
-run squeeze-full --suite real --executor full --planners kdrrf --param max_penetration=0.002
 run sim-full --suite sim --trials 20 --executor full --planners kdrrf
 run contact --suite real --planners kdrrf --param contact_penalty=0.01
-run squeeze --suite real --planners kdrrf --param max_penetration=0.002
-run squeeze-sim --suite sim --tasks relocating,sorting-goals --trials 20 --planners kdrrf --param max_penetration=0.002
 run real --suite real
 run sim --suite sim --trials 20
 run ablation --suite ablation
