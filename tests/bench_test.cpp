@@ -550,6 +550,7 @@ TEST(Report, CameraTrialsGetAPerceptionTable) {
     st.error_mm_median = 0.1 * (camera + 1), st.error_mm_p90 = 0.5, st.error_deg_median = 0.02, st.error_deg_p90 = 0.1;
     st.observe_ms_median = 150 + 10 * camera, st.observe_ms_max = 300 + camera;
     line["perception"] = toJson(st);
+    if (camera == 0) line["success_true"] = false;  // a goal seen on a stale pose, not true
     records.push_back(parseRecord(line));
     ++camera;
   }
@@ -569,10 +570,10 @@ TEST(Report, CameraTrialsGetAPerceptionTable) {
   // kdrrf's camera trials are the loop's lines 0 and 2 (the list is trial-major, then planner):
   // detected 30 and 32 of 40 -> 62 / 80 = 77.5 %, 12 / 80 occluded, 8 of the 18 misses, error
   // medians 0.1 and 0.3 -> 0.20 mm, observation medians 150 and 170 -> 160 ms, the largest 302 ms.
-  EXPECT_NE(md.find("| grasping | kdrrf@camera | 2 | 20 | 77.5 % | 15.0 % | 44.4 % | 0.20 / 0.50 | 0.020 / 0.100 | 160 / 302 |"),
+  EXPECT_NE(md.find("| grasping | kdrrf@camera | 2 | 2 / 1 | 20 | 77.5 % | 15.0 % | 44.4 % | 0.20 / 0.50 | 0.020 / 0.100 | 160 / 302 |"),
             std::string::npos)
       << md;
-  EXPECT_EQ(md.find("| grasping | kdrrf | 2 | 20 |"), std::string::npos);  // Gaussian rows have no perception row
+  EXPECT_EQ(md.find("| grasping | kdrrf | 2 | 2 / 2 | 20 |"), std::string::npos);  // Gaussian rows have no perception row
 
   json bad = fakeLine(trials[0], true, 3.0, 12);
   bad["perception"] = toJson(PerceptionStats{});

@@ -146,6 +146,7 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
         GroupSummary::Perception& p = g.perception;
         const PerceptionStats& st = *r->perception;
         ++p.trials;
+        p.goals_seen += r->success, p.goals_true += r->success && r->success_true;
         p.observations += st.observations, p.sightings += st.sightings, p.detected += st.detected;
         p.occluded += st.occluded, p.missed_occluded += st.missed_occluded;
         if (st.detected > 0) {
@@ -338,18 +339,20 @@ std::string perceptionTable(const std::vector<const GroupSummary*>& groups) {
   };
   const auto percent = [](int k, int n) { return n > 0 ? fmt::format("{:.1f} %", 100.0 * k / n) : std::string("--"); };
   std::string out =
-      "| Task | Planner | Trials | Observations | Detected | Occluded by the arm | Misses the arm explains | "
-      "Position error (mm) | Yaw error (deg) | Observation (ms) |\n|---|---|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+      "| Task | Planner | Trials | Goals seen / true | Observations | Detected | Occluded by the arm | "
+      "Misses the arm explains | Position error (mm) | Yaw error (deg) | Observation (ms) |\n"
+      "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
   for (const GroupSummary* g : groups) {
     const GroupSummary::Perception& p = g->perception;
     if (p.trials == 0) continue;
-    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} / {} | {} / {} | {} / {} |\n", g->task, g->planner,
-                       p.trials, p.observations, percent(p.detected, p.sightings), percent(p.occluded, p.sightings),
+    out += fmt::format("| {} | {} | {} | {} / {} | {} | {} | {} | {} | {} / {} | {} / {} | {} / {} |\n", g->task,
+                       g->planner, p.trials, p.goals_seen, p.goals_true, p.observations, percent(p.detected, p.sightings), percent(p.occluded, p.sightings),
                        percent(p.missed_occluded, p.sightings - p.detected), medianOf(p.error_mm_median, 2),
                        medianOf(p.error_mm_p90, 2), medianOf(p.error_deg_median, 3), medianOf(p.error_deg_p90, 3),
                        medianOf(p.observe_ms_median, 0), number(p.observe_ms_max, 0));
   }
-  return out + "\nPerception by camera (rows ending in @camera): Detected and Occluded are shares of all sightings "
+  return out + "\nPerception by camera (rows ending in @camera...): Goals seen / true: the trials that ended on the goal "
+               "as observed, and of them those whose true state meets it. Detected and Occluded are shares of all sightings "
                "(objects x observations); Misses the arm explains: of the missed sightings, those whose tag the arm "
                "hid (ray casts). Errors of the detected objects against the true pose: the median over the trials of "
                "each trial's median / of its 90th percentile. Observation: render and detect, the median over the "

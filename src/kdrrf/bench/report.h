@@ -41,6 +41,7 @@ struct GroupSummary {
   // each trial's own median and 90th percentile of the pose error and its observation cost.
   struct Perception {
     int trials = 0, observations = 0, sightings = 0, detected = 0, occluded = 0, missed_occluded = 0;
+    int goals_seen = 0, goals_true = 0;  // trials that ended on a goal seen, and of them those true
     std::vector<double> error_mm_median, error_mm_p90, error_deg_median, error_deg_p90, observe_ms_median;
     double observe_ms_max = 0;
   } perception;
