@@ -213,11 +213,16 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
     // A goal seen while some objects were not (camera+confirm): look again, with the arm out of
     // the camera's way where the run started (Executor::confirmGoal).
     if (goal && executor.confirmGoal() && !sameJoints(q.robot(), start_joints)) {
+      // Moves until the arm is at `to`, replanning a move an object stopped early.
+      const auto moveUntilThere = [&](const panda::Joints& to, const char* reason) {
+        ArmMove move = ArmMove::Moved;
+        for (int attempt = 0; attempt < kArmMoveAttempts && move == ArmMove::Moved && !sameJoints(q.robot(), to);
+             ++attempt)
+          move = moveArm(++cycle, to, reason);
+        return move;
+      };
       const panda::Joints held = q.robot();
-      ArmMove move = ArmMove::Moved;
-      for (int attempt = 0; attempt < kArmMoveAttempts && move == ArmMove::Moved && !sameJoints(q.robot(), start_joints);
-           ++attempt)
-        move = moveArm(++cycle, start_joints, "look-again");
+      ArmMove move = moveUntilThere(start_joints, "look-again");
       if (move != ArmMove::Failed) {
         // The goal on what the look saw, with the arm where it was: a goal that reads the tool
         // (grasping) cannot hold with the arm away, so the arm goes back to where it held.
@@ -225,10 +230,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
         check.setRobot(held);
         goal = reached(check);
         if (goal && !reached(q)) {
-          move = ArmMove::Moved;
-          for (int attempt = 0; attempt < kArmMoveAttempts && move == ArmMove::Moved && !sameJoints(q.robot(), held);
-               ++attempt)
-            move = moveArm(++cycle, held, "return");
+          move = moveUntilThere(held, "return");
           goal = reached(q);
         }
       }
