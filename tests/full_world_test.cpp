@@ -8,6 +8,7 @@
 
 #include "command_line.h"
 #include "fixtures.h"
+#include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/full_executor.h"
 #include "kdrrf/execution/run_json.h"
 #include "kdrrf/execution/simulated_run.h"
@@ -16,6 +17,8 @@
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/planners/termination.h"
 #include "kdrrf/tasks/scene_generator.h"
+#include "kdrrf/tasks/task_registry.h"
+#include "kdrrf/world/kinematics.h"
 
 namespace kdrrf {
 namespace {
@@ -296,6 +299,86 @@ TEST(FullExecutor, APushIntoAStaticObstacleTripsTheReflex) {
   EXPECT_LT(r.executed_controls, 6);
   // The box was not squeezed through the wall: it stays in front of it.
   EXPECT_LT(exec.groundTruth()->object(0).x, 0.5 - 0.025 + 0.003);
+}
+
+// A relocating scene whose tool starts 8 cm in front of a wall, and the full executor after a push
+// into the wall stopped the arm against it (the arm touches the wall, outside Q_valid).
+struct ArmAgainstWall {
+  Scene scene;
+  std::unique_ptr<FullExecutor> exec;
+  ExecutionReport push;
+};
+ArmAgainstWall armAgainstWall() {
+  ObjectSpec target = cube("target", 0.45, -0.25);
+  target.target = true;
+  ArmAgainstWall a;
+  a.scene = withToolAt(smallScene("relocating", {target}), {0.42, 0.05, 0.0});
+  a.scene.task.params = {{"goal_x", 0.45}, {"goal_y", -0.1}, {"goal_radius", 0.05}};
+  ObstacleSpec wall;
+  wall.id = "wall";
+  wall.pose = {0.51, 0.1, 0.0};
+  wall.size_x = 0.02, wall.size_y = 0.2, wall.size_z = 0.1;
+  a.scene.obstacles.push_back(wall);
+  World world(a.scene);
+  a.exec = std::make_unique<FullExecutor>(a.scene, world.initialState(), TransitionParams{}, ExecutorPerturbation{}, 1);
+  a.push = a.exec->execute(std::vector<Twist2>(6, {0.1, 0.0, 0.0}), 0.2);
+  a.exec->settle();
+  return a;
+}
+
+// The sim suite's failure on the full executor (docs/benchmark.md): a push stopped against an
+// obstacle left the arm touching it, and the run ended "outside Q_valid". The arm leaves along a
+// straight line that touches nothing new, the executor follows it, and the loop plans on.
+TEST(FullExecutor, AnArmStoppedAgainstAnObstacleLeavesItAndTheLoopPlansOn) {
+  ArmAgainstWall a = armAgainstWall();
+  EXPECT_TRUE(a.push.ok) << a.push.reason;
+  ASSERT_TRUE(a.push.aborted);
+  EXPECT_NE(a.push.reason.find("static obstacle"), std::string::npos) << a.push.reason;
+  World world(a.scene);
+  MjDataPtr d = world.makeData();
+  const State stopped = a.exec->observe();
+  ASSERT_EQ(world.validity(stopped, d.get()), Validity::RobotObstacle);
+  const auto task = makeTask(a.scene);
+  for (const char* name : {"kdrrf", "dhrrt"}) {
+    SCOPED_TRACE(name);
+    ForestPlanner planner(world, *task, plannerParams(name, "relocating"), 3);
+    const std::optional<JointPath> path = planner.leaveStaticContact(stopped);
+    ASSERT_TRUE(path.has_value());
+    ASSERT_GE(path->size(), 2u);
+    State end = stopped;
+    end.setRobot(path->back());
+    EXPECT_EQ(world.validity(end, d.get()), Validity::Valid);
+    setArm(world, d.get(), stopped.robot());
+    const Eigen::Vector3d from = tcpPose(world, d.get()).position;
+    for (const panda::Joints& w : *path) {
+      setArm(world, d.get(), w);
+      const TcpPose p = tcpPose(world, d.get());
+      EXPECT_LE((p.position - from).norm(), TransitParams{}.leave_distance + 1e-3);
+      if (std::string(name) == "dhrrt") {
+        EXPECT_NEAR(p.position.z(), a.scene.robot.push_height, 1e-3);  // on M
+      }
+    }
+  }
+  // The executor follows the way out, though it starts against the wall.
+  ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 3);
+  const ExecutionReport out = a.exec->follow(*planner.leaveStaticContact(stopped));
+  EXPECT_TRUE(out.ok) << out.reason;
+  EXPECT_FALSE(out.reflex) << out.reason;
+  a.exec->settle();
+  EXPECT_EQ(world.validity(*a.exec->groundTruth(), d.get()), Validity::Valid);
+
+  // The closed loop does the same by itself, as a cycle of its own, then plans.
+  ArmAgainstWall b = armAgainstWall();
+  RunOptions options;
+  options.budget_s = 20;
+  options.clock = pollClock(1e-3);
+  const RunResult r = runClosedLoop(planner, *task, *b.exec, options);
+  ASSERT_GE(r.cycles.size(), 2u) << r.message;
+  EXPECT_EQ(r.cycles[0].reason, "leave-contact");
+  EXPECT_TRUE(r.cycles[0].transit);
+  EXPECT_TRUE(r.cycles[1].planned);
+  EXPECT_EQ(r.message.find("outside Q_valid"), std::string::npos) << r.message;
+  EXPECT_NE(r.outcome, RunOutcome::ExecutionFailed) << r.message;
 }
 
 TEST(FullExecutor, SameSeedSameRunFile) {

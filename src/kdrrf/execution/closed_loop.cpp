@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include <fmt/format.h>
 
@@ -96,9 +97,11 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   result.heuristic_start = task.heuristic(q, start_tcp);
   bool goal = reached(q);
   MjDataPtr scratch = world.makeData();
-  // A cycle of its own that moves the arm to `to` (camera+confirm's look-again, and its return)
-  // on a path planned like a transit, on the planning budget, then settles and observes.
-  const auto moveArm = [&](int cycle, const panda::Joints& to, const char* reason) {
+  // A cycle of its own that moves the arm along the path `plan` finds (on the planning budget; it
+  // sets the lift of a lift-move-descend path), then settles and observes: camera+confirm's
+  // look-again and its return, and the way out of a static contact.
+  const auto moveArm = [&](int cycle, const char* reason,
+                           const std::function<std::optional<JointPath>(double* lift)>& plan) {
     CycleRecord move;
     move.cycle = cycle;
     move.reason = reason;
@@ -106,7 +109,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
     double lift = 0;
     const double before = clock.elapsed();
     clock.start();
-    const std::optional<JointPath> path = planner.transitTo(q, to, ptc, &lift);
+    const std::optional<JointPath> path = plan(&lift);
     clock.stop();
     move.planning_time_s = clock.elapsed() - before;
     ArmMove outcome = ArmMove::NoPath;
@@ -134,6 +137,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
     if (options.on_cycle) options.on_cycle(result.cycles.back(), clock.elapsed());
     return outcome;
   };
+  int leave_attempts = 0;  // moves out of a static contact since the last planned cycle
   for (int cycle = 0; !goal; ++cycle) {
     if (options.cancel && options.cancel->load()) {
       result.outcome = RunOutcome::Cancelled;
@@ -141,9 +145,28 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
     }
     // From an observed state outside Q_valid (an object off the table, say) every rollout fails at
     // once, and the planner would spin until the budget ends: the run has failed, so say why.
+    // All but one: the full executor stops a push whose arm met the table or an obstacle and holds
+    // the arm there; the arm leaves the contact first (a cycle of its own), then the loop plans.
     if (const Validity v = world.validity(q, scratch.get()); v != Validity::Valid) {
+      const std::string why = fmt::format("observed state is outside Q_valid: {}", toString(v));
+      if ((v == Validity::RobotObstacle || v == Validity::RobotTable) && leave_attempts < kArmMoveAttempts &&
+          clock.elapsed() < options.budget_s) {
+        ++leave_attempts;
+        const ArmMove move =
+            moveArm(cycle, "leave-contact", [&](double*) { return planner.leaveStaticContact(q); });
+        if (move == ArmMove::Failed) break;
+        if (move == ArmMove::Moved) {
+          goal = reached(q);
+          continue;
+        }
+        result.outcome = RunOutcome::ExecutionFailed;
+        result.message = why + "; no straight line out of the contact was found";
+        break;
+      }
       result.outcome = RunOutcome::ExecutionFailed;
-      result.message = fmt::format("observed state is outside Q_valid: {}", toString(v));
+      result.message = why;
+      if (leave_attempts == kArmMoveAttempts)
+        result.message += fmt::format(" after {} moves out of the contact", kArmMoveAttempts);
       if (const std::string off = world.describeOffTable(q); !off.empty()) result.message += ": " + off;
       break;
     }
@@ -166,6 +189,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
       result.outcome = options.cancel && options.cancel->load() ? RunOutcome::Cancelled : RunOutcome::Budget;
       break;
     }
+    leave_attempts = 0;
     rec.planned = true;
     rec.reason = toString(segment->reason);
     rec.tree = segment->tree;
@@ -218,7 +242,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
         ArmMove move = ArmMove::Moved;
         for (int attempt = 0; attempt < kArmMoveAttempts && move == ArmMove::Moved && !sameJoints(q.robot(), to);
              ++attempt)
-          move = moveArm(++cycle, to, reason);
+          move = moveArm(++cycle, reason, [&](double* lift) { return planner.transitTo(q, to, ptc, lift); });
         return move;
       };
       const panda::Joints held = q.robot();

@@ -146,7 +146,7 @@ FullExecutor::StepOutcome FullExecutor::step(const std::function<std::string()>&
     if (lost_.empty()) lost_ = c.lost;
     out.stop = c.lost, out.reflex = false;
   } else if (!out.reflex && c.validity != Validity::Valid) {
-    out.stop = toString(c.validity), out.invalid = true;
+    out.stop = toString(c.validity), out.invalid = true, out.validity = c.validity;
   }
   return out;
 }
@@ -168,9 +168,19 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
   const double start_time = time_;
   tau_ext_.setZero(), force_ext_.setZero();
   bool stopped = false;
+  // A path may touch the table or an obstacle from its first step until it is first clear of them:
+  // one that starts against them (a push stopped there; the loop leaves the contact,
+  // TransitPlanner::leaveStaticContact) leaves them that way. (The contacts of the last step are
+  // no test of where the arm starts: the servo holding it may have eased off by a hair, onto the
+  // contact margin's other side.)
+  bool leaving = true;
   // One step towards the reference; false when the transit stops there.
   const auto advance = [&] {
-    const StepOutcome o = step({});
+    StepOutcome o = step({});
+    if (leaving && o.invalid && (o.validity == Validity::RobotObstacle || o.validity == Validity::RobotTable))
+      o.stop.clear();
+    else if (o.stop.empty())
+      leaving = false;
     const Eigen::Vector3d now = tcpPoseAt(data_.get(), world_->tcpSite()).position;
     report.tool_path_m += (now - tool).norm();
     tool = now;

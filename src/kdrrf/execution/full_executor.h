@@ -70,6 +70,7 @@ class FullExecutor : public Executor {
     std::string stop;
     bool reflex = false;
     bool invalid = false;  // the arm left Q_valid (touched the table, an obstacle, itself, a limit)
+    Validity validity = Validity::Valid;  // how, when invalid
   };
   // One physics step towards the reference (q_ref_, qd_ref_), which `reference` may update from
   // the step's position stage (J, the tool pose) before the torques are computed; then the reflex

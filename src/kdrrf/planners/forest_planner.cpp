@@ -209,6 +209,11 @@ std::optional<JointPath> ForestPlanner::transitTo(const State& current, const pa
   return transit_.refine(current.robot(), *witness, ptc);
 }
 
+std::optional<JointPath> ForestPlanner::leaveStaticContact(const State& current) {
+  transit_.setObstacles(current);
+  return transit_.leaveStaticContact(current.robot(), !settings_.transit);
+}
+
 std::optional<MotionSegment> ForestPlanner::growAndChoose(const State& current, const TerminationCondition& ptc) {
   // Without transit motions every node descends from the current state, so it must be on M.
   if (!settings_.transit) {

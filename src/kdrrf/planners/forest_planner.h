@@ -128,6 +128,12 @@ class ForestPlanner {
   std::optional<JointPath> transitTo(const State& current, const panda::Joints& to, const TerminationCondition& ptc,
                                      double* lift_m = nullptr);
 
+  // Out of a contact with the table or an obstacle, for the arm of `current` with the objects where
+  // `current` has them (TransitPlanner::leaveStaticContact): after the full executor stopped a
+  // push there, the loop moves the arm along it before it plans. A planner without transit
+  // motions (dhRRT) keeps the tool at the pushing height, as its every node must be on M.
+  std::optional<JointPath> leaveStaticContact(const State& current);
+
   // The tool's planar pose at the arm joints of q (forward kinematics in the planner's model).
   Pose2 toolPose(const State& q);
 

@@ -203,6 +203,79 @@ std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
   return std::nullopt;
 }
 
+std::optional<std::vector<int>> TransitPlanner::touchedStaticGeoms(const panda::Joints& q) {
+  setArm(world_, data_.get(), q);
+  world_.collideRobot(data_.get());
+  std::vector<int> geoms;
+  for (int c = 0; c < data_->ncon; ++c) {
+    const mjContact& con = data_->contact[c];
+    const bool robot1 = world_.isRobotGeom(con.geom1), robot2 = world_.isRobotGeom(con.geom2);
+    if (robot1 && robot2) return std::nullopt;
+    if (robot1 && world_.isStaticGeom(con.geom2)) geoms.push_back(con.geom2);
+    if (robot2 && world_.isStaticGeom(con.geom1)) geoms.push_back(con.geom1);
+  }
+  std::sort(geoms.begin(), geoms.end());
+  geoms.erase(std::unique(geoms.begin(), geoms.end()), geoms.end());
+  return geoms;
+}
+
+std::optional<JointPath> TransitPlanner::leaveStaticContact(const panda::Joints& from, bool keep_height) {
+  const std::optional<std::vector<int>> start = touchedStaticGeoms(from);
+  if (!start) return std::nullopt;
+  if (start->empty()) return JointPath{from};
+  // Away from the static geoms: their contact normals, each turned to point at the arm (MuJoCo's
+  // normal points from geom1 to geom2).
+  Eigen::Vector3d away = Eigen::Vector3d::Zero();
+  for (int c = 0; c < data_->ncon; ++c) {
+    const mjContact& con = data_->contact[c];
+    const Eigen::Vector3d normal(con.frame[0], con.frame[1], con.frame[2]);
+    if (world_.isStaticGeom(con.geom1) && world_.isRobotGeom(con.geom2)) away += normal;
+    if (world_.isRobotGeom(con.geom1) && world_.isStaticGeom(con.geom2)) away -= normal;
+  }
+  std::vector<Eigen::Vector3d> directions;
+  const Eigen::Vector2d flat(away.x(), away.y());
+  if (flat.norm() > 1e-6) {
+    const Eigen::Vector2d h = flat.normalized();
+    for (const double turn : {0.0, kPi / 6, -kPi / 6}) {
+      const double c = std::cos(turn), s = std::sin(turn);
+      directions.emplace_back(c * h.x() - s * h.y(), s * h.x() + c * h.y(), 0.0);
+    }
+    if (!keep_height) directions.push_back(Eigen::Vector3d(h.x(), h.y(), 1.0).normalized());
+  }
+  if (!keep_height) directions.emplace_back(0.0, 0.0, 1.0);
+  setArm(world_, data_.get(), from);
+  const TcpPose tcp = tcpPose(world_, data_.get());
+  const int steps = std::max(1, static_cast<int>(std::lround(params_.leave_distance / params_.backoff_step)));
+  // On the way the arm may keep touching what it touched at the start, and objects; not itself,
+  // and no other static geom.
+  const auto allowed = [&](const panda::Joints& q) {
+    for (int j = 0; j < panda::kDof; ++j)
+      if (q[j] < panda::kJointLower[j] || q[j] > panda::kJointUpper[j]) return false;
+    const std::optional<std::vector<int>> now = touchedStaticGeoms(q);
+    return now && std::includes(start->begin(), start->end(), now->begin(), now->end());
+  };
+  for (const Eigen::Vector3d& dir : directions) {
+    const Eigen::Vector3d end = tcp.position + params_.leave_distance * dir;
+    JointPath line{from};
+    appendToolLine(line, {end.x(), end.y(), tcp.yaw()}, end.z(), steps);  // as far as IK follows the line
+    for (size_t k = 1; k < line.size(); ++k) {
+      if (!holdsAlong(line[k - 1], line[k], params_.final_check_resolution, allowed)) break;
+      if (const auto now = touchedStaticGeoms(line[k]); now && now->empty()) {
+        // One step more where that is free too: a servo that lags or overshoots the line's end
+        // would otherwise touch again.
+        const bool further = k + 1 < line.size() && holdsAlong(line[k], line[k + 1], params_.final_check_resolution,
+                                                               [this](const panda::Joints& q) {
+                                                                 const auto g = touchedStaticGeoms(q);
+                                                                 return g && g->empty();
+                                                               });
+        line.resize(further ? k + 2 : k + 1);
+        return line;
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 const JointPath& TransitPlanner::startOf(const panda::Joints& from) {
   if (start_cached_ && cached_from_ == from) return cached_start_;
   cached_from_ = from;

@@ -27,6 +27,7 @@ struct TransitParams {
   double retreat_height = 0.08;        // m, straight-up retreat when backing off is impossible
   double backoff_step = 0.005;         // m, increments of the horizontal back-off from touched objects
   double backoff_max = 0.03;           // m, the farthest the tool backs off before lifting
+  double leave_distance = 0.05;        // m, the longest line out of a static contact (leaveStaticContact)
   // The executed path (executedPath): lift by lift_height above the higher end, move across,
   // descend; a second try at twice the height clears the scene's obstacles.
   bool lift_move_descend = true;
@@ -82,6 +83,16 @@ class TransitPlanner {
   // The start as a path's first waypoints: {from} when it is free, {from, backed off or lifted}
   // after a push, empty when neither works. Cached for the current obstacles.
   const JointPath& startOf(const panda::Joints& from);
+  // Out of a static contact: the full executor stops a push whose arm met an obstacle or the table
+  // and holds the arm there, outside Q_valid, where no rollout or transit can start. The tool's
+  // straight line (at its yaw, pointing down) away from the static geoms the arm touches, along
+  // their contact normals, then those turned by 30 degrees either way, then (unless
+  // `keep_height`) straight up and away-and-up, each at most leave_distance long; the first that
+  // frees the arm of every static geom, touching on the way neither itself nor a static geom it
+  // did not touch at the start, ends where it is first free. Objects may be touched (the
+  // executor's transit tolerance watches them). {from} when the arm touches no static geom;
+  // nullopt when it touches itself or no line frees it.
+  std::optional<JointPath> leaveStaticContact(const panda::Joints& from, bool keep_height);
   // Takes `other`'s cached start (from the same obstacles), so that planners on other threads
   // answer queries from the same start without computing it again.
   void adoptStart(const TransitPlanner& other);
@@ -104,6 +115,9 @@ class TransitPlanner {
   // The xy direction away from the objects the arm at d's joints touches (zero when none).
   Eigen::Vector2d awayFromContacts();
   std::vector<int> touchedObjects(const panda::Joints& q);  // ascending
+  // The static geoms the arm at q touches (ascending), nullopt when it touches itself; the
+  // contacts stay in data_.
+  std::optional<std::vector<int>> touchedStaticGeoms(const panda::Joints& q);
   // Free configurations from `from` along the tool's straight line to `target` at `height`,
   // appended to `path` every waypoint_spacing; false when IK fails or jumps branch.
   bool appendToolLine(JointPath& path, const Pose2& target, double height, int steps);

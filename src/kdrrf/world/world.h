@@ -81,6 +81,8 @@ class World {
   const std::vector<int>& armGeoms() const { return arm_geoms_; }
   bool isRobotGeom(int g) const { return geom_role_[g] == GeomRole::Robot; }
   bool isObjectGeom(int g) const { return geom_role_[g] == GeomRole::Object; }
+  // The table or an obstacle: what never moves.
+  bool isStaticGeom(int g) const { return geom_role_[g] == GeomRole::Table || geom_role_[g] == GeomRole::Obstacle; }
   // A geom that is not the robot's but can collide with some robot geom (table, obstacle, object).
   bool canTouchRobot(int g) const { return !isRobotGeom(g) && robot_pairs_model_->geom_conaffinity[g] != 0; }
 
