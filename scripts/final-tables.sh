@@ -9,8 +9,8 @@
 # only the trials that are missing. Each results line carries the commit that was built
 # (kdrrf_commit); the script refuses to mix builds: every line in RESULTS_DIR must name one clean
 # commit, by default this tree's HEAD. To go on with a build of an older commit (a worktree of it,
-# built), name that commit: KDRRF_COMMIT=50780cb218 bash scripts/final-tables.sh
-# ../bench/build/kdrrf results/final. Keep the machine otherwise idle: planning time is wall time.
+# built), name that commit: KDRRF_COMMIT=0adbd87676 bash scripts/final-tables.sh
+# /work/bin/kdrrf-0adbd87 results/rerun. Keep the machine otherwise idle: planning time is wall time.
 # Each trial's run file (with its trajectory) goes to RESULTS_DIR/runs, which is not committed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -49,19 +49,19 @@ run() {  # results-file-stem, then bench run options
   check  # a binary built from another commit shows here, after its first cell
 }
 
-# The cells that compare executors and perception first (issues #13 and #16), with the simple
-# executor's cells of the same planners; then the contact-aware option on both executors (issue
-# #13); then the rest of Table II, Table I and the ablation. The squeeze bound's cells are not
-# here: the bound changed after build 50780cb218 (docs/planners.md), and its cells ran from the
-# build that has the change (docs/benchmark.md, results/options/).
-run real-full --suite real --executor full --planners kdrrf,dhrrt,kdrrf-guided
-run real-camera --suite real --perception camera --planners kdrrf,dhrrt
-run real --suite real --planners kdrrf,dhrrt,kdrrf-guided
-run contact-full --suite real --executor full --planners kdrrf --param contact_penalty=0.01
+# Table I and its cell on the full-physics executor first (the headline, and issue #13's sim
+# figures), then Table II on both executors and the rest of the real suite, the contact-aware option
+# on both executors, the camera cells (the slowest: every observation is rendered) and the
+# ablation. The squeeze bound's cells are not here: their figures are the option's measurement in
+# docs/benchmark.md (results/options/).
 run sim-full --suite sim --trials 20 --executor full --planners kdrrf
-run contact --suite real --planners kdrrf --param contact_penalty=0.01
-run real --suite real
 run sim --suite sim --trials 20
+run real-full --suite real --executor full --planners kdrrf,dhrrt,kdrrf-guided
+run real --suite real --planners kdrrf,dhrrt,kdrrf-guided
+run real --suite real
+run contact-full --suite real --executor full --planners kdrrf --param contact_penalty=0.01
+run contact --suite real --planners kdrrf --param contact_penalty=0.01
+run real-camera --suite real --perception camera --planners kdrrf,dhrrt
 run ablation --suite ablation
 check
 echo "final-tables: all cells done in $out, every line from build $head"
