@@ -73,7 +73,10 @@ class Executor {
   virtual void beginSegment(const MotionSegment& /*segment*/) {}
   // Moves the arm along a joint path in free space (Q^R_free), objects as physics has them. Stops
   // at the first step that leaves Q_valid (ok = false) or moves an object farther than
-  // transitTolerance() from where the transit found it (displaced_object >= 0).
+  // transitTolerance() from where the transit found it (displaced_object >= 0). A path that starts
+  // against the table or an obstacle (the loop's leave-contact move, where a push was stopped
+  // there) may touch them until the arm is first clear of them; an executor whose arm can end a
+  // push in such a contact (the full-physics one) allows that.
   virtual ExecutionReport follow(const JointPath& path) = 0;
   // Applies each twist for `duration` seconds through the Jacobian projection.
   virtual ExecutionReport execute(const std::vector<Twist2>& controls, double duration) = 0;
