@@ -301,6 +301,36 @@ TEST(Planner, ContactPenaltyKeepsEdgesWithFewerContacts) {
   EXPECT_LT(penalized, plain);
 }
 
+// At S_max without progress the segment ends at the forest's best leaf (Alg. 4), or with
+// forest_limit_node = best at its best node of all, leaf or not.
+TEST(Planner, TheForestLimitEndsAtTheBestLeafOrTheBestNode) {
+  const Scene scene = relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  for (const char* choice : {"leaf", "best"}) {
+    SCOPED_TRACE(choice);
+    ParamSet p = plannerParams("kdrrf", "relocating");
+    p.set("progress", "1000");  // no progress ends the cycle: the forest grows to S_max
+    p.set("max_forest_size", "60");
+    p.set("forest_limit_node", choice);
+    ForestPlanner planner(world, *task, p, 5);
+    PlanningClock clock;
+    const auto segment = planner.plan(world.initialState(), planningBudget(clock, 120));
+    ASSERT_TRUE(segment.has_value());
+    EXPECT_EQ(segment->reason, SegmentReason::ForestLimit);
+    const Forest& f = planner.forest();
+    const int chosen = std::string(choice) == "best" ? f.bestNode() : f.bestLeaf();
+    ASSERT_GE(chosen, 0);
+    EXPECT_EQ(segment->predicted_heuristic, f.node(chosen).heuristic);
+    EXPECT_EQ(segment->controls.size(), static_cast<size_t>(f.node(chosen).depth));
+    double lowest = 1e9;
+    for (int i = 0; i < f.size(); ++i)
+      if (f.node(i).parent >= 0 && (std::string(choice) == "best" || f.node(i).children == 0))
+        lowest = std::min(lowest, f.node(i).heuristic);
+    EXPECT_EQ(segment->predicted_heuristic, lowest);
+  }
+}
+
 // The controls of an extracted segment, replayed from its root in the planner's model, give the
 // predicted node states bit for bit; and the unperturbed executor observes exactly the prediction.
 TEST(Planner, ExtractedControlsReplayBitForBit) {
@@ -505,6 +535,23 @@ TEST(Forest, GnatAndLinearNearestAgree) {
     const Pose2 t = randomTcp();
     EXPECT_EQ(gnat.nearest(s, t), linear.nearest(s, t));
   }
+}
+
+// Alg. 4's forest-limit choice: the best leaf; forest_limit_node = best may stop a branch short
+// where its later controls made the heuristic worse.
+TEST(Forest, BestNodeMayEndABranchShortOfItsLeaf) {
+  Forest f({});
+  const State s(1);
+  f.addRoot(s, {}, 1.0, {});                   // 0, a root: never chosen
+  const int a = f.addNode(0, s, {}, {}, 0.2);  // 1, interior: the best state of all
+  f.addNode(a, s, {}, {}, 0.5);                // 2, leaf: worse than its parent
+  const int c = f.addNode(0, s, {}, {}, 0.4);  // 3, leaf: the best leaf
+  EXPECT_EQ(f.bestLeaf(), c);
+  EXPECT_EQ(f.bestNode(), a);
+  Forest roots_only({});
+  roots_only.addRoot(s, {}, 0.1, {});
+  EXPECT_EQ(roots_only.bestLeaf(), -1);
+  EXPECT_EQ(roots_only.bestNode(), -1);
 }
 
 // What a node really costs the heap at N = 36, measured by the allocator (bytes in use), the

@@ -84,6 +84,14 @@ int Forest::bestLeaf() const {
   return best;
 }
 
+int Forest::bestNode() const {
+  int best = -1;
+  double best_h = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < size(); ++i)
+    if (nodes_[i].parent >= 0 && nodes_[i].heuristic < best_h) best = i, best_h = nodes_[i].heuristic;
+  return best;
+}
+
 std::vector<int> Forest::branch(int node) const {
   std::vector<int> path;
   for (int i = node; i >= 0; i = nodes_[i].parent) path.push_back(i);

@@ -50,6 +50,8 @@ class Forest {
   int nearest(const State& state, const Pose2& tcp) const;
   // The non-root leaf with the lowest heuristic (Alg. 4, line 8), or -1 if every node is a root.
   int bestLeaf() const;
+  // The non-root node with the lowest heuristic, leaf or not, or -1 (forest_limit_node = best).
+  int bestNode() const;
   // Node indices from the root to `node`, root first.
   std::vector<int> branch(int node) const;
   // Heap and object bytes of the stored nodes (states included), for the memory budget.

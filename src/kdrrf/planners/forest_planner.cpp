@@ -66,6 +66,9 @@ ParamSet forestPlannerParams() {
   p.declareReal("max_penetration", 0.0, 0.0, 0.1,
                 "m, a step whose contact involving an object penetrates deeper is outside Q_valid, so the "
                 "planner avoids squeezing (ours, 0 = off)");
+  p.declareChoice("forest_limit_node", "leaf", {"leaf", "best"},
+                  "at S_max without progress p, the executed branch ends at the leaf with the best heuristic "
+                  "(Alg. 4) or at the best node, leaf or not, a prefix where the branch got worse (ours)");
   p.declareBool("record_forest", false, "keep a per-cycle forest snapshot (node positions, edges) for pictures");
   return p;
 }
@@ -98,6 +101,7 @@ ForestSettings ForestSettings::from(const ParamSet& p) {
   s.record_forest = p.boolean("record_forest");
   s.natural_transit = p.choice("transit_execution") == "natural";
   s.contact_penalty = p.real("contact_penalty");
+  s.forest_limit_best_node = p.choice("forest_limit_node") == "best";
   if (s.roots.min_distance > s.roots.max_distance)
     throw ParamError("parameter 'root_min_distance' must not exceed 'root_max_distance'");
   if (!s.goal_horizon && s.max_forest_size <= s.trees) throw ParamError("parameter 'max_forest_size' must exceed 'trees'");
@@ -498,7 +502,8 @@ std::optional<MotionSegment> ForestPlanner::evaluateProgress(int node) {
     if (current_h_ - n.heuristic > settings_.progress)
       chosen = node, reason = SegmentReason::Progress;
     else if (forest_.size() >= settings_.max_forest_size)
-      chosen = forest_.bestLeaf(), reason = SegmentReason::ForestLimit;
+      chosen = settings_.forest_limit_best_node ? forest_.bestNode() : forest_.bestLeaf(),
+      reason = SegmentReason::ForestLimit;
   }
   if (chosen < 0) return std::nullopt;
   recordSnapshot(chosen);

@@ -49,6 +49,10 @@ struct ForestSettings {
   // rollout nearest q_rand after adding this many metric units per concurrent object contact pair
   // of its edge (TransitionResult::max_object_contact_pairs). 0: off, the paper's choice.
   double contact_penalty = 0;
+  // At S_max without progress, end the executed branch at the forest's best node rather than its
+  // best leaf (Alg. 4, line 8): the controls after a branch's best state only made it worse.
+  // Ours, off in every preset (forest_limit_node = best).
+  bool forest_limit_best_node = false;
 
   // Throws ParamError for combinations that no single range can refuse.
   static ForestSettings from(const ParamSet& params);
