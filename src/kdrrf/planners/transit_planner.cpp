@@ -156,17 +156,22 @@ std::vector<int> TransitPlanner::touchedObjects(const panda::Joints& q) {
   return world_.collideRobot(data_.get()).touched_objects;
 }
 
-Eigen::Vector2d TransitPlanner::awayFromContacts() {
-  world_.collideRobot(data_.get());
-  Eigen::Vector2d away = Eigen::Vector2d::Zero();
+Eigen::Vector3d TransitPlanner::normalsTowardsArm(bool (World::*kind)(int) const) const {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int c = 0; c < data_->ncon; ++c) {
     const mjContact& con = data_->contact[c];
     // The contact normal points from geom1 to geom2.
-    double sign = 0;
-    if (world_.isObjectGeom(con.geom1) && world_.isRobotGeom(con.geom2)) sign = 1;
-    if (world_.isRobotGeom(con.geom1) && world_.isObjectGeom(con.geom2)) sign = -1;
-    away += sign * Eigen::Vector2d(con.frame[0], con.frame[1]);
+    const Eigen::Vector3d normal(con.frame[0], con.frame[1], con.frame[2]);
+    if ((world_.*kind)(con.geom1) && world_.isRobotGeom(con.geom2)) sum += normal;
+    if (world_.isRobotGeom(con.geom1) && (world_.*kind)(con.geom2)) sum -= normal;
   }
+  return sum;
+}
+
+Eigen::Vector2d TransitPlanner::awayFromContacts() {
+  world_.collideRobot(data_.get());
+  const Eigen::Vector3d sum = normalsTowardsArm(&World::isObjectGeom);
+  const Eigen::Vector2d away(sum.x(), sum.y());
   return away.norm() > 1e-6 ? Eigen::Vector2d(away.normalized()) : Eigen::Vector2d::Zero();
 }
 
@@ -223,15 +228,8 @@ std::optional<JointPath> TransitPlanner::leaveStaticContact(const panda::Joints&
   const std::optional<std::vector<int>> start = touchedStaticGeoms(from);
   if (!start) return std::nullopt;
   if (start->empty()) return JointPath{from};
-  // Away from the static geoms: their contact normals, each turned to point at the arm (MuJoCo's
-  // normal points from geom1 to geom2).
-  Eigen::Vector3d away = Eigen::Vector3d::Zero();
-  for (int c = 0; c < data_->ncon; ++c) {
-    const mjContact& con = data_->contact[c];
-    const Eigen::Vector3d normal(con.frame[0], con.frame[1], con.frame[2]);
-    if (world_.isStaticGeom(con.geom1) && world_.isRobotGeom(con.geom2)) away += normal;
-    if (world_.isRobotGeom(con.geom1) && world_.isStaticGeom(con.geom2)) away -= normal;
-  }
+  // Away from the static geoms: their contact normals (touchedStaticGeoms left the contacts).
+  const Eigen::Vector3d away = normalsTowardsArm(&World::isStaticGeom);
   std::vector<Eigen::Vector3d> directions;
   const Eigen::Vector2d flat(away.x(), away.y());
   if (flat.norm() > 1e-6) {
@@ -246,6 +244,10 @@ std::optional<JointPath> TransitPlanner::leaveStaticContact(const panda::Joints&
   setArm(world_, data_.get(), from);
   const TcpPose tcp = tcpPose(world_, data_.get());
   const int steps = std::max(1, static_cast<int>(std::lround(params_.leave_distance / params_.backoff_step)));
+  const auto clear = [this](const panda::Joints& q) {
+    const std::optional<std::vector<int>> g = touchedStaticGeoms(q);
+    return g && g->empty();
+  };
   // On the way the arm may keep touching what it touched at the start, and objects; not itself,
   // and no other static geom.
   const auto allowed = [&](const panda::Joints& q) {
@@ -260,14 +262,11 @@ std::optional<JointPath> TransitPlanner::leaveStaticContact(const panda::Joints&
     appendToolLine(line, {end.x(), end.y(), tcp.yaw()}, end.z(), steps);  // as far as IK follows the line
     for (size_t k = 1; k < line.size(); ++k) {
       if (!holdsAlong(line[k - 1], line[k], params_.final_check_resolution, allowed)) break;
-      if (const auto now = touchedStaticGeoms(line[k]); now && now->empty()) {
+      if (clear(line[k])) {
         // One step more where that is free too: a servo that lags or overshoots the line's end
         // would otherwise touch again.
-        const bool further = k + 1 < line.size() && holdsAlong(line[k], line[k + 1], params_.final_check_resolution,
-                                                               [this](const panda::Joints& q) {
-                                                                 const auto g = touchedStaticGeoms(q);
-                                                                 return g && g->empty();
-                                                               });
+        const bool further =
+            k + 1 < line.size() && holdsAlong(line[k], line[k + 1], params_.final_check_resolution, clear);
         line.resize(further ? k + 2 : k + 1);
         return line;
       }

@@ -114,6 +114,9 @@ class TransitPlanner {
   std::optional<JointPath> backOff(const panda::Joints& from);
   // The xy direction away from the objects the arm at d's joints touches (zero when none).
   Eigen::Vector2d awayFromContacts();
+  // The sum of the contact normals in data_ between the arm and geoms of `kind` (an object, a
+  // static geom), each pointing from that geom towards the arm.
+  Eigen::Vector3d normalsTowardsArm(bool (World::*kind)(int) const) const;
   std::vector<int> touchedObjects(const panda::Joints& q);  // ascending
   // The static geoms the arm at q touches (ascending), nullopt when it touches itself; the
   // contacts stay in data_.
