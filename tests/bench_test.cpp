@@ -22,6 +22,7 @@
 #include "kdrrf/bench/host_info.h"
 #include "kdrrf/bench/merge.h"
 #include "kdrrf/bench/ompl_log.h"
+#include "kdrrf/bench/paired_comparison.h"
 #include "kdrrf/bench/paper_tables.h"
 #include "kdrrf/bench/report.h"
 #include "kdrrf/bench/result_line.h"
@@ -537,6 +538,70 @@ TEST(Report, PaperLayoutWithThePaperBeside) {
 // configuration's parameters; a variant that changes nothing on a task is not run there.
 // Lines of --perception camera trials carry their perception figures: they are rows of their own
 // ("@camera") with a perception table whose figures are the lines' own, pooled as documented.
+TEST(Compare, PairsTrialsByKeyAndSplitsDecisionsFromSpeed) {
+  // Before: three trials per group, planning 2, 4 and 6 s. After: the same trials and one more seed
+  // per group; the first group's seed-1 trial is left out, so it is in "before" only.
+  const std::vector<Trial> three = quickTrials(3), four = quickTrials(4);
+  std::vector<TrialRecord> before, after;
+  for (const Trial& t : three) before.push_back(parseRecord(fakeLine(t, true, 2.0 * t.index + 2.0, 10)));
+  const std::string first_group = three.front().task + "/" + three.front().planner;
+  int left_out = 0;
+  for (const Trial& t : four) {
+    const bool first = t.task + "/" + t.planner == first_group;
+    if (first && t.index == 0) {
+      ++left_out;
+      continue;
+    }
+    const double was = 2.0 * t.index + 2.0;
+    if (first && t.index == 1) {
+      after.push_back(parseRecord(fakeLine(t, true, 2 * was, 12)));  // other decisions, and slower
+    } else if (first && t.index == 2) {
+      after.push_back(parseRecord(fakeLine(t, false, was, 10)));  // the budget ended it
+    } else {
+      after.push_back(parseRecord(fakeLine(t, true, was / 2, 10)));  // the same run, twice as fast
+    }
+  }
+  ASSERT_EQ(left_out, 1);
+  const PairedComparison c = compareRuns(before, after);
+  const size_t groups = four.size() / 4;
+  ASSERT_EQ(c.groups.size(), groups);
+  EXPECT_EQ(c.only_before, 1);
+  EXPECT_EQ(c.only_after, static_cast<int>(groups));  // seed 4 of every group
+  for (const PairedGroup& g : c.groups) {
+    if (g.task + "/" + g.label == first_group) {
+      // Seeds 2 and 3 pair up: one took other decisions, the other failed after (no time pair).
+      EXPECT_EQ(g.pairs, 2);
+      EXPECT_EQ(g.same_decisions, 0);
+      EXPECT_EQ(g.success_before, 2);
+      EXPECT_EQ(g.success_after, 1);
+      ASSERT_EQ(g.time_before_s.size(), 1u);
+      EXPECT_DOUBLE_EQ(g.ratio_median, 2.0);
+      EXPECT_DOUBLE_EQ(g.ratio_total, 2.0);
+    } else {
+      EXPECT_EQ(g.pairs, 3);
+      EXPECT_EQ(g.same_decisions, 3);
+      EXPECT_EQ(g.success_after, 3);
+      EXPECT_DOUBLE_EQ(g.ratio_median, 0.5);
+      EXPECT_DOUBLE_EQ(g.ratio_median_ci.lo, 0.5);
+      EXPECT_DOUBLE_EQ(g.ratio_median_ci.hi, 0.5);
+      EXPECT_DOUBLE_EQ(g.ratio_total, 0.5);
+      // Three pairs, all faster after: W+ = 0, the one assignment of 8 at that end.
+      EXPECT_DOUBLE_EQ(g.time_test.w_plus, 0.0);
+      EXPECT_DOUBLE_EQ(g.time_test.p, 0.25);
+    }
+  }
+  const std::string md = pairedMarkdown(c, "a.jsonl", "b.jsonl");
+  EXPECT_NE(md.find("### a.jsonl (before) against b.jsonl (after)"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 3 | 3 | 3 → 3 | 4.0 / 2.0 | 0.50 [0.50, 0.50] | 0.50 | 0.250 | 10.0 / 10.0 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("1 only in the first, " + std::to_string(groups) + " only in the second"), std::string::npos) << md;
+
+  // Nothing in common: an error, not an empty table.
+  const std::vector<TrialRecord> lone = {before.front()};
+  EXPECT_THROW(compareRuns(lone, std::vector<TrialRecord>(after.begin(), after.begin() + 1)), std::runtime_error);
+}
+
 TEST(Report, CameraTrialsGetAPerceptionTable) {
   const std::vector<Trial> trials = quickTrials(2);
   std::vector<TrialRecord> records;
@@ -806,6 +871,17 @@ TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(splitLines(readText(dir / "table.csv")).size(), 1u + 4u);
 
+  // Compare: the merged shards against the first run pair up trial by trial and took the same
+  // decisions; files without a trial in common are refused.
+  r = kdrrf("bench compare results.jsonl merged.jsonl -o compare.md", dir / "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string comparison = readText(dir / "compare.md");
+  EXPECT_NE(comparison.find("| quick | grasping | kdrrf | 1 | 1 | 1 → 1 |"), std::string::npos) << comparison;
+  EXPECT_NE(comparison.find("0 only in the first, 0 only in the second"), std::string::npos) << comparison;
+  r = kdrrf("bench compare shard1.jsonl shard2.jsonl", dir / "");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("shard1.jsonl and shard2.jsonl: no trial is in both"), std::string::npos) << r.output;
+
   // OMPL logs: one per experiment (task), each following the grammar.
   r = kdrrf("bench export-ompl merged.jsonl -o results.log", dir / "");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -866,7 +942,7 @@ TEST(Signals, StopPlanAndBenchRunWithTheShellsCodes) {
   // bench run: SIGTERM (Slurm's time limit) drops the trials in flight and keeps every line whole.
   {
     const pid_t pid = spawnKdrrf("bench run --suite sim --tasks sorting-goals --trials 2 --jobs 2 -o results.jsonl", dir / "");
-    ASSERT_TRUE(waitForText(dir / "out.txt", "to run on")) << readText(dir / "out.txt");
+    ASSERT_TRUE(waitForText(dir / "out.txt", "at a time on")) << readText(dir / "out.txt");
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     ASSERT_EQ(kill(pid, SIGTERM), 0);
     const int status = waitFor(pid, 60);

@@ -1,5 +1,5 @@
 // The inferential statistics of the bench layer: Wilson intervals for success rates, percentile
-// bootstrap intervals, and the Mann-Whitney U test. Expected values come from textbook examples
+// bootstrap intervals, the Mann-Whitney U test and the Wilcoxon signed-rank test. Expected values come from textbook examples
 // or are worked out by hand in the comments, never read back from the code under test.
 #include <algorithm>
 #include <cmath>
@@ -277,6 +277,67 @@ TEST(MannWhitneyU, EmptySampleIsNaN) {
 
 TEST(MannWhitneyU, RejectsNaN) {
   EXPECT_THROW(mannWhitneyU({1, std::nan("")}, {2, 3}), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Wilcoxon signed-rank test of paired samples.
+
+TEST(WilcoxonSignedRank, HollanderWolfeDepressionExampleExact) {
+  // Hollander & Wolfe (1973), p. 29: Hamilton depression scores at the first (x) and second (y)
+  // visit of nine patients. The differences x - y, ordered by size: 0.01, -0.08, -0.147, 0.43,
+  // 0.49, 0.59, 0.62, 0.952, 1.022: the negative ones take ranks 2 and 3, so W+ = 45 - 5 = 40. Of
+  // the 2^9 = 512 sign assignments, 10 give W+ <= 5 (the subsets of 1..9 summing to at most 5), and
+  // by symmetry 10 give W+ >= 40: p = 2 * 10 / 512.
+  const std::vector<double> x = {1.83, 0.50, 1.62, 2.48, 1.68, 1.88, 1.55, 3.06, 1.30};
+  const std::vector<double> y = {0.878, 0.647, 0.598, 2.05, 1.06, 1.29, 1.06, 3.14, 1.29};
+  const SignedRankTest t = wilcoxonSignedRank(x, y);
+  EXPECT_DOUBLE_EQ(t.w_plus, 40.0);
+  EXPECT_EQ(t.n, 9);
+  EXPECT_EQ(t.zeros, 0);
+  EXPECT_TRUE(t.exact);
+  EXPECT_DOUBLE_EQ(t.p, 20.0 / 512.0);
+  EXPECT_GT(t.z, 0);
+}
+
+TEST(WilcoxonSignedRank, SwappingThePairsMirrorsTheStatistic) {
+  // Five pairs, every a larger: W+ = 1 + ... + 5 = 15, the one assignment of 32 at that end.
+  const std::vector<double> a = {2, 4, 6, 8, 10}, b = {1, 2, 3, 4, 5};
+  const SignedRankTest up = wilcoxonSignedRank(a, b), down = wilcoxonSignedRank(b, a);
+  EXPECT_DOUBLE_EQ(up.w_plus, 15.0);
+  EXPECT_DOUBLE_EQ(down.w_plus, 0.0);
+  EXPECT_DOUBLE_EQ(up.p, 2.0 / 32.0);
+  EXPECT_DOUBLE_EQ(down.p, up.p);
+  EXPECT_DOUBLE_EQ(down.z, -up.z);
+}
+
+TEST(WilcoxonSignedRank, TiedDifferencesUseTheCorrectedNormalApproximation) {
+  // Differences 1, 1, 1, 2, -2: |d| = 1 three times (average rank 2) and 2 twice (4.5). W+ = 10.5,
+  // mean 5 * 6 / 4 = 7.5, variance 5 * 6 * 11 / 24 - ((27 - 3) + (8 - 2)) / 48 = 13.125, so
+  // z = (3 - 0.5) / sqrt(13.125) = 0.690066 and p = erfc(z / sqrt 2) = 0.490153.
+  const SignedRankTest t = wilcoxonSignedRank({1, 1, 1, 2, 0}, {0, 0, 0, 0, 2});
+  EXPECT_DOUBLE_EQ(t.w_plus, 10.5);
+  EXPECT_FALSE(t.exact);
+  EXPECT_NEAR(t.z, 0.690066, 1e-6);
+  EXPECT_NEAR(t.p, 0.490153, 1e-6);
+}
+
+TEST(WilcoxonSignedRank, EqualPairsAreDropped) {
+  // Two equal pairs leave three that differ, all one way: p = 2 * 1 / 8.
+  const SignedRankTest t = wilcoxonSignedRank({5, 5, 3, 4, 5}, {5, 5, 1, 1, 1});
+  EXPECT_EQ(t.zeros, 2);
+  EXPECT_EQ(t.n, 3);
+  EXPECT_DOUBLE_EQ(t.w_plus, 6.0);
+  EXPECT_DOUBLE_EQ(t.p, 0.25);
+  const SignedRankTest none = wilcoxonSignedRank({1, 2}, {1, 2});
+  EXPECT_EQ(none.n, 0);
+  EXPECT_EQ(none.zeros, 2);
+  EXPECT_TRUE(std::isnan(none.p));
+  EXPECT_TRUE(std::isnan(wilcoxonSignedRank({}, {}).p));
+}
+
+TEST(WilcoxonSignedRank, RejectsUnpairedSamplesAndNaN) {
+  EXPECT_THROW(wilcoxonSignedRank({1, 2, 3}, {1, 2}), std::invalid_argument);
+  EXPECT_THROW(wilcoxonSignedRank({1, std::nan("")}, {2, 3}), std::invalid_argument);
 }
 
 }  // namespace

@@ -104,13 +104,19 @@ std::uint64_t bootstrapSeed(const std::string& suite, const std::string& task, c
   return fnv1a(suite + "/" + task + "/" + label);
 }
 
+GroupOrder groupOrder(const TrialRecord& r) {
+  return {rank(suiteNames(), r.suite), r.suite, rank(taskTypes(), r.task), r.task, labelRank(r.suite, r.label()),
+          r.label()};
+}
+
+std::string machineLabel(const TrialRecord& r) {
+  return fmt::format("{} ({}), {} job{} x {} thread{}", r.cpu, r.host, r.jobs, r.jobs == 1 ? "" : "s", r.threads,
+                     r.threads == 1 ? "" : "s");
+}
+
 std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& records) {
-  using Key = std::tuple<size_t, std::string, size_t, std::string, size_t, std::string>;
-  std::map<Key, std::vector<const TrialRecord*>> groups;
-  for (const TrialRecord& r : records)
-    groups[{rank(suiteNames(), r.suite), r.suite, rank(taskTypes(), r.task), r.task, labelRank(r.suite, r.label()),
-            r.label()}]
-        .push_back(&r);
+  std::map<GroupOrder, std::vector<const TrialRecord*>> groups;
+  for (const TrialRecord& r : records) groups[groupOrder(r)].push_back(&r);
   std::vector<GroupSummary> out;
   for (const auto& [key, members] : groups) {
     GroupSummary g;
@@ -133,8 +139,7 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
       g.seed_max = std::max(g.seed_max, r->scene_seed);
       g.first_finished = std::min(g.first_finished, r->finished_at);
       g.last_finished = std::max(g.last_finished, r->finished_at);
-      addDistinct(g.machines, fmt::format("{} ({}), {} job{} x {} thread{}", r->cpu, r->host, r->jobs,
-                                          r->jobs == 1 ? "" : "s", r->threads, r->threads == 1 ? "" : "s"));
+      addDistinct(g.machines, machineLabel(*r));
       addDistinct(g.versions, r->version);
       g.refused_controls += r->num_refused_controls;
       g.reflex_stops += r->reflex_stops;

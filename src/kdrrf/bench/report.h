@@ -8,6 +8,7 @@
 #pragma once
 
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "kdrrf/bench/result_line.h"
@@ -61,6 +62,13 @@ struct GroupSummary {
 // The seed of a group's bootstrap resampler: a function of (suite, task, label) only, so that a
 // report is the same every time it is made.
 std::uint64_t bootstrapSeed(const std::string& suite, const std::string& task, const std::string& label);
+
+// A trial's group and the group's place in a report: suite, task and row (the label), each in its
+// registry's order (a suite's own planners and variants first), names breaking ties.
+using GroupOrder = std::tuple<size_t, std::string, size_t, std::string, size_t, std::string>;
+GroupOrder groupOrder(const TrialRecord& r);
+// Where a trial ran: "cpu (host), J jobs x T threads".
+std::string machineLabel(const TrialRecord& r);
 
 // One group per (suite, task, planner), in suite, task registry and planner registry order.
 std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& records);

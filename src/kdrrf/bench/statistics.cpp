@@ -7,6 +7,8 @@
 #include <string>
 #include <utility>
 
+#include <fmt/format.h>
+
 #include "kdrrf/model/random.h"
 
 namespace kdrrf::bench {
@@ -46,6 +48,32 @@ std::vector<std::uint64_t> exactUCounts(int n1, int n2) {
       for (int u = 0; u + add <= maxU; ++u) ways[j + 1][u + add] += ways[j][u];
     }
   return ways[n1];
+}
+
+// counts[w]: the sign assignments of ranks 1..n whose positive ranks sum to w (w = 0 .. n(n+1)/2).
+// They sum to 2^n <= 2^50 (n <= kExactMaxTotal): no overflow.
+std::vector<std::uint64_t> exactSignedRankCounts(int n) {
+  std::vector<std::uint64_t> counts(static_cast<size_t>(n * (n + 1) / 2 + 1), 0);
+  counts[0] = 1;
+  int reach = 0;
+  for (int rank = 1; rank <= n; ++rank) {
+    reach += rank;
+    for (int w = reach; w >= rank; --w) counts[static_cast<size_t>(w)] += counts[static_cast<size_t>(w - rank)];
+  }
+  return counts;
+}
+
+// Twice the smaller tail of an integer statistic's null distribution at its observed value
+// (counts[k]: the equally likely arrangements where it is k), at most 1.
+double exactTwoSidedP(const std::vector<std::uint64_t>& counts, double statistic) {
+  const int s = static_cast<int>(std::lround(statistic));
+  std::uint64_t below = 0, above = 0, all = 0;  // #(<= s), #(>= s), all arrangements
+  for (int k = 0; k < static_cast<int>(counts.size()); ++k) {
+    all += counts[static_cast<size_t>(k)];
+    if (k <= s) below += counts[static_cast<size_t>(k)];
+    if (k >= s) above += counts[static_cast<size_t>(k)];
+  }
+  return std::min(1.0, 2.0 * static_cast<double>(std::min(below, above)) / static_cast<double>(all));
 }
 
 }  // namespace
@@ -173,15 +201,7 @@ RankTest mannWhitneyU(const std::vector<double>& a, const std::vector<double>& b
 
   if (tieTerm == 0 && r.n1 + r.n2 <= kExactMaxTotal) {
     // No ties: U is an integer and every one of the C(n, n1) arrangements is equally likely.
-    const std::vector<std::uint64_t> counts = exactUCounts(r.n1, r.n2);
-    const int u = static_cast<int>(std::lround(r.u));
-    std::uint64_t below = 0, above = 0, all = 0;  // #(U <= u), #(U >= u), C(n, n1)
-    for (int k = 0; k < static_cast<int>(counts.size()); ++k) {
-      all += counts[static_cast<size_t>(k)];
-      if (k <= u) below += counts[static_cast<size_t>(k)];
-      if (k >= u) above += counts[static_cast<size_t>(k)];
-    }
-    r.p = std::min(1.0, 2.0 * static_cast<double>(std::min(below, above)) / static_cast<double>(all));
+    r.p = exactTwoSidedP(exactUCounts(r.n1, r.n2), r.u);
     r.exact = true;
   } else if (sigma > 0) {
     r.p = std::erfc(std::abs(r.z) / std::sqrt(2.0));  // 2 (1 - Phi(|z|))
@@ -190,5 +210,60 @@ RankTest mannWhitneyU(const std::vector<double>& a, const std::vector<double>& b
   }
   return r;
 }
+
+SignedRankTest wilcoxonSignedRank(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size())
+    throw std::invalid_argument(fmt::format("wilcoxonSignedRank: {} values against {}: the samples must pair up",
+                                            a.size(), b.size()));
+  requireNoNaN(a, "wilcoxonSignedRank");
+  requireNoNaN(b, "wilcoxonSignedRank");
+  SignedRankTest r;
+  std::vector<std::pair<double, bool>> d;  // (|a - b|, a > b), the pairs that differ
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == b[i]) {
+      ++r.zeros;
+      continue;
+    }
+    d.emplace_back(std::abs(a[i] - b[i]), a[i] > b[i]);
+  }
+  r.n = static_cast<int>(d.size());
+  if (d.empty()) return r;
+
+  std::sort(d.begin(), d.end());
+  double w_plus = 0, tie_term = 0;  // tie_term = sum over runs of tied |d| of t^3 - t
+  for (size_t i = 0; i < d.size();) {
+    size_t j = i;
+    while (j < d.size() && d[j].first == d[i].first) ++j;
+    const double rank = 0.5 * static_cast<double>(i + 1 + j);
+    for (size_t k = i; k < j; ++k)
+      if (d[k].second) w_plus += rank;
+    const double t = static_cast<double>(j - i);
+    tie_term += t * t * t - t;
+    i = j;
+  }
+  r.w_plus = w_plus;
+  const double n = r.n;
+  const double mu = n * (n + 1) / 4;
+  const double var = n * (n + 1) * (2 * n + 1) / 24 - tie_term / 48;
+  const double sigma = var > 0 ? std::sqrt(var) : 0;
+  if (sigma > 0) {
+    const double dev = std::max(0.0, std::abs(w_plus - mu) - 0.5);
+    r.z = (w_plus < mu ? -dev : dev) / sigma;
+  } else {
+    r.z = 0;
+  }
+
+  if (tie_term == 0 && r.n <= kExactMaxTotal) {
+    // No tied |d|: every one of the 2^n sign assignments of the ranks is equally likely.
+    r.p = exactTwoSidedP(exactSignedRankCounts(r.n), w_plus);
+    r.exact = true;
+  } else if (sigma > 0) {
+    r.p = std::erfc(std::abs(r.z) / std::sqrt(2.0));
+  } else {
+    r.p = 1;
+  }
+  return r;
+}
+
 
 }  // namespace kdrrf::bench

@@ -66,4 +66,26 @@ struct RankTest {
 // NaN u, z and p. All values equal: p = 1. Throws std::invalid_argument for a NaN value.
 RankTest mannWhitneyU(const std::vector<double>& a, const std::vector<double>& b);
 
+// Result of a two-sided Wilcoxon signed-rank test of paired samples. w_plus is the sum of the ranks
+// of the positive differences a_i - b_i; z its continuity-corrected normal score (positive when a
+// tends to be larger; also filled in for the exact test; 0 when every rank falls on one value); n
+// the pairs that differ (zero differences are dropped, Wilcoxon's convention), zeros those that do
+// not; exact tells whether p is exact.
+struct SignedRankTest {
+  double w_plus = std::numeric_limits<double>::quiet_NaN();
+  double z = std::numeric_limits<double>::quiet_NaN();
+  double p = std::numeric_limits<double>::quiet_NaN();
+  bool exact = false;
+  int n = 0, zeros = 0;
+};
+
+// Two-sided Wilcoxon signed-rank test of pairs (a_i, b_i), for two runs of the same trials (one
+// build against another, one thread count against another), which a rank-sum test would treat as
+// unrelated samples. |a_i - b_i| are ranked with average ranks for ties. Without tied |d| and with
+// n <= 50 the p-value is exact, from the null distribution of W+ counted over all 2^n sign
+// assignments; otherwise the normal approximation with tie-corrected variance and a 0.5 continuity
+// correction. No pair that differs: NaN w_plus, z and p. Throws std::invalid_argument when the
+// samples differ in length or hold a NaN.
+SignedRankTest wilcoxonSignedRank(const std::vector<double>& a, const std::vector<double>& b);
+
 }  // namespace kdrrf::bench

@@ -1,5 +1,6 @@
 // kdrrf bench ...: run the paper's experiments (run), join shard files (merge), print the tables
-// and the success-rate plot (report), and write OMPL benchmark logs (export-ompl).
+// and the success-rate plot (report), set two runs of the same trials side by side (compare), and
+// write OMPL benchmark logs (export-ompl).
 // docs/benchmark.md describes the suites, the results format and a cluster workflow.
 #include <unistd.h>
 
@@ -20,6 +21,7 @@
 #include "kdrrf/bench/host_info.h"
 #include "kdrrf/bench/merge.h"
 #include "kdrrf/bench/ompl_log.h"
+#include "kdrrf/bench/paired_comparison.h"
 #include "kdrrf/bench/parallel_runner.h"
 #include "kdrrf/bench/progress.h"
 #include "kdrrf/bench/report.h"
@@ -128,9 +130,9 @@ void runBench(const RunArgs& args) {
   const std::vector<Trial> todo = trialsToRun(mine, existing, args.output);
   const int wanted_jobs = args.jobs > 0 ? args.jobs : defaultJobs(args.threads);
   const int jobs = std::max(1, std::min<int>(wanted_jobs, std::max<int>(1, static_cast<int>(todo.size()))));
-  fmt::print("suite {}: {} trials{}, {} already in {}, {} to run on {} thread{}\n", suite.name, all.size(),
-             shard.count > 1 ? fmt::format(" (shard {}/{}: {})", shard.index, shard.count, mine.size()) : "",
-             mine.size() - todo.size(), args.output, todo.size(), jobs, jobs == 1 ? "" : "s");
+  fmt::print("suite {}: {} trials{}, {} already in {}, {} to run, {} at a time on {} thread{} each\n", suite.name,
+             all.size(), shard.count > 1 ? fmt::format(" (shard {}/{}: {})", shard.index, shard.count, mine.size()) : "",
+             mine.size() - todo.size(), args.output, todo.size(), jobs, args.threads, args.threads == 1 ? "" : "s");
   std::fflush(stdout);
   if (args.dry_run || todo.empty()) return;
   if (!args.runs_dir.empty()) std::filesystem::create_directories(args.runs_dir);
@@ -231,7 +233,7 @@ void addRunCommand(CLI::App& bench) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// kdrrf bench merge / report / export-ompl
+// kdrrf bench merge / report / compare / export-ompl
 
 void addMergeCommand(CLI::App& bench) {
   auto files = std::make_shared<std::vector<std::string>>();
@@ -285,6 +287,37 @@ void addReportCommand(CLI::App& bench) {
   });
 }
 
+void addCompareCommand(CLI::App& bench) {
+  auto before = std::make_shared<std::string>();
+  auto after = std::make_shared<std::string>();
+  auto output = std::make_shared<std::string>();
+  CLI::App* compare = bench.add_subcommand(
+      "compare", "Set two results files of the same trials side by side: same decisions, paired time ratios");
+  compare->add_option("before", *before, "results file of the first run (the reference)")->required();
+  compare->add_option("after", *after, "results file of the second run (the same trials, another build, thread "
+                                       "count or day)")
+      ->required();
+  compare->add_option("-o,--output", *output, "write the table here instead of printing it");
+  compare->callback([before, after, output] {
+    if (!output->empty()) requireWritableFile("-o", *output);
+    const std::vector<TrialRecord> first = loadRecords({*before});
+    const std::vector<TrialRecord> second = loadRecords({*after});
+    PairedComparison comparison;
+    try {
+      comparison = compareRuns(first, second);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(fmt::format("{} and {}: {}", *before, *after, e.what()));
+    }
+    const std::string table = pairedMarkdown(comparison, *before, *after);
+    if (output->empty()) {
+      fmt::print("{}", table);
+    } else {
+      writeFileAtomically(*output, table);
+      fmt::print("wrote {}\n", *output);
+    }
+  });
+}
+
 // results.log -> results.sim-grasping.log when there are several experiments.
 std::string experimentFile(const std::string& output, const std::string& experiment, size_t count) {
   if (count == 1) return output;
@@ -315,11 +348,12 @@ void addExportCommand(CLI::App& bench) {
 }  // namespace
 
 void registerBenchCommands(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "Reproduce the paper's experiments (run, merge, report, export-ompl)");
+  CLI::App* bench = app.add_subcommand("bench", "Reproduce the paper's experiments (run, merge, report, compare, export-ompl)");
   bench->require_subcommand(1);
   addRunCommand(*bench);
   addMergeCommand(*bench);
   addReportCommand(*bench);
+  addCompareCommand(*bench);
   addExportCommand(*bench);
 }
 
