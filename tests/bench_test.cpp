@@ -577,6 +577,7 @@ TEST(Compare, PairsTrialsByKeyAndSplitsDecisionsFromSpeed) {
       ASSERT_EQ(g.time_before_s.size(), 1u);
       EXPECT_DOUBLE_EQ(g.ratio_median, 2.0);
       EXPECT_DOUBLE_EQ(g.ratio_total, 2.0);
+      EXPECT_TRUE(std::isnan(g.ratio_same_median));  // no pair took the same decisions
     } else {
       EXPECT_EQ(g.pairs, 3);
       EXPECT_EQ(g.same_decisions, 3);
@@ -585,6 +586,7 @@ TEST(Compare, PairsTrialsByKeyAndSplitsDecisionsFromSpeed) {
       EXPECT_DOUBLE_EQ(g.ratio_median_ci.lo, 0.5);
       EXPECT_DOUBLE_EQ(g.ratio_median_ci.hi, 0.5);
       EXPECT_DOUBLE_EQ(g.ratio_total, 0.5);
+      EXPECT_DOUBLE_EQ(g.ratio_same_median, 0.5);
       // Three pairs, all faster after: W+ = 0, the one assignment of 8 at that end.
       EXPECT_DOUBLE_EQ(g.time_test.w_plus, 0.0);
       EXPECT_DOUBLE_EQ(g.time_test.p, 0.25);
@@ -592,7 +594,7 @@ TEST(Compare, PairsTrialsByKeyAndSplitsDecisionsFromSpeed) {
   }
   const std::string md = pairedMarkdown(c, "a.jsonl", "b.jsonl");
   EXPECT_NE(md.find("### a.jsonl (before) against b.jsonl (after)"), std::string::npos) << md;
-  EXPECT_NE(md.find("| 3 | 3 | 3 → 3 | 4.0 / 2.0 | 0.50 [0.50, 0.50] | 0.50 | 0.250 | 10.0 / 10.0 |"),
+  EXPECT_NE(md.find("| 3 | 3 | 3 → 3 | 4.0 / 2.0 | 0.50 [0.50, 0.50] | 0.50 | 0.50 | 0.250 | 10.0 / 10.0 |"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("1 only in the first, " + std::to_string(groups) + " only in the second"), std::string::npos) << md;

@@ -76,9 +76,10 @@ PairedComparison compareRuns(const std::vector<TrialRecord>& before, const std::
     g.task = std::get<3>(order);
     g.label = std::get<5>(order);
     g.pairs = static_cast<int>(pairs.size());
-    std::vector<double> ratios;
+    std::vector<double> ratios, same_ratios;
     for (const auto& [b, a] : pairs) {
-      if (sameDecisions(*b, *a)) ++g.same_decisions;
+      const bool same = sameDecisions(*b, *a);
+      if (same) ++g.same_decisions;
       g.success_before += b->success_true ? 1 : 0;
       g.success_after += a->success_true ? 1 : 0;
       if (!b->success_true || !a->success_true) continue;
@@ -86,8 +87,11 @@ PairedComparison compareRuns(const std::vector<TrialRecord>& before, const std::
       g.time_after_s.push_back(a->planning_time_s);
       g.actions_before.push_back(b->num_actions);
       g.actions_after.push_back(a->num_actions);
-      if (b->planning_time_s > 0) ratios.push_back(a->planning_time_s / b->planning_time_s);
+      if (!(b->planning_time_s > 0)) continue;
+      ratios.push_back(a->planning_time_s / b->planning_time_s);
+      if (same) same_ratios.push_back(ratios.back());
     }
+    if (!same_ratios.empty()) g.ratio_same_median = median(same_ratios);
     if (!ratios.empty()) {
       g.ratio_median = median(ratios);
       g.ratio_median_ci = bootstrapInterval(ratios, Statistic::Median, bootstrapSeed(g.suite, g.task, g.label + "/compare"));
@@ -108,17 +112,19 @@ std::string pairedMarkdown(const PairedComparison& c, const std::string& before_
   std::string out = fmt::format("### {} (before) against {} (after)\n\n", before_name, after_name);
   out +=
       "| Suite | Task | Planner | Pairs | Same decisions | Success before → after | Median time before / after (s) "
-      "| Time ratio after / before, median [95 %] | Ratio of the sums | p (time) | Median actions before / after |\n"
-      "|---|---|---|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+      "| Time ratio after / before, median [95 %] | Ratio of the sums | Time ratio, same decisions only | p (time) "
+      "| Median actions before / after |\n"
+      "|---|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
   for (const PairedGroup& g : c.groups) {
     const bool any = !g.time_before_s.empty();
     const std::string ci = std::isfinite(g.ratio_median_ci.lo)
                                ? fmt::format(" [{:.2f}, {:.2f}]", g.ratio_median_ci.lo, g.ratio_median_ci.hi)
                                : "";
-    out += fmt::format("| {} | {} | {} | {} | {} | {} → {} | {} / {} | {}{} | {} | {} | {} / {} |\n", g.suite, g.task,
-                       g.label, g.pairs, g.same_decisions, g.success_before, g.success_after,
+    out += fmt::format("| {} | {} | {} | {} | {} | {} → {} | {} / {} | {}{} | {} | {} | {} | {} / {} |\n", g.suite,
+                       g.task, g.label, g.pairs, g.same_decisions, g.success_before, g.success_after,
                        any ? number(median(g.time_before_s), 1) : "--", any ? number(median(g.time_after_s), 1) : "--",
-                       number(g.ratio_median, 2), ci, number(g.ratio_total, 2), pValue(g.time_test.p),
+                       number(g.ratio_median, 2), ci, number(g.ratio_total, 2), number(g.ratio_same_median, 2),
+                       pValue(g.time_test.p),
                        any ? number(median(g.actions_before), 1) : "--", any ? number(median(g.actions_after), 1) : "--");
   }
   out += fmt::format(
@@ -126,9 +132,11 @@ std::string pairedMarkdown(const PairedComparison& c, const std::string& before_
       "second. Same decisions: the same outcome, actions, cycles, transits and final heuristic value. Success: true "
       "successes (the executor's true state). Times, ratios and the test are over the pairs that reached the goal in "
       "both: the median of the per-trial ratios with its bootstrap 95 % interval (percentile, 2000 resamples, "
-      "seeded per row), the sum of the second's planning times over the sum of the first's, and a two-sided Wilcoxon "
-      "signed-rank test of the paired times (exact without ties, else the normal approximation). A ratio below 1: the "
-      "second is faster. Planning time is wall time: compare runs made on one machine under the same load.\n\n",
+      "seeded per row), the sum of the second's planning times over the sum of the first's, the median ratio over the "
+      "pairs that took the same decisions (the same work twice: the machine's drift between the runs, the control "
+      "for the others), and a two-sided Wilcoxon signed-rank test of the paired times (exact without ties, else the "
+      "normal approximation). A ratio below 1: the second is faster. Planning time is wall time: compare runs made on "
+      "one machine under the same load.\n\n",
       c.only_before, c.only_after);
   out += fmt::format("Before ({}): {}.\n\nAfter ({}): {}.\n", before_name, describe(c.before), after_name,
                      describe(c.after));

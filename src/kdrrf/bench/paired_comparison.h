@@ -3,7 +3,8 @@
 // (suite, task, planner row, seed). Per group it tells how many pairs took the same decisions, and
 // for the pairs that reached the goal in both, how planning time changed: the median of the
 // per-trial ratios with its bootstrap interval, the ratio of the sums, and a Wilcoxon signed-rank
-// test. Why paired: the same scene and seed take the same decisions at every thread count, so a
+// test; the ratio over the pairs that took the same decisions is the machine's own drift, the
+// control for the rest. Why paired: the same scene and seed take the same decisions at every thread count, so a
 // per-trial ratio isolates speed, where two medians of unpaired samples mix it with the scenes.
 #pragma once
 
@@ -31,6 +32,9 @@ struct PairedGroup {
   // after over the sum of before, and the signed-rank test of after against before.
   double ratio_median = std::numeric_limits<double>::quiet_NaN();
   double ratio_total = std::numeric_limits<double>::quiet_NaN();
+  // The median ratio over those of them that took the same decisions: the same work done twice,
+  // so it measures the machine (another hour, another load) rather than the change.
+  double ratio_same_median = std::numeric_limits<double>::quiet_NaN();
   Interval ratio_median_ci;
   SignedRankTest time_test;
 };
