@@ -12,10 +12,6 @@
 namespace kdrrf::bench {
 namespace {
 
-void addDistinct(std::vector<std::string>& list, const std::string& value) {
-  if (!value.empty() && std::find(list.begin(), list.end(), value) == list.end()) list.push_back(value);
-}
-
 PairedComparison::Provenance provenanceOf(const std::vector<const TrialRecord*>& records) {
   PairedComparison::Provenance p;
   for (const TrialRecord* r : records) {
@@ -29,11 +25,6 @@ PairedComparison::Provenance provenanceOf(const std::vector<const TrialRecord*>&
 }
 
 std::string number(double v, int digits) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "--"; }
-
-std::string pValue(double p) {
-  if (!std::isfinite(p)) return "--";
-  return p < 0.001 ? "< 0.001" : fmt::format("{:.3f}", p);
-}
 
 std::string describe(const PairedComparison::Provenance& p) {
   const std::string when = p.first_finished.empty() ? "" : fmt::format("; finished {} to {}", p.first_finished, p.last_finished);

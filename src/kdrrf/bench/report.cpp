@@ -38,10 +38,6 @@ std::uint64_t fnv1a(const std::string& s) {
   return h;
 }
 
-void addDistinct(std::vector<std::string>& list, const std::string& value) {
-  if (!value.empty() && std::find(list.begin(), list.end(), value) == list.end()) list.push_back(value);
-}
-
 // "sim, N = 36" or "real, N = 6, L = 3" from a generated scene, else from the generator options.
 std::string sceneLabel(const TrialRecord& r) {
   const nlohmann::json& scene = r.scene;
@@ -107,6 +103,15 @@ std::uint64_t bootstrapSeed(const std::string& suite, const std::string& task, c
 GroupOrder groupOrder(const TrialRecord& r) {
   return {rank(suiteNames(), r.suite), r.suite, rank(taskTypes(), r.task), r.task, labelRank(r.suite, r.label()),
           r.label()};
+}
+
+void addDistinct(std::vector<std::string>& list, const std::string& value) {
+  if (!value.empty() && std::find(list.begin(), list.end(), value) == list.end()) list.push_back(value);
+}
+
+std::string pValue(double p) {
+  if (!std::isfinite(p)) return "--";
+  return p < 0.001 ? "< 0.001" : fmt::format("{:.3f}", p);
 }
 
 std::string machineLabel(const TrialRecord& r) {
@@ -241,11 +246,6 @@ const GroupSummary* findGroup(const std::vector<const GroupSummary*>& groups, co
   return nullptr;
 }
 
-std::string pValue(const RankTest& t) {
-  if (!std::isfinite(t.p)) return "--";
-  return t.p < 0.001 ? "< 0.001" : fmt::format("{:.3f}", t.p);
-}
-
 // The pairs of planners the paper compares (and ours against theirs), where both were run.
 std::string rankTests(const std::vector<const GroupSummary*>& groups) {
   static const std::vector<std::pair<std::string, std::string>> pairs = {
@@ -259,8 +259,8 @@ std::string rankTests(const std::vector<const GroupSummary*>& groups) {
       const RankTest time = mannWhitneyU(ga->success_times_s, gb->success_times_s);
       const RankTest actions = mannWhitneyU(ga->success_actions, gb->success_actions);
       rows += fmt::format("| {} | {} vs {} | {} / {} | {} / {} | {} | {} / {} | {} |\n", task, a, b, ga->successes,
-                          gb->successes, number(ga->time_s.median), number(gb->time_s.median), pValue(time),
-                          number(ga->actions.median), number(gb->actions.median), pValue(actions));
+                          gb->successes, number(ga->time_s.median), number(gb->time_s.median), pValue(time.p),
+                          number(ga->actions.median), number(gb->actions.median), pValue(actions.p));
     }
   if (rows.empty()) return "";
   return "| Task | Comparison | Successes | Median time (s) | p (time) | Median actions | p (actions) |\n"
@@ -386,9 +386,9 @@ std::string ablationTable(const Suite& suite, const std::vector<const GroupSumma
       const RankTest actions = mannWhitneyU(f->success_actions, g->success_actions);
       out += fmt::format("| {} | {} | {} / {} → {} / {} | {} → {} | {} | {} | {} → {} | {} | {} |\n", task, v.ingredient,
                          f->successes, f->trials, g->successes, g->trials, number(f->time_s.median),
-                         number(g->time_s.median), signedNumber(g->time_s.median - f->time_s.median), pValue(time),
+                         number(g->time_s.median), signedNumber(g->time_s.median - f->time_s.median), pValue(time.p),
                          number(f->actions.median), number(g->actions.median),
-                         signedNumber(g->actions.median - f->actions.median), pValue(actions));
+                         signedNumber(g->actions.median - f->actions.median), pValue(actions.p));
     }
   }
   return out + fmt::format(

@@ -69,6 +69,10 @@ using GroupOrder = std::tuple<size_t, std::string, size_t, std::string, size_t, 
 GroupOrder groupOrder(const TrialRecord& r);
 // Where a trial ran: "cpu (host), J jobs x T threads".
 std::string machineLabel(const TrialRecord& r);
+// Appends `value` to `list` unless it is empty or there already.
+void addDistinct(std::vector<std::string>& list, const std::string& value);
+// A test's p-value as the tables give it: "< 0.001", "0.042", or "--" when undefined.
+std::string pValue(double p);
 
 // One group per (suite, task, planner), in suite, task registry and planner registry order.
 std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& records);

@@ -73,24 +73,20 @@ int Forest::nearest(const State& state, const Pose2& tcp) const {
   return found;
 }
 
-int Forest::bestLeaf() const {
+int Forest::bestNonRoot(bool leaves_only) const {
   int best = -1;
   double best_h = std::numeric_limits<double>::infinity();
   for (int i = 0; i < size(); ++i) {
     const ForestNode& n = nodes_[i];
-    if (n.parent < 0 || n.children > 0) continue;
+    if (n.parent < 0 || (leaves_only && n.children > 0)) continue;
     if (n.heuristic < best_h) best = i, best_h = n.heuristic;
   }
   return best;
 }
 
-int Forest::bestNode() const {
-  int best = -1;
-  double best_h = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < size(); ++i)
-    if (nodes_[i].parent >= 0 && nodes_[i].heuristic < best_h) best = i, best_h = nodes_[i].heuristic;
-  return best;
-}
+int Forest::bestLeaf() const { return bestNonRoot(true); }
+
+int Forest::bestNode() const { return bestNonRoot(false); }
 
 std::vector<int> Forest::branch(int node) const {
   std::vector<int> path;

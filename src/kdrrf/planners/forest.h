@@ -59,6 +59,8 @@ class Forest {
 
  private:
   double distance(int a, int b) const;
+  // The non-root node (a leaf, when leaves_only) with the lowest heuristic, the first on ties; -1 if none.
+  int bestNonRoot(bool leaves_only) const;
 
   StateMetric metric_;
   std::vector<ForestNode> nodes_;
