@@ -331,6 +331,40 @@ TEST(Planner, TheForestLimitEndsAtTheBestLeafOrTheBestNode) {
   }
 }
 
+// root_joint_margin keeps every sampled root's arm that far inside each joint limit; the default
+// (the IK solver's 1 mrad) lets roots come closer, which is what the option is for.
+TEST(Planner, RootJointMarginKeepsRootsInsideTheLimits) {
+  const Scene scene = relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  constexpr double kMargin = 0.7;
+  // The smallest distance of any transit root's joint to its limit, over a few cycles' forests.
+  const auto closest = [&](const char* margin) {
+    double nearest = 1e9;
+    int roots = 0;
+    for (std::uint64_t seed : {3, 5, 7, 9}) {
+      ParamSet p = plannerParams("kdrrf", "relocating");
+      p.set("progress", "1000");  // the forest grows to S_max: every tree gets its root
+      p.set("max_forest_size", "30");
+      p.set("root_joint_margin", margin);
+      ForestPlanner planner(world, *task, p, seed);
+      PlanningClock clock;
+      EXPECT_TRUE(planner.plan(world.initialState(), planningBudget(clock, 120)).has_value());
+      const Forest& f = planner.forest();
+      for (int t = 1; t < f.numTrees(); ++t) {  // tree 0 is rooted at the current state
+        const panda::Joints q = f.node(f.root(t)).state.robot();
+        for (int j = 0; j < panda::kDof; ++j)
+          nearest = std::min({nearest, q[j] - panda::kJointLower[j], panda::kJointUpper[j] - q[j]});
+        ++roots;
+      }
+    }
+    EXPECT_GE(roots, 8);
+    return nearest;
+  };
+  EXPECT_LT(closest("0.001"), kMargin) << "no default root came near a limit: the scene tests nothing";
+  EXPECT_GE(closest(fmt::format("{}", kMargin).c_str()), kMargin - 1e-12);  // clamped to the margin, up to rounding
+}
+
 // The controls of an extracted segment, replayed from its root in the planner's model, give the
 // predicted node states bit for bit; and the unperturbed executor observes exactly the prediction.
 TEST(Planner, ExtractedControlsReplayBitForBit) {

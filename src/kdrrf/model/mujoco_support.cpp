@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "kdrrf/model/box_contact_guard.h"
+
 namespace kdrrf {
 namespace {
 
@@ -73,6 +75,7 @@ MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name) { r
 MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name,
                             const std::vector<std::pair<std::string, std::string>>& files) {
   installMujocoHandlers();
+  installBoxContactGuard();
   // mjVFS holds 2000 file names of 1000 bytes: far too big for the stack.
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());

@@ -48,6 +48,9 @@ ParamSet forestPlannerParams() {
                   "+grad h, fingers across the push (ours)");
   p.declareInt("root_attempts", 20, 1, 100000, "samples tried per root before giving up on it");
   p.declareInt("ik_restarts", 3, 0, 1000, "random restarts of the IK solver per root sample");
+  p.declareReal("root_joint_margin", 1e-3, 1e-3, 1.0,
+                "rad, how far inside every joint limit a sampled root's arm must be (ours; 0.001 is the IK "
+                "solver's own margin, no more)");
   p.declareInt("transit_iterations", 2000, 1, 10000000, "RRT-Connect iterations per ExistsPath query");
   p.declareChoice("transit_execution", "natural", {"natural", "planned"},
                   "the chosen tree's executed transit: natural (lift, move across, descend; else a thoroughly "
@@ -94,6 +97,7 @@ ForestSettings ForestSettings::from(const ParamSet& p) {
   s.roots.behind = p.choice("root_bearing") == "behind";
   s.root_attempts = p.integer("root_attempts");
   s.ik_restarts = static_cast<int>(p.integer("ik_restarts"));
+  s.root_joint_margin = p.real("root_joint_margin");
   s.guided_rand_object = p.choice("rand_object_selection") == "task";
   s.object_sample_radius = p.real("object_sample_radius");
   s.descent_bias = p.real("descent_bias");
@@ -362,6 +366,7 @@ ForestPlanner::RootAttempt ForestPlanner::attemptRoot(const State& current, cons
   }
   PlanarIkOptions ik;
   ik.random_restarts = settings_.ik_restarts;
+  ik.limit_margin = settings_.root_joint_margin;
   std::optional<panda::Joints> joints;
   {
     const PhaseTimer timer(a.ik_s);

@@ -41,6 +41,10 @@ struct ForestSettings {
   RootSamplingParams roots;
   long root_attempts = 20;
   int ik_restarts = 3;
+  // Roots' IK solutions stay this far inside every joint limit (rad). A root at a limit cannot
+  // follow a push that needs that joint to go on (sim sorting with goals, seed 15 on the full
+  // executor). Ours; the default is the solver's own margin, as the paper leaves IK open.
+  double root_joint_margin = 1e-3;
   bool guided_rand_object = false;  // q_rand's object by the roots' task-oriented P(i)
   double object_sample_radius = 0.15, descent_bias = 0, tool_near_object = 0.8;
   bool record_forest = false;
