@@ -38,7 +38,7 @@ double deepestObjectContact(const mjModel* m, const mjData* d, int* count) {
 }
 
 struct PhantomCase {
-  const char* where;
+  const char* name;  // the test's name suffix (without it gtest names a case by its bytes, a pointer among them)
   std::array<double, 3> size_a, size_b;
   Pose2 pose_a, pose_b;
   double raw_depth;  // what MuJoCo's own collider reports (m)
@@ -52,7 +52,7 @@ class PhantomContact : public ::testing::TestWithParam<PhantomCase> {};
 
 TEST_P(PhantomContact, IsDropped) {
   const PhantomCase& c = GetParam();
-  SCOPED_TRACE(c.where);
+  SCOPED_TRACE(c.name);
   Scene s;
   s.name = "phantom-contact";
   s.task.type = "sorting";
@@ -88,15 +88,16 @@ INSTANTIATE_TEST_SUITE_P(
     SimSuite, PhantomContact,
     ::testing::Values(
         // sim/sorting-goals/kdrrf seed 9 at 15.072 s, obj1 and obj7: face to face
-        PhantomCase{"face to face", {0.05246357772989435, 0.05088450291913371, 0.04661844715906934},
+        PhantomCase{"FaceToFace", {0.05246357772989435, 0.05088450291913371, 0.04661844715906934},
                     {0.05124875858115574, 0.05363275486316554, 0.05269239706636964},
                     {0.54365489557749791, -0.06428187411803557, -2.1534686349373628},
                     {0.47577273336374015, -0.08657233154989552, -0.33832022156896563}, 0.0545},
         // sim/sorting-goals/kdrrf seed 1 at 51.312 s, obj0 and obj4: 12.5 degrees apart
-        PhantomCase{"at an angle", {0.04952336242352048, 0.04720327031260876, 0.04738423629253597},
+        PhantomCase{"AtAnAngle", {0.04952336242352048, 0.04720327031260876, 0.04738423629253597},
                     {0.05342153738003764, 0.04857109033913867, 0.048877794780598935},
                     {0.46990826550004966, -0.050440457085699691, -1.9809973708279978},
-                    {0.41668899025364531, -0.0481654515147944, -1.7627596368733836}, 0.0164}));
+                    {0.41668899025364531, -0.0481654515147944, -1.7627596368733836}, 0.0164}),
+    [](const ::testing::TestParamInfo<PhantomCase>& info) { return std::string(info.param.name); });
 
 // Boxes pressed 2 mm into each other (deeper than the planner's soft contacts get in the suites)
 // keep their contacts: the guard drops only the impossible. MuJoCo 2.2.2 reports this face-face
