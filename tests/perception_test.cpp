@@ -176,6 +176,7 @@ TEST(Perception, CameraRunIsDeterministic) {
   SimulatedRunSpec spec;
   spec.perception = parsePerception("camera");
   spec.run.budget_s = 3;
+  spec.run.clock = pollClock(1e-3);  // a budget in polls: the same cut however busy the machine
   const ParamSet params = plannerParams("kdrrf", s.task.type);
   const RunResult r1 = runSimulated(s, params, spec), r2 = runSimulated(s, params, spec);
   ASSERT_TRUE(r1.perception && r2.perception);

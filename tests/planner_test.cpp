@@ -232,6 +232,67 @@ TEST(Transit, BacksOffATouchedObjectWithoutMovingIt) {
   EXPECT_LT(r.max_displacement_m, 1e-4);
 }
 
+// With backoff_clearance, a start that the model sees free but 3 mm from a cube's face backs off
+// too, horizontally and away from the face, until nothing beside the hand is within the clearance
+// (the palm, 5 mm over the cube's top, is left to the lift); without it, such a start is the
+// path's first waypoint and nothing more.
+TEST(Transit, BacksOffANearObjectWithAClearance) {
+  const Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("b", 0.65, 0.25)});
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  TransitParams params;
+  params.backoff_clearance = 0.008;
+  TransitPlanner cleared(world, params, 1), plain(world, {}, 1);
+  // Near points within the clearance beside the hand.
+  const auto near_beside = [&](const panda::Joints& q) {
+    world.loadState(world.initialState(), d.get());
+    setArm(world, d.get(), q);
+    int n = 0;
+    for (const World::NearPoint& p : world.robotObjectsWithin(d.get(), params.backoff_clearance))
+      n += std::abs(p.away[2]) < 0.7 ? 1 : 0;
+    return n;
+  };
+  const auto tool = [&](const panda::Joints& q) {
+    setArm(world, d.get(), q);
+    return tcpPose(world, d.get()).position;
+  };
+  cleared.setObstacles(world.initialState());
+  plain.setObstacles(world.initialState());
+  double touch_x = 0;
+  for (double x = 0.40; x < 0.50; x += 0.0005) {
+    if (!plain.isFree(testing::armAt(world, d.get(), {x, 0.0, kPi / 2}))) {
+      touch_x = x;
+      break;
+    }
+  }
+  ASSERT_GT(touch_x, 0.0);
+  const panda::Joints near = testing::armAt(world, d.get(), {touch_x - 0.003, 0.0, kPi / 2});
+  ASSERT_TRUE(plain.isFree(near));
+  ASSERT_GT(near_beside(near), 0);
+  EXPECT_TRUE(plain.isClear(near));
+  EXPECT_FALSE(cleared.isClear(near));
+  EXPECT_EQ(plain.startOf(near).size(), 1u);
+  const JointPath start = cleared.startOf(near);
+  ASSERT_GE(start.size(), 2u);
+  for (const panda::Joints& q : start) EXPECT_TRUE(cleared.isFree(q));
+  const Eigen::Vector3d p0 = tool(start.front()), p1 = tool(start.back());
+  EXPECT_NEAR(p1.z(), p0.z(), 1e-3);
+  // Away from the face: at least the clearance less the 3 mm gap, at most one step more.
+  EXPECT_LT(p1.x(), p0.x() - 0.004);
+  EXPECT_GT(p1.x(), p0.x() - 0.008 - params.backoff_step);
+  EXPECT_NEAR(p1.y(), p0.y(), 1e-3);
+  EXPECT_EQ(near_beside(start.back()), 0);
+  EXPECT_TRUE(cleared.isClear(start.back()));
+  // The same from a start that touches the cube: free first, then on to the clearance.
+  const panda::Joints touching = testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2});
+  ASSERT_FALSE(plain.isFree(touching));
+  const JointPath freed = plain.startOf(touching), beyond = cleared.startOf(touching);
+  ASSERT_GE(freed.size(), 2u);
+  ASSERT_GT(beyond.size(), freed.size());
+  EXPECT_GT(near_beside(freed.back()), 0);
+  EXPECT_EQ(near_beside(beyond.back()), 0);
+}
+
 // ExistsPath's answer for a root is a witness checked at the planning resolution only (a free
 // straight line costs about length / check_resolution checks, not four times that); the chosen
 // tree's refine() makes it fit to execute: free when re-checked ten times finer than it was built.
@@ -331,6 +392,27 @@ TEST(Planner, TheForestLimitEndsAtTheBestLeafOrTheBestNode) {
   }
 }
 
+// The transit roots (trees 1 on; tree 0 is rooted at the current state) of kdrrf's first forest
+// from the scene's start, grown to S_max = 30 so that every tree gets its root, for four planner
+// seeds, with parameter `name` set to `value`.
+std::vector<State> firstForestRoots(const World& world, const Task& task, const std::string& name,
+                                    const std::string& value) {
+  std::vector<State> roots;
+  for (std::uint64_t seed : {3, 5, 7, 9}) {
+    ParamSet p = plannerParams("kdrrf", world.scene().task.type);
+    p.set("progress", "1000");
+    p.set("max_forest_size", "30");
+    p.set(name, value);
+    ForestPlanner planner(world, task, p, seed);
+    PlanningClock clock;
+    EXPECT_TRUE(planner.plan(world.initialState(), planningBudget(clock, 120)).has_value());
+    const Forest& f = planner.forest();
+    for (int t = 1; t < f.numTrees(); ++t) roots.push_back(f.node(f.root(t)).state);
+  }
+  EXPECT_GE(roots.size(), 8u);
+  return roots;
+}
+
 // root_joint_margin keeps every sampled root's arm that far inside each joint limit; the default
 // (the IK solver's 1 mrad) lets roots come closer, which is what the option is for.
 TEST(Planner, RootJointMarginKeepsRootsInsideTheLimits) {
@@ -338,31 +420,41 @@ TEST(Planner, RootJointMarginKeepsRootsInsideTheLimits) {
   const auto task = makeTask(scene);
   World world(scene);
   constexpr double kMargin = 0.7;
-  // The smallest distance of any transit root's joint to its limit, over a few cycles' forests.
-  const auto closest = [&](const char* margin) {
+  // The smallest distance of any transit root's joint to its limit.
+  const auto closest = [&](const std::string& margin) {
     double nearest = 1e9;
-    int roots = 0;
-    for (std::uint64_t seed : {3, 5, 7, 9}) {
-      ParamSet p = plannerParams("kdrrf", "relocating");
-      p.set("progress", "1000");  // the forest grows to S_max: every tree gets its root
-      p.set("max_forest_size", "30");
-      p.set("root_joint_margin", margin);
-      ForestPlanner planner(world, *task, p, seed);
-      PlanningClock clock;
-      EXPECT_TRUE(planner.plan(world.initialState(), planningBudget(clock, 120)).has_value());
-      const Forest& f = planner.forest();
-      for (int t = 1; t < f.numTrees(); ++t) {  // tree 0 is rooted at the current state
-        const panda::Joints q = f.node(f.root(t)).state.robot();
-        for (int j = 0; j < panda::kDof; ++j)
-          nearest = std::min({nearest, q[j] - panda::kJointLower[j], panda::kJointUpper[j] - q[j]});
-        ++roots;
-      }
+    for (const State& root : firstForestRoots(world, *task, "root_joint_margin", margin)) {
+      const panda::Joints q = root.robot();
+      for (int j = 0; j < panda::kDof; ++j)
+        nearest = std::min({nearest, q[j] - panda::kJointLower[j], panda::kJointUpper[j] - q[j]});
     }
-    EXPECT_GE(roots, 8);
     return nearest;
   };
   EXPECT_LT(closest("0.001"), kMargin) << "no default root came near a limit: the scene tests nothing";
-  EXPECT_GE(closest(fmt::format("{}", kMargin).c_str()), kMargin - 1e-12);  // clamped to the margin, up to rounding
+  EXPECT_GE(closest(fmt::format("{}", kMargin)), kMargin - 1e-12);  // clamped to the margin, up to rounding
+}
+
+// With transit_clearance, no transit root has an object beside the arm within the clearance, where
+// roots without it come nearer (the descent onto such a root brushes a box that is a little
+// larger, or nearer, than the model has it).
+TEST(Planner, TransitClearanceKeepsRootsClearOfObjects) {
+  const Scene scene = sortingGoalsScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  constexpr double kClearance = 0.01;
+  // The smallest gap beside the arm at any transit root.
+  const auto nearest_gap = [&](const std::string& clearance) {
+    double nearest = 1e9;
+    for (const State& root : firstForestRoots(world, *task, "transit_clearance", clearance)) {
+      world.loadState(root, d.get());
+      for (const World::NearPoint& n : world.robotObjectsWithin(d.get(), 0.05))
+        if (std::abs(n.away[2]) <= M_SQRT1_2) nearest = std::min(nearest, n.gap);
+    }
+    return nearest;
+  };
+  EXPECT_LT(nearest_gap("0"), kClearance) << "no root came near an object without the clearance: the scene tests nothing";
+  EXPECT_GE(nearest_gap(fmt::format("{}", kClearance)), kClearance);
 }
 
 // The controls of an extracted segment, replayed from its root in the planner's model, give the

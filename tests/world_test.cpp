@@ -87,6 +87,41 @@ TEST(World, TouchingAnObjectIsValidButNotFree) {
   EXPECT_TRUE(world.robotInCollision(q, d.get()));
 }
 
+// Near points: a hand a few mm short of a cube's face has the front finger's within a margin
+// larger than the gap, at that gap and pointing back along the approach, and none within a
+// smaller margin (the palm, over the cube's top, is 5 mm above it: pointing up).
+TEST(World, NearPointsAreThoseWithinTheMargin) {
+  World world(twoCubes());
+  MjDataPtr d = world.makeData();
+  // Fingers side by side along x, approaching cube a's face (x = 0.525) from -x until they touch.
+  double touch_x = 0;
+  for (double x = 0.40; x < 0.55; x += 0.0005) {
+    world.loadState(stateWithArmAt(world, d.get(), {x, 0.0, kPi / 2}), d.get());
+    if (world.collideRobot(d.get()).robot_touches_object) {
+      touch_x = x;
+      break;
+    }
+  }
+  ASSERT_GT(touch_x, 0.0);
+  world.loadState(stateWithArmAt(world, d.get(), {touch_x - 0.004, 0.0, kPi / 2}), d.get());
+  ASSERT_FALSE(world.collideRobot(d.get()).robot_touches_object);
+  EXPECT_TRUE(world.robotObjectsWithin(d.get(), 0.003).empty());
+  int beside = 0, above = 0;
+  for (const World::NearPoint& p : world.robotObjectsWithin(d.get(), 0.01)) {
+    EXPECT_TRUE(world.isRobotGeom(p.robot_geom));
+    EXPECT_TRUE(world.isObjectGeom(p.object_geom));
+    EXPECT_GT(p.gap, 0.003);
+    EXPECT_LT(p.gap, 0.01);
+    if (p.away[0] < -0.99) {
+      ++beside;
+      EXPECT_NEAR(p.gap, 0.004, 0.0006);  // the approach stepped 0.5 mm
+    }
+    above += p.away[2] > 0.99 ? 1 : 0;
+  }
+  EXPECT_EQ(beside, 1);
+  EXPECT_EQ(above, 1);
+}
+
 TEST(World, RobotOnTheTableIsInvalid) {
   World world(twoCubes());
   MjDataPtr d = world.makeData();

@@ -56,6 +56,10 @@ ParamSet forestPlannerParams() {
                   "the chosen tree's executed transit: natural (lift, move across, descend; else a thoroughly "
                   "shortcut RRT-Connect path) or planned (the ExistsPath path as found)");
   p.declareReal("transit_lift", 0.08, 0.0, 1.0, "m, how high above the push height a natural transit moves across");
+  p.declareReal("transit_clearance", 0.008, 0.0, 0.03,
+                "m, how clear of objects beside the arm a transit starts (it backs off horizontally, up to 3 cm, "
+                "until none is this near) and ends (a root nearer one is rejected); ours, 0 = only free as the "
+                "paper's Q^R_free");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
   p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
                   "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");
@@ -136,6 +140,7 @@ TransitParams transitParams(const ParamSet& p) {
   TransitParams t;
   t.max_iterations = p.integer("transit_iterations");
   t.lift_height = p.real("transit_lift");
+  t.backoff_clearance = p.real("transit_clearance");
   return t;
 }
 
@@ -380,7 +385,8 @@ ForestPlanner::RootAttempt ForestPlanner::attemptRoot(const State& current, cons
     // Scoped, so that the time is in `a` before it is returned.
     const PhaseTimer timer(a.transit_s);
     transit.reseed(rng());
-    if (!transit.isFree(*joints)) {
+    // With transit_clearance, a root must be that clear of objects too.
+    if (!transit.isClear(*joints)) {
       a.outcome = RootAttempt::Outcome::Collision;
     } else if (auto path = transit.plan(current.robot(), *joints, stop)) {
       a.outcome = RootAttempt::Outcome::Found;

@@ -175,37 +175,68 @@ Eigen::Vector2d TransitPlanner::awayFromContacts() {
   return away.norm() > 1e-6 ? Eigen::Vector2d(away.normalized()) : Eigen::Vector2d::Zero();
 }
 
-// Directions within 60 degrees of the contact normals, nearest first; the first that frees the arm
-// within backoff_max while touching no object it did not touch at the start wins.
+std::vector<World::NearPoint> TransitPlanner::nearObjectsBeside(const panda::Joints& q) {
+  setArm(world_, data_.get(), q);
+  std::vector<World::NearPoint> near = world_.robotObjectsWithin(data_.get(), params_.backoff_clearance);
+  // Within 45 degrees of horizontal: what lies under the hand (the palm over a pushed box's top)
+  // is cleared by the transit's lift, and no horizontal back-off would clear it.
+  near.erase(std::remove_if(near.begin(), near.end(),
+                            [](const World::NearPoint& p) { return std::abs(p.away[2]) > M_SQRT1_2; }),
+             near.end());
+  return near;
+}
+
+Eigen::Vector2d TransitPlanner::awayFromNearObjects(const panda::Joints& q) {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (const World::NearPoint& p : nearObjectsBeside(q))
+    sum += (params_.backoff_clearance - p.gap) * Eigen::Vector2d(p.away[0], p.away[1]);
+  return sum.norm() > 1e-9 ? Eigen::Vector2d(sum.normalized()) : Eigen::Vector2d::Zero();
+}
+
+bool TransitPlanner::isClear(const panda::Joints& q) {
+  if (!isFree(q)) return false;
+  return params_.backoff_clearance <= 0 || nearObjectsBeside(q).empty();
+}
+
+// Directions within 60 degrees of the way away from the objects, nearest first; the first that
+// clears the arm (isClear) within backoff_max, touching no object it did not touch at the
+// start and, once free, none at all, wins. Where none clears it, the first that frees it, up to
+// where it is first free.
 std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
+  const Eigen::Vector2d away = params_.backoff_clearance > 0 ? awayFromNearObjects(from) : Eigen::Vector2d::Zero();
   setArm(world_, data_.get(), from);
   const TcpPose tcp = tcpPose(world_, data_.get());
-  const Eigen::Vector2d away = awayFromContacts();
-  if (away.isZero()) return std::nullopt;
+  const Eigen::Vector2d dir0 = params_.backoff_clearance > 0 ? away : awayFromContacts();
+  if (dir0.isZero()) return std::nullopt;
   const std::vector<int> touched = touchedObjects(from);
   const int steps = std::max(1, static_cast<int>(std::lround(params_.backoff_max / params_.backoff_step)));
+  std::optional<JointPath> freed;
   for (const double turn : {0.0, kPi / 6, -kPi / 6, kPi / 3, -kPi / 3}) {
     const double c = std::cos(turn), s = std::sin(turn);
-    const Eigen::Vector2d dir(c * away.x() - s * away.y(), s * away.x() + c * away.y());
+    const Eigen::Vector2d dir(c * dir0.x() - s * dir0.y(), s * dir0.x() + c * dir0.y());
     const Pose2 target{tcp.position.x() + params_.backoff_max * dir.x(),
                        tcp.position.y() + params_.backoff_max * dir.y(), tcp.yaw()};
     JointPath line{from};
     appendToolLine(line, target, tcp.position.z(), steps);  // as far as IK follows the line
+    size_t first_free = 0;
     for (size_t k = 1; k < line.size(); ++k) {
       const bool valid = holdsAlong(line[k - 1], line[k], params_.final_check_resolution, [&](const panda::Joints& q) {
-        if (!free_.isValidTouchingObjects(q)) return false;
         if (free_.isFree(q)) return true;
+        if (first_free > 0 || !free_.isValidTouchingObjects(q)) return false;
         const std::vector<int> now = touchedObjects(q);
         return std::includes(touched.begin(), touched.end(), now.begin(), now.end());
       });
       if (!valid) break;
-      if (isFree(line[k])) {
+      if (!isFree(line[k])) continue;
+      if (first_free == 0) first_free = k;
+      if (isClear(line[k])) {
         line.resize(k + 1);
         return line;
       }
     }
+    if (first_free > 0 && !freed) freed = JointPath(line.begin(), line.begin() + static_cast<long>(first_free) + 1);
   }
-  return std::nullopt;
+  return freed;
 }
 
 std::optional<std::vector<int>> TransitPlanner::touchedStaticGeoms(const panda::Joints& q) {
@@ -280,7 +311,11 @@ const JointPath& TransitPlanner::startOf(const panda::Joints& from) {
   cached_from_ = from;
   start_cached_ = true;
   if (isFree(from)) {
-    cached_start_ = {from};
+    // A free start near an object backs off too (backoff_clearance); it stays where it is when no
+    // back-off clears it.
+    std::optional<JointPath> backed;
+    if (params_.backoff_clearance > 0 && !isClear(from)) backed = backOff(from);
+    cached_start_ = backed ? *backed : JointPath{from};
   } else {
     // The retreat draws from rng_ (IK restarts): once per start, so a cycle's later queries see
     // the same stream whatever the order of the earlier ones' outcomes.

@@ -27,6 +27,13 @@ struct TransitParams {
   double retreat_height = 0.08;        // m, straight-up retreat when backing off is impossible
   double backoff_step = 0.005;         // m, increments of the horizontal back-off from touched objects
   double backoff_max = 0.03;           // m, the farthest the tool backs off before lifting
+  // m: the back-off goes on until no object is this close beside the arm (normals within 45
+  // degrees of horizontal: what lies under the palm is cleared by the lift) (within backoff_max; where
+  // that cannot be had, until the arm touches nothing), and a free start this close to an object
+  // backs off too. The executor's objects are not quite where the planner sees them (observation
+  // noise, larger boxes), so a hand that the model sees just clear may still touch and drag them
+  // on the way up. 0: back off only from contact, until free.
+  double backoff_clearance = 0;
   double leave_distance = 0.05;        // m, the longest line out of a static contact (leaveStaticContact)
   // The executed path (executedPath): lift by lift_height above the higher end, move across,
   // descend; a second try at twice the height clears the scene's obstacles.
@@ -51,6 +58,10 @@ class TransitPlanner {
   void setObstacles(const State& q);
   // Whether the arm at joints q touches nothing, with the objects set by setObstacles.
   bool isFree(const panda::Joints& q);
+  // Free, and no object beside the arm within backoff_clearance (nearObjectsBeside): where a
+  // transit may start without backing off, and where it may end (a root) without its descent
+  // brushing an object that is a little larger, or a little nearer, than the model has it.
+  bool isClear(const panda::Joints& q);
   // Whether the straight joint-space segment a -> b is free, checked every `resolution` rad, in
   // bisection order (ends, middle, quarters, ...) so that a blocked segment fails early.
   bool segmentFree(const panda::Joints& a, const panda::Joints& b, double resolution);
@@ -114,6 +125,12 @@ class TransitPlanner {
   std::optional<JointPath> backOff(const panda::Joints& from);
   // The xy direction away from the objects the arm at d's joints touches (zero when none).
   Eigen::Vector2d awayFromContacts();
+  // The arm at q's near points (World::robotObjectsWithin) within backoff_clearance whose
+  // directions are within 45 degrees of horizontal.
+  std::vector<World::NearPoint> nearObjectsBeside(const panda::Joints& q);
+  // The xy direction away from those: their directions, each weighted by how much nearer than the
+  // clearance it is (zero when none).
+  Eigen::Vector2d awayFromNearObjects(const panda::Joints& q);
   // The sum of the contact normals in data_ between the arm and geoms of `kind` (an object, a
   // static geom), each pointing from that geom towards the arm.
   Eigen::Vector3d normalsTowardsArm(bool (World::*kind)(int) const) const;

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "kdrrf/model/mjcf_builder.h"
+#include "kdrrf/world/box_separation.h"
 
 namespace kdrrf {
 const char* toString(Validity v) {
@@ -256,6 +257,46 @@ ContactSummary World::collide(mjData* d) const {
   mujocoCall(d, "mj_collision", [&] { mj_collision(model_.get(), d); });
   checkSimulationWarnings(d);
   return summarizeContacts(d);
+}
+
+std::vector<World::NearPoint> World::robotObjectsWithin(const mjData* d, double margin) const {
+  const mjModel* m = model_.get();
+  const mjModel* pairs = robot_pairs_model_.get();
+  std::vector<NearPoint> found;
+  mjContact buffer[mjMAXCONPAIR];
+  for (int r = 0; r < m->ngeom; ++r) {
+    if (!isRobotGeom(r)) continue;
+    for (int o = 0; o < m->ngeom; ++o) {
+      if (!isObjectGeom(o)) continue;
+      if (!(pairs->geom_contype[r] & pairs->geom_conaffinity[o]) && !(pairs->geom_contype[o] & pairs->geom_conaffinity[r]))
+        continue;
+      // Bounding spheres first: most pairs are far apart.
+      const mjtNum* a = d->geom_xpos + 3 * r;
+      const mjtNum* b = d->geom_xpos + 3 * o;
+      const double reach = m->geom_rbound[r] + m->geom_rbound[o] + margin;
+      if ((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]) > reach * reach)
+        continue;
+      if (m->geom_type[r] == mjGEOM_BOX && m->geom_type[o] == mjGEOM_BOX) {
+        const BoxSeparation s = boxSeparation(a, d->geom_xmat + 9 * r, m->geom_size + 3 * r, b, d->geom_xmat + 9 * o,
+                                              m->geom_size + 3 * o);
+        if (s.gap < margin) found.push_back({r, o, s.gap, s.axis});
+        continue;
+      }
+      // MuJoCo's table is filled for type1 <= type2 and its functions expect the geoms in that order.
+      const bool robot_first = m->geom_type[r] <= m->geom_type[o];
+      const int g1 = robot_first ? r : o, g2 = robot_first ? o : r;
+      mjfCollision collide = mjCOLLISIONFUNC[m->geom_type[g1]][m->geom_type[g2]];
+      if (!collide) continue;
+      const int n = collide(m, d, buffer, g1, g2, margin);
+      for (int i = 0; i < n; ++i) {
+        // The normal points from geom1 to geom2.
+        const double sign = robot_first ? -1 : 1;
+        const mjtNum* f = buffer[i].frame;
+        found.push_back({r, o, buffer[i].dist, {sign * f[0], sign * f[1], sign * f[2]}});
+      }
+    }
+  }
+  return found;
 }
 
 ContactSummary World::collideRobot(mjData* d) const {

@@ -3,6 +3,7 @@
 // Q_valid of the paper (Sec. III-A). Each thread brings its own mjData (makeData()).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,18 @@ class World {
   // object-table pairs are filtered out before the narrow phase): the same robot contacts, so the
   // same validity and robot_touches_object, at a fraction of the cost. For transit checks.
   ContactSummary collideRobot(mjData* d) const;
+  // The robot-object geom pairs of d's current kinematics (after mj_kinematics) nearer than
+  // `margin` (m). Box pairs (the hand's palm and fingers, every object) by the separating axis
+  // test (box_separation.h: exact face to face, a lower bound otherwise); other pairs by MuJoCo's
+  // own narrow phase called with that margin (its box-box collider returns nothing for boxes a
+  // millimetre apart face to face, whatever the margin). For the near objects a transit must
+  // clear (transit_planner.h), not for simulation.
+  struct NearPoint {
+    int robot_geom = -1, object_geom = -1;
+    double gap = 0;                // m, negative: penetrating
+    std::array<double, 3> away{};  // unit, from the object towards the robot's geom
+  };
+  std::vector<NearPoint> robotObjectsWithin(const mjData* d, double margin) const;
   // Joint limits, and objects on the table: where they are, and where they will coast to rest.
   Validity checkPositions(const mjData* d) const;
   // The signed distance an object's slide joint `dof` at velocity v coasts before its friction
