@@ -233,9 +233,9 @@ TEST(Transit, BacksOffATouchedObjectWithoutMovingIt) {
 }
 
 // With backoff_clearance, a start that the model sees free but 3 mm from a cube's face backs off
-// too, horizontally and away from the face, until nothing beside the hand is within the clearance
-// (the palm, 5 mm over the cube's top, is left to the lift); without it, such a start is the
-// path's first waypoint and nothing more.
+// too, away from the face, until nothing beside the hand or under the palm is within the
+// clearance; the palm is 5 mm over the cube's top, so the back-off rises at 45 degrees. Without
+// the clearance, such a start is the path's first waypoint and nothing more.
 TEST(Transit, BacksOffANearObjectWithAClearance) {
   const Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("b", 0.65, 0.25)});
   World world(scene);
@@ -276,12 +276,17 @@ TEST(Transit, BacksOffANearObjectWithAClearance) {
   ASSERT_GE(start.size(), 2u);
   for (const panda::Joints& q : start) EXPECT_TRUE(cleared.isFree(q));
   const Eigen::Vector3d p0 = tool(start.front()), p1 = tool(start.back());
-  EXPECT_NEAR(p1.z(), p0.z(), 1e-3);
-  // Away from the face: at least the clearance less the 3 mm gap, at most one step more.
-  EXPECT_LT(p1.x(), p0.x() - 0.004);
-  EXPECT_GT(p1.x(), p0.x() - 0.008 - params.backoff_step);
+  // Away from the face and up, as much of one as of the other: at least the clearance less the
+  // palm's 5 mm, at most the clearance and one step.
+  EXPECT_NEAR(p1.z() - p0.z(), p0.x() - p1.x(), 1e-3);
+  EXPECT_GT(p1.z(), p0.z() + 0.002);
+  EXPECT_LT(p1.z(), p0.z() + 0.008 + params.backoff_step);
   EXPECT_NEAR(p1.y(), p0.y(), 1e-3);
   EXPECT_EQ(near_beside(start.back()), 0);
+  world.loadState(world.initialState(), d.get());
+  setArm(world, d.get(), start.back());
+  for (const World::NearPoint& p : world.robotObjectsWithin(d.get(), params.backoff_clearance))
+    EXPECT_LT(p.away[2], 0.7) << "still under the palm";
   EXPECT_TRUE(cleared.isClear(start.back()));
   // The same from a start that touches the cube: free first, then on to the clearance.
   const panda::Joints touching = testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2});

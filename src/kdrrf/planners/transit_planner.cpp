@@ -202,8 +202,20 @@ bool TransitPlanner::isClear(const panda::Joints& q) {
 // clears the arm (isClear) within backoff_max, touching no object it did not touch at the
 // start and, once free, none at all, wins. Where none clears it, the first that frees it, up to
 // where it is first free.
+bool TransitPlanner::nearAbove(const panda::Joints& q) {
+  setArm(world_, data_.get(), q);
+  for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.backoff_clearance))
+    if (p.away[2] > M_SQRT1_2) return true;
+  return false;
+}
+
 std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
   const Eigen::Vector2d away = params_.backoff_clearance > 0 ? awayFromNearObjects(from) : Eigen::Vector2d::Zero();
+  // With the palm over an object's top too, the back-off rises at 45 degrees: a level one drags
+  // that object by friction, a straight lift kicks one beside the fingers (a pyramidal friction
+  // cone turns the slip into normal force); at 45 degrees, with friction up to 1, neither contact
+  // needs a force to open.
+  const bool rise = params_.backoff_clearance > 0 && nearAbove(from);
   setArm(world_, data_.get(), from);
   const TcpPose tcp = tcpPose(world_, data_.get());
   const Eigen::Vector2d dir0 = params_.backoff_clearance > 0 ? away : awayFromContacts();
@@ -214,10 +226,10 @@ std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
   for (const double turn : {0.0, kPi / 6, -kPi / 6, kPi / 3, -kPi / 3}) {
     const double c = std::cos(turn), s = std::sin(turn);
     const Eigen::Vector2d dir(c * dir0.x() - s * dir0.y(), s * dir0.x() + c * dir0.y());
-    const Pose2 target{tcp.position.x() + params_.backoff_max * dir.x(),
-                       tcp.position.y() + params_.backoff_max * dir.y(), tcp.yaw()};
+    const double across = rise ? params_.backoff_max * M_SQRT1_2 : params_.backoff_max;
+    const Pose2 target{tcp.position.x() + across * dir.x(), tcp.position.y() + across * dir.y(), tcp.yaw()};
     JointPath line{from};
-    appendToolLine(line, target, tcp.position.z(), steps);  // as far as IK follows the line
+    appendToolLine(line, target, tcp.position.z() + (rise ? across : 0.0), steps);  // as far as IK follows the line
     size_t first_free = 0;
     for (size_t k = 1; k < line.size(); ++k) {
       const bool valid = holdsAlong(line[k - 1], line[k], params_.final_check_resolution, [&](const panda::Joints& q) {
@@ -229,7 +241,7 @@ std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
       if (!valid) break;
       if (!isFree(line[k])) continue;
       if (first_free == 0) first_free = k;
-      if (isClear(line[k])) {
+      if (isClear(line[k]) && (!rise || !nearAbove(line[k]))) {
         line.resize(k + 1);
         return line;
       }

@@ -128,6 +128,9 @@ class TransitPlanner {
   // The arm at q's near points (World::robotObjectsWithin) within backoff_clearance whose
   // directions are within 45 degrees of horizontal.
   std::vector<World::NearPoint> nearObjectsBeside(const panda::Joints& q);
+  // Whether an object lies under a part of the arm at q within backoff_clearance (a near point
+  // whose direction is within 45 degrees of straight up: the palm over a pushed box's top).
+  bool nearAbove(const panda::Joints& q);
   // The xy direction away from those: their directions, each weighted by how much nearer than the
   // clearance it is (zero when none).
   Eigen::Vector2d awayFromNearObjects(const panda::Joints& q);
