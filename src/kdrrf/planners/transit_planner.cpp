@@ -198,10 +198,6 @@ bool TransitPlanner::isClear(const panda::Joints& q) {
   return params_.backoff_clearance <= 0 || nearObjectsBeside(q).empty();
 }
 
-// Directions within 60 degrees of the way away from the objects, nearest first; the first that
-// clears the arm (isClear) within backoff_max, touching no object it did not touch at the
-// start and, once free, none at all, wins. Where none clears it, the first that frees it, up to
-// where it is first free.
 bool TransitPlanner::nearAbove(const panda::Joints& q) {
   setArm(world_, data_.get(), q);
   for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.backoff_clearance))
@@ -209,6 +205,10 @@ bool TransitPlanner::nearAbove(const panda::Joints& q) {
   return false;
 }
 
+// Directions within 60 degrees of the way away from the objects, nearest first; the first that
+// clears the arm (isClear) within backoff_max, touching no object it did not touch at the
+// start and, once free, none at all, wins. Where none clears it, the first that frees it, up to
+// where it is first free.
 std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
   const Eigen::Vector2d away = params_.backoff_clearance > 0 ? awayFromNearObjects(from) : Eigen::Vector2d::Zero();
   // With the palm over an object's top too, the back-off rises at 45 degrees: a level one drags
