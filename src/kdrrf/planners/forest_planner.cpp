@@ -57,9 +57,9 @@ ParamSet forestPlannerParams() {
                   "shortcut RRT-Connect path) or planned (the ExistsPath path as found)");
   p.declareReal("transit_lift", 0.08, 0.0, 1.0, "m, how high above the push height a natural transit moves across");
   p.declareReal("transit_clearance", 0.008, 0.0, 0.03,
-                "m, how clear of objects beside the arm a transit starts (it backs off horizontally, up to 3 cm, "
-                "until none is this near) and ends (a root nearer one is rejected); ours, 0 = only free as the "
-                "paper's Q^R_free");
+                "m, how clear of objects beside the arm a transit starts (it backs off, up to 3 cm, until none is "
+                "this near; rising at 45 degrees where one is this near under the palm) and ends (a root nearer "
+                "one is rejected); ours, 0 = only free as the paper's Q^R_free");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
   p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
                   "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");

@@ -175,34 +175,28 @@ Eigen::Vector2d TransitPlanner::awayFromContacts() {
   return away.norm() > 1e-6 ? Eigen::Vector2d(away.normalized()) : Eigen::Vector2d::Zero();
 }
 
-std::vector<World::NearPoint> TransitPlanner::nearObjectsBeside(const panda::Joints& q) {
+TransitPlanner::NearObjects TransitPlanner::nearObjects(const panda::Joints& q) {
   setArm(world_, data_.get(), q);
-  std::vector<World::NearPoint> near = world_.robotObjectsWithin(data_.get(), params_.backoff_clearance);
-  // Within 45 degrees of horizontal: what lies under the hand (the palm over a pushed box's top)
-  // is cleared by the transit's lift, and no horizontal back-off would clear it.
-  near.erase(std::remove_if(near.begin(), near.end(),
-                            [](const World::NearPoint& p) { return std::abs(p.away[2]) > M_SQRT1_2; }),
-             near.end());
+  NearObjects near;
+  for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.backoff_clearance)) {
+    // Within 45 degrees of horizontal: beside the arm; within 45 degrees of straight up: under it
+    // (the palm over a pushed box's top).
+    if (std::abs(p.away[2]) <= M_SQRT1_2) near.beside.push_back(p);
+    if (p.away[2] > M_SQRT1_2) near.under = true;
+  }
   return near;
 }
 
-Eigen::Vector2d TransitPlanner::awayFromNearObjects(const panda::Joints& q) {
+Eigen::Vector2d TransitPlanner::awayFrom(const std::vector<World::NearPoint>& beside) const {
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  for (const World::NearPoint& p : nearObjectsBeside(q))
+  for (const World::NearPoint& p : beside)
     sum += (params_.backoff_clearance - p.gap) * Eigen::Vector2d(p.away[0], p.away[1]);
   return sum.norm() > 1e-9 ? Eigen::Vector2d(sum.normalized()) : Eigen::Vector2d::Zero();
 }
 
 bool TransitPlanner::isClear(const panda::Joints& q) {
   if (!isFree(q)) return false;
-  return params_.backoff_clearance <= 0 || nearObjectsBeside(q).empty();
-}
-
-bool TransitPlanner::nearAbove(const panda::Joints& q) {
-  setArm(world_, data_.get(), q);
-  for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.backoff_clearance))
-    if (p.away[2] > M_SQRT1_2) return true;
-  return false;
+  return params_.backoff_clearance <= 0 || nearObjects(q).beside.empty();
 }
 
 // Directions within 60 degrees of the way away from the objects, nearest first; the first that
@@ -210,15 +204,16 @@ bool TransitPlanner::nearAbove(const panda::Joints& q) {
 // start and, once free, none at all, wins. Where none clears it, the first that frees it, up to
 // where it is first free.
 std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
-  const Eigen::Vector2d away = params_.backoff_clearance > 0 ? awayFromNearObjects(from) : Eigen::Vector2d::Zero();
+  const bool clearance = params_.backoff_clearance > 0;
+  const NearObjects near = clearance ? nearObjects(from) : NearObjects{};
   // With the palm over an object's top too, the back-off rises at 45 degrees: a level one drags
   // that object by friction, a straight lift kicks one beside the fingers (a pyramidal friction
   // cone turns the slip into normal force); at 45 degrees, with friction up to 1, neither contact
   // needs a force to open.
-  const bool rise = params_.backoff_clearance > 0 && nearAbove(from);
+  const bool rise = near.under;
   setArm(world_, data_.get(), from);
   const TcpPose tcp = tcpPose(world_, data_.get());
-  const Eigen::Vector2d dir0 = params_.backoff_clearance > 0 ? away : awayFromContacts();
+  const Eigen::Vector2d dir0 = clearance ? awayFrom(near.beside) : awayFromContacts();
   if (dir0.isZero()) return std::nullopt;
   const std::vector<int> touched = touchedObjects(from);
   const int steps = std::max(1, static_cast<int>(std::lround(params_.backoff_max / params_.backoff_step)));
@@ -241,7 +236,8 @@ std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
       if (!valid) break;
       if (!isFree(line[k])) continue;
       if (first_free == 0) first_free = k;
-      if (isClear(line[k]) && (!rise || !nearAbove(line[k]))) {
+      const NearObjects now = clearance ? nearObjects(line[k]) : NearObjects{};
+      if (now.beside.empty() && !(rise && now.under)) {
         line.resize(k + 1);
         return line;
       }

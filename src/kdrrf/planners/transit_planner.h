@@ -27,12 +27,12 @@ struct TransitParams {
   double retreat_height = 0.08;        // m, straight-up retreat when backing off is impossible
   double backoff_step = 0.005;         // m, increments of the horizontal back-off from touched objects
   double backoff_max = 0.03;           // m, the farthest the tool backs off before lifting
-  // m: the back-off goes on until no object is this close beside the arm (normals within 45
-  // degrees of horizontal: what lies under the palm is cleared by the lift) (within backoff_max; where
-  // that cannot be had, until the arm touches nothing), and a free start this close to an object
-  // backs off too. The executor's objects are not quite where the planner sees them (observation
-  // noise, larger boxes), so a hand that the model sees just clear may still touch and drag them
-  // on the way up. 0: back off only from contact, until free.
+  // m: the back-off goes on (within backoff_max) until no object is this close beside the arm
+  // (nearObjects), and a free start this close to one backs off too; where an object is also this
+  // close under the palm, the back-off rises at 45 degrees until none is beside or under. Where
+  // that cannot be had, it ends where the arm first touches nothing. The executor's objects are not
+  // quite where the planner sees them (observation noise, larger boxes), so a hand that the model
+  // sees just clear may still touch and drag them. 0: back off only from contact, until free.
   double backoff_clearance = 0;
   double leave_distance = 0.05;        // m, the longest line out of a static contact (leaveStaticContact)
   // The executed path (executedPath): lift by lift_height above the higher end, move across,
@@ -58,7 +58,7 @@ class TransitPlanner {
   void setObstacles(const State& q);
   // Whether the arm at joints q touches nothing, with the objects set by setObstacles.
   bool isFree(const panda::Joints& q);
-  // Free, and no object beside the arm within backoff_clearance (nearObjectsBeside): where a
+  // Free, and no object beside the arm within backoff_clearance (nearObjects): where a
   // transit may start without backing off, and where it may end (a root) without its descent
   // brushing an object that is a little larger, or a little nearer, than the model has it.
   bool isClear(const panda::Joints& q);
@@ -125,15 +125,17 @@ class TransitPlanner {
   std::optional<JointPath> backOff(const panda::Joints& from);
   // The xy direction away from the objects the arm at d's joints touches (zero when none).
   Eigen::Vector2d awayFromContacts();
-  // The arm at q's near points (World::robotObjectsWithin) within backoff_clearance whose
-  // directions are within 45 degrees of horizontal.
-  std::vector<World::NearPoint> nearObjectsBeside(const panda::Joints& q);
-  // Whether an object lies under a part of the arm at q within backoff_clearance (a near point
-  // whose direction is within 45 degrees of straight up: the palm over a pushed box's top).
-  bool nearAbove(const panda::Joints& q);
-  // The xy direction away from those: their directions, each weighted by how much nearer than the
-  // clearance it is (zero when none).
-  Eigen::Vector2d awayFromNearObjects(const panda::Joints& q);
+  // The arm at q's near points (World::robotObjectsWithin) within backoff_clearance: those whose
+  // directions are within 45 degrees of horizontal (beside it), and whether any is within 45
+  // degrees of straight up (under it: the palm over a pushed box's top).
+  struct NearObjects {
+    std::vector<World::NearPoint> beside;
+    bool under = false;
+  };
+  NearObjects nearObjects(const panda::Joints& q);
+  // The xy direction away from near points beside the arm: their directions, each weighted by how
+  // much nearer than the clearance it is (zero when none).
+  Eigen::Vector2d awayFrom(const std::vector<World::NearPoint>& beside) const;
   // The sum of the contact normals in data_ between the arm and geoms of `kind` (an object, a
   // static geom), each pointing from that geom towards the arm.
   Eigen::Vector3d normalsTowardsArm(bool (World::*kind)(int) const) const;
