@@ -677,6 +677,8 @@ TEST(Ablation, OneIngredientOffPerRow) {
     EXPECT_EQ(rows.at("plain-q_rand")->params.toJson()["rand_object_selection"], "uniform");
     // Steering is on for sorting with goals only, so its row exists there only.
     EXPECT_EQ(rows.count("no-steering"), task == "sorting-goals" ? 1u : 0u) << task;
+    // Roots behind their object are off in relocating, so that row is not run there.
+    EXPECT_EQ(rows.count("uniform-bearing"), task == "relocating" ? 0u : 1u) << task;
     for (const auto& [label, trial] : rows) {
       // Each variant differs from the full configuration in its own parameters only.
       const json p = trial->params.toJson();

@@ -113,13 +113,15 @@ TEST(PresetFidelity, KdrrfRootsFollowThePaperStretchRule) {
 // The faithful planners use the plain choices where the papers are silent, and a guided preset
 // differs from its faithful twin in our additions only.
 TEST(PresetFidelity, GuidedPresetsDifferInOurAdditionsOnly) {
-  const std::set<std::string> ours = {"stretch", "rand_object_selection", "descent_bias", "steered_controls"};
+  const std::set<std::string> ours = {"stretch", "rand_object_selection", "descent_bias", "steered_controls",
+                                      "root_bearing"};
   for (const std::string& task : taskTypes()) {
     for (const std::string planner : {"kdrrf", "kdrrf-uniform", "dhrrt", "kdrrt", "r-kdrrt"}) {
       const ForestSettings s = ForestSettings::from(plannerParams(planner, task));
       EXPECT_FALSE(s.guided_rand_object) << planner << " on " << task;
       EXPECT_EQ(s.descent_bias, 0.0) << planner << " on " << task;
       EXPECT_EQ(s.steered_controls, 0) << planner << " on " << task;
+      EXPECT_FALSE(s.roots.behind) << planner << " on " << task;
     }
     for (const auto& [faithful, guided] : {std::pair{"kdrrf", "kdrrf-guided"}, std::pair{"dhrrt", "dhrrt-guided"}}) {
       const nlohmann::json a = plannerParams(faithful, task).toJson(), b = plannerParams(guided, task).toJson();
@@ -129,6 +131,9 @@ TEST(PresetFidelity, GuidedPresetsDifferInOurAdditionsOnly) {
       for (const std::string& name : changed) EXPECT_TRUE(ours.count(name)) << name << " on " << task;
       EXPECT_TRUE(changed.count("rand_object_selection") && changed.count("descent_bias")) << task;
       EXPECT_EQ(changed.count("steered_controls"), task == "sorting-goals" ? 1u : 0u) << task;
+      // Roots behind their object: kdrrf-guided everywhere but relocating (dhRRT has no roots).
+      const bool behind = std::string(guided) == "kdrrf-guided" && task != "relocating";
+      EXPECT_EQ(changed.count("root_bearing"), behind ? 1u : 0u) << guided << " on " << task;
     }
   }
 }

@@ -93,6 +93,7 @@ Suite ablationSuite() {
       {"paper-stretch", full, {}, "kdrrf", {"stretch"}, "our stretch rule -> the paper's"},
       {"plain-q_rand", full, {"rand_object_selection=uniform", "descent_bias=0"}, "", {}, "gradient-guided q_rand"},
       {"no-steering", full, {"steered_controls=0"}, "", {}, "steered controls"},
+      {"uniform-bearing", full, {"root_bearing=uniform"}, "", {}, "roots behind their object -> uniform bearing"},
   };
   s.planners = {full};
   for (const SuiteVariant& v : s.variants) s.planners.push_back(v.name);

@@ -45,7 +45,7 @@ ParamSet forestPlannerParams() {
   p.declareReal("root_max_distance", 0.12, 0.0, 1.0, "m, farthest a sampled root's tool is from its object");
   p.declareChoice("root_bearing", "uniform", {"uniform", "behind"},
                   "where around its object a root's tool is: uniform bearing and yaw, or behind the object along "
-                  "+grad h, fingers across the push (ours)");
+                  "+grad h, fingers in line with the push (ours)");
   p.declareInt("root_attempts", 20, 1, 100000, "samples tried per root before giving up on it");
   p.declareInt("ik_restarts", 3, 0, 1000, "random restarts of the IK solver per root sample");
   p.declareReal("root_joint_margin", 1e-3, 1e-3, 1.0,

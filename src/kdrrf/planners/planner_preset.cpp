@@ -32,6 +32,7 @@ void forEachChoice(const PlannerPreset& p,
   choice("root_selection", p.root_selection);
   choice("stretch", p.stretch);
   choice("stretch_power", p.stretch_power);
+  choice("root_bearing", p.root_bearing);
   choice("rand_object_selection", p.rand_object_selection);
   choice("descent_bias", p.descent_bias);
 }

@@ -39,6 +39,7 @@ struct PlannerPreset {
   Sourced<std::string> root_selection;  // "uniform" | "task"
   Sourced<std::string> stretch;         // "exp" | "power"
   Sourced<double> stretch_power;
+  Sourced<std::string> root_bearing;  // "uniform" | "behind"
   // SampleState of Alg. 3 (the papers leave it open).
   Sourced<std::string> rand_object_selection;  // "uniform" | "task"
   Sourced<double> descent_bias;

@@ -32,6 +32,10 @@ const char* const kOursSortExp =
 const char* const kOursGuided =
     "ours: gradient-guided q_rand; dhRRT relocating median 8.4 s / 43.5 actions vs 25.3 s / 70.5 "
     "without (sim seeds 9001-9006)";
+const char* const kOursBehind =
+    "ours: kdrrf-guided, sim suite, 20 trials a task: grasping median 6.4 -> 2.1 s, sorting 14.5 -> "
+    "11.0 s and 54.2 -> 48.6 actions, sorting with goals 131.1 -> 110.6 actions; relocating worse "
+    "(5.2 -> 7.1 s), so uniform there";
 const char* const kOursSteered =
     "ours: sorting with goals, sim seeds 1-6: kdRRF 154 -> 119 actions, 29 -> 19 s; dhRRT 299 -> 209 "
     "actions; no gain on the other tasks";
@@ -59,6 +63,7 @@ PlannerPreset kdrrfPreset(const std::string& task) {
   p.root_selection = {"task", kKdrrfRoots};
   p.stretch = singleTarget(task) ? Sourced<std::string>{"exp", kKdrrfExp} : Sourced<std::string>{"power", kKdrrfPower};
   p.stretch_power = {2.0, "ours: the paper gives no k"};
+  p.root_bearing = {"uniform", "kdRRF paper, Sec. IV-A: the pose is sampled near the object, no bearing given"};
   p.rand_object_selection = {"uniform", kPlainSampleState};
   p.descent_bias = {0.0, kPlainSampleState};
   return p;
@@ -120,7 +125,9 @@ PlannerPreset plannerPreset(const std::string& planner, const std::string& task_
   } else if (planner == "kdrrf-guided") {
     p = kdrrfPreset(task_type);
     addGuidance(p);
-    p.summary = "kdRRF with our additions: x^2 stretch, gradient-guided q_rand, steered controls";
+    // Pushing-aware roots are kdRRF's alone (dhRRT has no roots to sample).
+    if (task_type != "relocating") p.root_bearing = {"behind", kOursBehind};
+    p.summary = "kdRRF with our additions: x^2 stretch, gradient-guided q_rand, steered controls, roots behind";
   } else if (planner == "dhrrt-guided") {
     p = dhrrtPreset(task_type);
     addGuidance(p);
