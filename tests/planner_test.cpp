@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -401,16 +402,17 @@ TEST(Planner, TheForestLimitEndsAtTheBestLeafOrTheBestNode) {
 // from the scene's start, grown to S_max = 30 so that every tree gets its root, for four planner
 // seeds, with parameter `name` set to `value`.
 std::vector<State> firstForestRoots(const World& world, const Task& task, const std::string& name,
-                                    const std::string& value) {
+                                    const std::string& value, const std::optional<State>& start = std::nullopt,
+                                    const std::vector<std::uint64_t>& seeds = {3, 5, 7, 9}) {
   std::vector<State> roots;
-  for (std::uint64_t seed : {3, 5, 7, 9}) {
+  for (std::uint64_t seed : seeds) {
     ParamSet p = plannerParams("kdrrf", world.scene().task.type);
     p.set("progress", "1000");
     p.set("max_forest_size", "30");
     p.set(name, value);
     ForestPlanner planner(world, task, p, seed);
     PlanningClock clock;
-    EXPECT_TRUE(planner.plan(world.initialState(), planningBudget(clock, 120)).has_value());
+    EXPECT_TRUE(planner.plan(start ? *start : world.initialState(), planningBudget(clock, 120)).has_value());
     const Forest& f = planner.forest();
     for (int t = 1; t < f.numTrees(); ++t) roots.push_back(f.node(f.root(t)).state);
   }
@@ -460,6 +462,34 @@ TEST(Planner, TransitClearanceKeepsRootsClearOfObjects) {
   };
   EXPECT_LT(nearest_gap("0"), kClearance) << "no root came near an object without the clearance: the scene tests nothing";
   EXPECT_GE(nearest_gap(fmt::format("{}", kClearance)), kClearance);
+}
+
+// With the wrist near its limit, the yaw nearest the tool's can lie past it: the root's IK then
+// winds the wrist most of a turn the other way (and the transit with it). root_yaw=wrist takes the
+// other, equivalent yaw there, so no root turns the wrist by half a turn or more.
+TEST(Planner, RootYawWristSparesTheWristTheLongWayRound) {
+  const Scene scene = relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  State start = world.initialState();
+  panda::Joints q = start.robot();
+  q[6] = panda::kJointUpper[6] - 0.1;  // the hand turned about its axis: still on the manifold
+  // (16 first forests: with `tool`, 7 of their roots wind the wrist 4.1-5.4 rad; with `wrist` at
+  // most 1.9.)
+  start.setRobot(q);
+  {
+    MjDataPtr d = world.makeData();
+    ASSERT_EQ(world.validity(start, d.get()), Validity::Valid);
+  }
+  const auto largest_turn = [&](const std::string& choice) {
+    double largest = 0;
+    for (const State& root : firstForestRoots(world, *task, "root_yaw", choice, start,
+                                              {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16}))
+      largest = std::max(largest, std::abs(root.robot()[6] - q[6]));
+    return largest;
+  };
+  EXPECT_GT(largest_turn("tool"), kPi) << "no root wound the wrist the long way: the scene tests nothing";
+  EXPECT_LT(largest_turn("wrist"), kPi);
 }
 
 // The controls of an extracted segment, replayed from its root in the planner's model, give the

@@ -46,6 +46,10 @@ ParamSet forestPlannerParams() {
   p.declareChoice("root_bearing", "uniform", {"uniform", "behind"},
                   "where around its object a root's tool is: uniform bearing and yaw, or behind the object along "
                   "+grad h, fingers in line with the push (ours)");
+  p.declareChoice("root_yaw", "wrist", {"tool", "wrist"},
+                  "which of a root's two equivalent yaws (the hand is symmetric under a half turn): the one "
+                  "nearest the tool's yaw, or also the other where that one's IK turns the wrist more than a "
+                  "quarter turn, keeping the smaller wrist turn (ours)");
   p.declareInt("root_attempts", 20, 1, 100000, "samples tried per root before giving up on it");
   p.declareInt("ik_restarts", 3, 0, 1000, "random restarts of the IK solver per root sample");
   p.declareReal("root_joint_margin", 1e-3, 1e-3, 1.0,
@@ -99,6 +103,7 @@ ForestSettings ForestSettings::from(const ParamSet& p) {
   s.roots.min_distance = p.real("root_min_distance");
   s.roots.max_distance = p.real("root_max_distance");
   s.roots.behind = p.choice("root_bearing") == "behind";
+  s.roots.least_wrist_turn = p.choice("root_yaw") == "wrist";
   s.root_attempts = p.integer("root_attempts");
   s.ik_restarts = static_cast<int>(p.integer("ik_restarts"));
   s.root_joint_margin = p.real("root_joint_margin");
@@ -375,7 +380,17 @@ ForestPlanner::RootAttempt ForestPlanner::attemptRoot(const State& current, cons
   std::optional<panda::Joints> joints;
   {
     const PhaseTimer timer(a.ik_s);
-    joints = solvePlanarIk(world_, d, pose, world_.scene().robot.push_height, current.robot(), rng, ik);
+    const double height = world_.scene().robot.push_height;
+    joints = solvePlanarIk(world_, d, pose, height, current.robot(), rng, ik);
+    // Joint 7's range (±2.90 rad) cannot always turn the short way to the nearer yaw; then the
+    // solution winds the wrist most of a turn the other way, which the transit must then do too
+    // (4-5 s at half speed). The other yaw is the same hand, half a turn apart.
+    const auto wrist_turn = [&](const panda::Joints& q) { return std::abs(q[6] - current.robot()[6]); };
+    if (settings_.roots.least_wrist_turn && (!joints || wrist_turn(*joints) > kPi / 2)) {
+      const Pose2 flipped{pose.x, pose.y, wrapAngle(pose.yaw + kPi)};
+      const auto other = solvePlanarIk(world_, d, flipped, height, current.robot(), rng, ik);
+      if (other && (!joints || wrist_turn(*other) < wrist_turn(*joints))) joints = other;
+    }
   }
   if (!joints) {
     a.outcome = RootAttempt::Outcome::NoIk;

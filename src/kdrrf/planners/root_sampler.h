@@ -17,10 +17,14 @@ struct RootSamplingParams {
   double power = 2.0;              // k of the power stretch
   double min_distance = 0.05;      // m, tool centre to object centre
   double max_distance = 0.12;      // m
-  // Pushing-aware roots (ours, off in every preset): the tool behind the object, on the side of
+  // Pushing-aware roots (ours, in kdrrf-guided but for relocating): the tool behind the object, on the side of
   // +grad_{q_i} h, so that a push along -grad moves it downhill; bearing spread +-behind_spread.
   bool behind = false;
   double behind_spread = kPi / 6;  // rad
+  // Of the two equivalent yaws (nearestEquivalentYaw), also try the other where the first's IK
+  // turns the wrist (joint 7) by more than a quarter turn or fails, and keep the smaller turn
+  // (ours, `root_yaw=wrist`, the default of every forest preset).
+  bool least_wrist_turn = false;
 };
 
 // P(i) for every object from grad_{q_i} h (`gradients`, one per object; unread when the selection is
