@@ -126,8 +126,10 @@ PlannerPreset plannerPreset(const std::string& planner, const std::string& task_
     p = kdrrfPreset(task_type);
     addGuidance(p);
     // Pushing-aware roots are kdRRF's alone (dhRRT has no roots to sample).
-    if (task_type != "relocating") p.root_bearing = {"behind", kOursBehind};
-    p.summary = "kdRRF with our additions: x^2 stretch, gradient-guided q_rand, steered controls, roots behind";
+    const bool behind = task_type != "relocating";
+    if (behind) p.root_bearing = {"behind", kOursBehind};
+    p.summary = std::string("kdRRF with our additions: x^2 stretch, gradient-guided q_rand, steered controls") +
+                (behind ? ", roots behind their object" : "");
   } else if (planner == "dhrrt-guided") {
     p = dhrrtPreset(task_type);
     addGuidance(p);
