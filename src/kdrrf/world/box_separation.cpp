@@ -3,9 +3,13 @@
 #include <cmath>
 #include <limits>
 
+#include "kdrrf/model/box_projection.h"
+
 namespace kdrrf {
 namespace {
 
+// Scalar on purpose: the order of these sums fixes the rounding of every transit's clearance, and
+// so which path a run takes.
 using Vec = std::array<double, 3>;
 
 double dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -31,7 +35,7 @@ BoxSeparation boxSeparation(const mjtNum* pos1, const mjtNum* mat1, const mjtNum
     if (norm < 1e-9) return;  // parallel edges: their cross product is no axis
     for (double& x : axis) x /= norm;
     double reach = 0;
-    for (int k = 0; k < 3; ++k) reach += half1[k] * std::abs(dot(axis, a[k])) + half2[k] * std::abs(dot(axis, b[k]));
+    for (int k = 0; k < 3; ++k) reach += boxAxisReach(mat1, half1, k, axis.data()) + boxAxisReach(mat2, half2, k, axis.data());
     const double along = dot(axis, centres);
     const double gap = std::abs(along) - reach;
     if (gap > best.gap) {
