@@ -254,6 +254,30 @@ TEST(SimulatedExecutor, TransitStopsWhenItMovesAnObject) {
   EXPECT_GT(r.tool_path_m, 0.0);
   EXPECT_LE(r.tool_straight_m, r.tool_path_m + 1e-12);
   EXPECT_NEAR(r.duration_s, exec.time(), 1e-12);
+  // What moved the cube: the steps in which the hand touched it, in order, the last the one that
+  // stopped the transit, each with the hand's geom pressing on the cube and the cube in motion.
+  ASSERT_FALSE(r.displacing_steps.empty());
+  EXPECT_GE(static_cast<int>(r.displacing_steps.size()), r.robot_object_contacts);  // one cube, so all of them
+  EXPECT_LE(static_cast<int>(r.displacing_steps.size()), r.robot_object_contacts + 1);
+  EXPECT_NEAR(r.displacing_steps.back().t_s, r.duration_s, 1e-12);
+  double previous = 0;
+  bool pressed = false;
+  for (const ExecutionReport::ContactStep& k : r.displacing_steps) {
+    EXPECT_GT(k.t_s, previous);
+    previous = k.t_s;
+    EXPECT_GT(k.tool_speed_mps, 0.01);
+    EXPECT_NEAR(std::hypot(k.tool_velocity_mps[0], k.tool_velocity_mps[1], k.tool_velocity_mps[2]), k.tool_speed_mps, 1e-12);
+    EXPECT_LT(k.tool_speed_mps, 1.0);
+    for (const ObjectContact& c : k.contacts) {
+      EXPECT_FALSE(c.with.empty());
+      EXPECT_GE(c.normal_force_n, 0.0) << c.with;  // contacts push, never pull
+      EXPECT_NEAR(std::hypot(c.normal[0], c.normal[1], c.normal[2]), 1.0, 1e-9);
+      if (c.with == "table") EXPECT_LT(c.normal[2], -0.99);  // from the cube down into the table
+      if (c.with != "table" && c.normal_force_n > 0.1) pressed = true;
+    }
+  }
+  EXPECT_TRUE(pressed);
+  EXPECT_GT(r.displacing_steps.back().object_speed_mps, 0.01);
 }
 
 // After a push the cube slides on under its friction loss; settle() holds the arm still until every

@@ -14,6 +14,7 @@
 #include "kdrrf/planners/motion_segment.h"
 #include "kdrrf/planners/transit_planner.h"
 #include "kdrrf/world/state.h"
+#include "kdrrf/world/world.h"
 
 namespace kdrrf {
 
@@ -56,6 +57,16 @@ struct ExecutionReport {
   // The object that moved farther than the transit tolerance; the transit stopped there (ok stays
   // true: nothing invalid happened, but the segment's controls no longer fit) and the loop replans.
   int displaced_object = -1;
+  // Where displaced_object >= 0 (the simple executor): the transit's steps in which the arm
+  // touched that object, and the step that stopped the transit, each with the tool's and the
+  // object's speed after it and the object's contacts in it: what kicked or dragged the object.
+  struct ContactStep {
+    double t_s = 0;  // since the transit began
+    double tool_speed_mps = 0, object_speed_mps = 0;
+    std::array<double, 3> tool_velocity_mps{};  // over the step, world frame
+    std::vector<ObjectContact> contacts;
+  };
+  std::vector<ContactStep> displacing_steps;
   // The collision reflex stopped the motion (the full-physics executor): an external joint torque
   // or contact force above the robot's thresholds, or a tracking error above its bound. ok stays
   // true and the loop replans from the observed state.

@@ -123,6 +123,25 @@ json toJson(const CycleRecord& c) {
                              {"max_displacement_m", t.max_displacement_m},
                              {"robot_object_contact_steps", t.robot_object_contacts},
                              {"stopped", c.transit_stopped}};
+    if (!t.displacing_steps.empty()) {
+      json steps = json::array();
+      for (const ExecutionReport::ContactStep& k : t.displacing_steps) {
+        json contacts = json::array();
+        for (const ObjectContact& o : k.contacts)
+          contacts.push_back({{"with", o.with},
+                              {"depth_mm", 1000 * o.depth_m},
+                              {"normal_n", o.normal_force_n},
+                              {"friction_n", o.friction_force_n},
+                              {"normal", o.normal}});
+        steps.push_back({{"t_s", k.t_s},
+                         {"tool_speed_mps", k.tool_speed_mps},
+                         {"tool_velocity_mps", k.tool_velocity_mps},
+                         {"object_speed_mps", k.object_speed_mps},
+                         {"contacts", contacts}});
+      }
+      out["transit_motion"]["displaced_object"] = t.displaced_object;
+      out["transit_motion"]["displacing_steps"] = steps;
+    }
   }
   if (!c.stats.node_xy.empty()) {
     out["forest_snapshot"] = {{"node_xy", c.stats.node_xy},

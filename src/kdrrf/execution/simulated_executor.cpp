@@ -1,6 +1,8 @@
 #include "kdrrf/execution/simulated_executor.h"
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -143,6 +145,19 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
   Eigen::Vector3d tool = tool_start;
   const double start_time = time_;
   bool stopped = false;
+  // The steps in which the arm touches an object (a handful in a transit, if any), kept so that a
+  // transit stopped by a displaced object can say what moved it.
+  static constexpr size_t kMaxTouchedSteps = 64;
+  std::vector<std::pair<int, ExecutionReport::ContactStep>> touched_steps;
+  Eigen::Vector3d tool_velocity = Eigen::Vector3d::Zero();
+  const auto contactStep = [&](int i) {
+    const mjtNum* v = data_->qvel + world_->objectDof(i);
+    return ExecutionReport::ContactStep{time_ - start_time,
+                                        tool_velocity.norm(),
+                                        std::hypot(v[0], v[1]),
+                                        {tool_velocity.x(), tool_velocity.y(), tool_velocity.z()},
+                                        world_->objectContacts(data_.get(), i)};
+  };
   for (size_t k = 1; k < path.size() && !stopped; ++k) {
     const panda::Joints& a = path[k - 1];
     const panda::Joints& b = path[k];
@@ -160,10 +175,13 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
       mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(m, data_.get()); });
       const Eigen::Vector3d now = tcpPose(*world_, data_.get()).position;
       report.tool_path_m += (now - tool).norm();
+      tool_velocity = (now - tool) / dt;
       tool = now;
       // Positions too: the retreat may slide along objects, and one swept off the table is gone.
       const ContactSummary c = world_->summarizeStep(data_.get());
       if (c.robot_touches_object) ++report.robot_object_contacts;
+      for (const int i : c.touched_objects)
+        if (touched_steps.size() < kMaxTouchedSteps) touched_steps.emplace_back(i, contactStep(i));
       if (c.validity != Validity::Valid) {
         report.ok = false;
         report.reason = fmt::format("transit: {}", toString(c.validity));
@@ -179,6 +197,11 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
           report.reason = fmt::format("transit moved object {} '{}' by {:.1f} mm (tolerance {:.1f} mm)", i,
                                       world_->scene().objects[i].id, 1000 * d, 1000 * transit_tolerance_);
           stopped = true;
+          for (const auto& [object, step] : touched_steps)
+            if (object == i) report.displacing_steps.push_back(step);
+          const bool stop_step_kept = !report.displacing_steps.empty() &&
+                                      report.displacing_steps.back().t_s == time_ - start_time;
+          if (!stop_step_kept) report.displacing_steps.push_back(contactStep(i));
         }
       }
       if (!stopped && time_ - last_record_ >= record_period_ - 1e-9) record(TrajectoryFrame::Phase::Transit);

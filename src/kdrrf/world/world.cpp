@@ -187,6 +187,25 @@ ContactSummary World::summarizeStep(const mjData* d) const {
   return s;
 }
 
+std::vector<ObjectContact> World::objectContacts(const mjData* d, int object) const {
+  std::vector<ObjectContact> out;
+  const mjModel* m = model_.get();
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& con = d->contact[c];
+    const bool first = geom_object_[con.geom1] == object, second = geom_object_[con.geom2] == object;
+    if (first == second) continue;  // not the object's (or one of its geoms against another)
+    const int other = first ? con.geom2 : con.geom1;
+    const char* name = mj_id2name(m, mjOBJ_GEOM, other);
+    mjtNum f[6];
+    mj_contactForce(m, d, c, f);  // contact frame: normal, then the two tangents
+    // con.frame's first row is the normal from geom1 to geom2.
+    const double sign = first ? 1.0 : -1.0;
+    out.push_back({name ? name : fmt::format("geom {}", other), -con.dist, f[0], std::hypot(f[1], f[2]),
+                   {sign * con.frame[0], sign * con.frame[1], sign * con.frame[2]}});
+  }
+  return out;
+}
+
 Validity World::checkPositions(const mjData* d) const {
   for (int j = 0; j < panda::kDof; ++j) {
     const double qj = d->qpos[robot_qpos_[j]];

@@ -30,6 +30,16 @@ struct ContactSummary {
   double deepest_object_penetration = 0;
 };
 
+// One contact of an object after an mj_step, with the force the step's constraint solution gave it
+// (mj_contactForce): a run file's account of what moved the object.
+struct ObjectContact {
+  std::string with;             // the other geom's name (a link of the hand, another object, the table)
+  double depth_m = 0;           // penetration, positive where the two geoms overlap
+  double normal_force_n = 0;    // along the contact normal, pressing the geoms apart
+  double friction_force_n = 0;  // the tangential force's magnitude
+  std::array<double, 3> normal{};  // unit, world frame, from the object towards the other geom
+};
+
 class World {
  public:
   explicit World(Scene scene);
@@ -58,6 +68,8 @@ class World {
   ContactSummary summarizeContacts(const mjData* d) const;
   // Q_valid after an mj_step: the contacts it found, then the positions it reached.
   ContactSummary summarizeStep(const mjData* d) const;
+  // Object i's contacts in d (after mj_step, whose contacts and forces d still holds).
+  std::vector<ObjectContact> objectContacts(const mjData* d, int object) const;
   // Collides d's current kinematics (mj_collision), treats a full buffer as an error, summarizes.
   ContactSummary collide(mjData* d) const;
   // As collide(), but only the geom pairs that involve the robot are tested (object-object and
