@@ -272,7 +272,9 @@ TEST(SimulatedExecutor, TransitStopsWhenItMovesAnObject) {
       EXPECT_FALSE(c.with.empty());
       EXPECT_GE(c.normal_force_n, 0.0) << c.with;  // contacts push, never pull
       EXPECT_NEAR(std::hypot(c.normal[0], c.normal[1], c.normal[2]), 1.0, 1e-9);
-      if (c.with == "table") EXPECT_LT(c.normal[2], -0.99);  // from the cube down into the table
+      if (c.with == "table") {
+        EXPECT_LT(c.normal[2], -0.99);  // from the cube down into the table
+      }
       if (c.with != "table" && c.normal_force_n > 0.1) pressed = true;
     }
   }

@@ -194,6 +194,21 @@ TEST(Transit, NaturalPathLiftsMovesAcrossAndDescends) {
   EXPECT_TRUE(transit.plan(from, to).has_value());
 }
 
+// A cube at (0.5, 0) for the hand to approach along x, and one out of the way.
+struct CubeBeforeTheHand {
+  Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("b", 0.65, 0.25)});
+  World world{scene};
+  MjDataPtr d = world.makeData();
+};
+
+// The tool's x at which the hand, approaching the cube at (0.5, 0) along x with its fingers side
+// by side along x, first touches it (searched from 0.40 in `step`s); 0 when it never does.
+double firstTouchX(const World& world, mjData* d, TransitPlanner& transit, double step) {
+  for (double x = 0.40; x < 0.50; x += step)
+    if (!transit.isFree(testing::armAt(world, d, {x, 0.0, kPi / 2}))) return x;
+  return 0;
+}
+
 // After a push the fingers touch the cube. The transit first backs off horizontally, away from it,
 // to where the arm touches nothing, then lifts: executed in the simulated world, it leaves the cube
 // where it was (a straight lift while touching it would drag it along).
@@ -204,13 +219,9 @@ TEST(Transit, BacksOffATouchedObjectWithoutMovingIt) {
   TransitPlanner transit(world, {}, 1);
   transit.setObstacles(world.initialState());
   // Approach the cube's face along x, fingers side by side along x, until the front one touches it.
-  panda::Joints touching{};
-  bool found = false;
-  for (double x = 0.40; x < 0.50 && !found; x += 0.001) {
-    touching = testing::armAt(world, d.get(), {x, 0.0, kPi / 2});
-    found = !transit.isFree(touching);
-  }
-  ASSERT_TRUE(found);
+  const double touch_x = firstTouchX(world, d.get(), transit, 0.001);
+  ASSERT_GT(touch_x, 0.0);
+  const panda::Joints touching = testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2});
   State start = world.initialState();
   start.setRobot(touching);
   ASSERT_EQ(world.validity(start, d.get()), Validity::Valid);
@@ -238,9 +249,8 @@ TEST(Transit, BacksOffATouchedObjectWithoutMovingIt) {
 // clearance; the palm is 5 mm over the cube's top, so the back-off rises at 45 degrees. Without
 // the clearance, such a start is the path's first waypoint and nothing more.
 TEST(Transit, BacksOffANearObjectWithAClearance) {
-  const Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("b", 0.65, 0.25)});
-  World world(scene);
-  MjDataPtr d = world.makeData();
+  CubeBeforeTheHand cube_scene;
+  auto& [scene, world, d] = cube_scene;
   TransitParams params;
   params.backoff_clearance = 0.008;
   TransitPlanner cleared(world, params, 1), plain(world, {}, 1);
@@ -259,13 +269,7 @@ TEST(Transit, BacksOffANearObjectWithAClearance) {
   };
   cleared.setObstacles(world.initialState());
   plain.setObstacles(world.initialState());
-  double touch_x = 0;
-  for (double x = 0.40; x < 0.50; x += 0.0005) {
-    if (!plain.isFree(testing::armAt(world, d.get(), {x, 0.0, kPi / 2}))) {
-      touch_x = x;
-      break;
-    }
-  }
+  const double touch_x = firstTouchX(world, d.get(), plain, 0.0005);
   ASSERT_GT(touch_x, 0.0);
   const panda::Joints near = testing::armAt(world, d.get(), {touch_x - 0.003, 0.0, kPi / 2});
   ASSERT_TRUE(plain.isFree(near));
@@ -297,6 +301,59 @@ TEST(Transit, BacksOffANearObjectWithAClearance) {
   ASSERT_GT(beyond.size(), freed.size());
   EXPECT_GT(near_beside(freed.back()), 0);
   EXPECT_EQ(near_beside(beyond.back()), 0);
+}
+
+// With backoff_separation, a start whose fingers touch a cube's face first moves straight out of
+// that contact, the separation's length, and only then backs off. The palm is 5 mm over the cube's
+// top, within the clearance: the separation opens that too, rising at 45 degrees as it moves back
+// from the face, and so does the back-off after it. Executed, neither start moves the cube by more
+// than the tolerance here; the separated one touches it for at most its first step.
+TEST(Transit, SeparatesFromATouchedFaceBeforeBackingOff) {
+  CubeBeforeTheHand cube_scene;
+  auto& [scene, world, d] = cube_scene;
+  TransitParams params;
+  params.backoff_clearance = 0.008;
+  TransitParams separating = params;
+  separating.backoff_separation = 0.002;
+  TransitPlanner plain(world, params, 1), separated(world, separating, 1);
+  plain.setObstacles(world.initialState());
+  separated.setObstacles(world.initialState());
+  const auto tool = [&](const panda::Joints& q) {
+    setArm(world, d.get(), q);
+    return tcpPose(world, d.get()).position;
+  };
+  const double touch_x = firstTouchX(world, d.get(), plain, 0.0005);
+  ASSERT_GT(touch_x, 0.0);
+  const panda::Joints touching = testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2});
+  const JointPath a = plain.startOf(touching), b = separated.startOf(touching);
+  ASSERT_GE(a.size(), 2u);
+  ASSERT_GE(b.size(), 3u);
+  // Plain: the first step is a whole back-off step. Separated: the separation's length, back from
+  // the face (-x) as far as up.
+  const Eigen::Vector3d a0 = tool(a[0]), a1 = tool(a[1]);
+  EXPECT_GT((a1 - a0).norm(), 0.004);
+  const Eigen::Vector3d b0 = tool(b[0]), b1 = tool(b[1]);
+  EXPECT_NEAR((b1 - b0).norm(), separating.backoff_separation, 2e-4);
+  EXPECT_NEAR(b1.x() - b0.x(), -separating.backoff_separation * M_SQRT1_2, 2e-4);
+  EXPECT_NEAR(b1.z() - b0.z(), separating.backoff_separation * M_SQRT1_2, 2e-4);
+  EXPECT_NEAR(b1.y(), b0.y(), 2e-4);
+  EXPECT_TRUE(separated.isFree(b[1]));
+  EXPECT_TRUE(separated.isClear(b.back()));
+  // Then the back-off as before: up as far as away.
+  const Eigen::Vector3d b2 = tool(b.back());
+  EXPECT_GT(b2.z() - b1.z(), 0.001);
+  EXPECT_NEAR(b2.z() - b1.z(), b1.x() - b2.x(), 1e-3);
+  State start = world.initialState();
+  start.setRobot(touching);
+  std::vector<ExecutionReport> reports;
+  for (const JointPath* path : {&a, &b}) {
+    SimulatedExecutor executor(scene, start, {}, {}, 1);
+    reports.push_back(executor.follow(*path));
+    EXPECT_TRUE(reports.back().ok) << reports.back().reason;
+    EXPECT_EQ(reports.back().displaced_object, -1) << reports.back().reason;
+  }
+  EXPECT_LE(reports[1].robot_object_contacts, 1);
+  EXPECT_LE(reports[1].max_displacement_m, reports[0].max_displacement_m);
 }
 
 // ExistsPath's answer for a root is a witness checked at the planning resolution only (a free

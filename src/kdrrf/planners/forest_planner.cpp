@@ -64,6 +64,9 @@ ParamSet forestPlannerParams() {
                 "m, how clear of objects beside the arm a transit starts (it backs off, up to 3 cm, until none is "
                 "this near; rising at 45 degrees where one is this near under the palm) and ends (a root nearer "
                 "one is rejected); ours, 0 = only free as the paper's Q^R_free");
+  p.declareReal("transit_separation", 0.0, 0.0, 0.01,
+                "m, how far a transit that starts touching objects first moves straight out of every contact "
+                "(within 45 degrees of each normal) before it backs off; ours, 0 = off");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
   p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
                   "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");
@@ -146,6 +149,7 @@ TransitParams transitParams(const ParamSet& p) {
   t.max_iterations = p.integer("transit_iterations");
   t.lift_height = p.real("transit_lift");
   t.backoff_clearance = p.real("transit_clearance");
+  t.backoff_separation = p.real("transit_separation");
   return t;
 }
 

@@ -133,6 +133,11 @@ bool TransitPlanner::segmentFree(const panda::Joints& a, const panda::Joints& b,
 // Cartesian line instead: a motion that may slide along the objects it touches but must not meet
 // the table, an obstacle or itself.
 std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
+  if (std::optional<JointPath> opened = separate(from)) {
+    // From out of the contacts, the back-off as usual (it keeps to the near objects' clearance).
+    if (std::optional<JointPath> backed = backOff(opened->back())) return joined(*opened, std::move(*backed));
+    if (isFree(opened->back())) return opened;
+  }
   if (auto backed = backOff(from)) return backed;
   setArm(world_, data_.get(), from);
   const TcpPose tcp = tcpPose(world_, data_.get());
@@ -149,6 +154,54 @@ std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
     if (!valid) return std::nullopt;
   }
   return path;
+}
+
+// A motion within 45 degrees of a contact's normal slips along it at most as fast as it opens it,
+// so on a pyramidal cone with friction up to 1 no edge of the pyramid resists it: the contact
+// lets go without pushing (measured: the fingers' first step at 0.3-0.6 m/s, slipping along a
+// box's face, pushed it with 1.6-8 N and sent it off at 0.1-0.28 m/s; docs/benchmark.md).
+std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
+  if (params_.backoff_separation <= 0) return std::nullopt;
+  // An object near under the palm counts as a contact on it: the executor's box may be that much
+  // taller than the model's, and a level move would then slip the palm along its top.
+  const bool under = params_.backoff_clearance > 0 && nearObjects(from).under;
+  setArm(world_, data_.get(), from);
+  world_.collideRobot(data_.get());
+  std::vector<Eigen::Vector3d> normals;  // from the object towards the arm
+  if (under) normals.push_back(Eigen::Vector3d::UnitZ());
+  // Each direction once: a face pair makes up to four contacts with one normal, and their sum
+  // would outweigh a contact in another direction.
+  const auto add = [&normals](const Eigen::Vector3d& n) {
+    for (const Eigen::Vector3d& m : normals)
+      if (m.dot(n) > 0.999) return;
+    normals.push_back(n);
+  };
+  for (int c = 0; c < data_->ncon; ++c) {
+    const mjContact& con = data_->contact[c];
+    const Eigen::Vector3d normal(con.frame[0], con.frame[1], con.frame[2]);  // geom1 -> geom2
+    if (world_.isObjectGeom(con.geom1) && world_.isRobotGeom(con.geom2)) add(normal);
+    if (world_.isRobotGeom(con.geom1) && world_.isObjectGeom(con.geom2)) add(-normal);
+  }
+  if (normals.size() == (under ? 1u : 0u)) return std::nullopt;  // no contact to open
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& n : normals) sum += n;
+  if (sum.norm() < 1e-6) return std::nullopt;
+  const Eigen::Vector3d out = sum.normalized();
+  for (const Eigen::Vector3d& n : normals)
+    if (out.dot(n) < M_SQRT1_2 - 1e-3) return std::nullopt;  // it would slip along this one
+  const TcpPose tcp = tcpPose(world_, data_.get());
+  const Eigen::Vector3d target = tcp.position + params_.backoff_separation * out;
+  const std::vector<int> touched = touchedObjects(from);
+  JointPath line{from};
+  if (!appendToolLine(line, {target.x(), target.y(), tcp.yaw()}, target.z(), 1) || line.size() < 2) return std::nullopt;
+  const bool valid = holdsAlong(line[0], line.back(), params_.final_check_resolution, [&](const panda::Joints& q) {
+    if (free_.isFree(q)) return true;
+    if (!free_.isValidTouchingObjects(q)) return false;
+    const std::vector<int> now = touchedObjects(q);
+    return std::includes(touched.begin(), touched.end(), now.begin(), now.end());
+  });
+  if (!valid) return std::nullopt;
+  return JointPath{from, line.back()};
 }
 
 std::vector<int> TransitPlanner::touchedObjects(const panda::Joints& q) {

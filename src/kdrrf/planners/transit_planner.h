@@ -34,6 +34,11 @@ struct TransitParams {
   // quite where the planner sees them (observation noise, larger boxes), so a hand that the model
   // sees just clear may still touch and drag them. 0: back off only from contact, until free.
   double backoff_clearance = 0;
+  // m, ours, 0 = off: a start that touches objects first moves this far straight out of every
+  // contact (separate()), then backs off as above. The back-off's own direction comes from the
+  // near points, not the contacts, and its first step already runs at speed: the fingers slip along
+  // the face they touch, and a pyramidal friction cone turns that slip into a push.
+  double backoff_separation = 0;
   double leave_distance = 0.05;        // m, the longest line out of a static contact (leaveStaticContact)
   // The executed path (executedPath): lift by lift_height above the higher end, move across,
   // descend; a second try at twice the height clears the scene's obstacles.
@@ -123,6 +128,12 @@ class TransitPlanner {
   // nothing; else straight up, sliding along them. nullopt when neither is possible.
   std::optional<JointPath> retreat(const panda::Joints& from);
   std::optional<JointPath> backOff(const panda::Joints& from);
+  // With backoff_separation: the straight tool line that far from `from` along the unit sum of the
+  // arm's object contact normals (and straight up, where an object is near under the palm: the
+  // back-off's rise), where that direction is within 45 degrees of each of them and the
+  // line touches no object it did not touch at the start (nor the table, an obstacle or itself);
+  // nullopt otherwise, or without contacts.
+  std::optional<JointPath> separate(const panda::Joints& from);
   // The xy direction away from the objects the arm at d's joints touches (zero when none).
   Eigen::Vector2d awayFromContacts();
   // The arm at q's near points (World::robotObjectsWithin) within backoff_clearance: those whose
