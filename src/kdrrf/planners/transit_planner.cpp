@@ -171,16 +171,9 @@ std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
   if (under) normals.push_back(Eigen::Vector3d::UnitZ());
   // Each direction once: a face pair makes up to four contacts with one normal, and their sum
   // would outweigh a contact in another direction.
-  const auto add = [&normals](const Eigen::Vector3d& n) {
-    for (const Eigen::Vector3d& m : normals)
-      if (m.dot(n) > 0.999) return;
-    normals.push_back(n);
-  };
-  for (int c = 0; c < data_->ncon; ++c) {
-    const mjContact& con = data_->contact[c];
-    const Eigen::Vector3d normal(con.frame[0], con.frame[1], con.frame[2]);  // geom1 -> geom2
-    if (world_.isObjectGeom(con.geom1) && world_.isRobotGeom(con.geom2)) add(normal);
-    if (world_.isRobotGeom(con.geom1) && world_.isObjectGeom(con.geom2)) add(-normal);
+  for (const Eigen::Vector3d& n : contactNormalsTowardsArm(&World::isObjectGeom)) {
+    const bool seen = std::any_of(normals.begin(), normals.end(), [&n](const Eigen::Vector3d& m) { return m.dot(n) > 0.999; });
+    if (!seen) normals.push_back(n);
   }
   if (normals.size() == (under ? 1u : 0u)) return std::nullopt;  // no contact to open
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -209,15 +202,22 @@ std::vector<int> TransitPlanner::touchedObjects(const panda::Joints& q) {
   return world_.collideRobot(data_.get()).touched_objects;
 }
 
-Eigen::Vector3d TransitPlanner::normalsTowardsArm(bool (World::*kind)(int) const) const {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+std::vector<Eigen::Vector3d> TransitPlanner::contactNormalsTowardsArm(bool (World::*kind)(int) const) const {
+  std::vector<Eigen::Vector3d> normals;
   for (int c = 0; c < data_->ncon; ++c) {
     const mjContact& con = data_->contact[c];
     // The contact normal points from geom1 to geom2.
     const Eigen::Vector3d normal(con.frame[0], con.frame[1], con.frame[2]);
-    if ((world_.*kind)(con.geom1) && world_.isRobotGeom(con.geom2)) sum += normal;
-    if (world_.isRobotGeom(con.geom1) && (world_.*kind)(con.geom2)) sum -= normal;
+    if ((world_.*kind)(con.geom1) && world_.isRobotGeom(con.geom2)) normals.push_back(normal);
+    if (world_.isRobotGeom(con.geom1) && (world_.*kind)(con.geom2)) normals.push_back(-normal);
   }
+  return normals;
+}
+
+Eigen::Vector3d TransitPlanner::normalsTowardsArm(bool (World::*kind)(int) const) const {
+  // In contact order, as before: the sum's rounding fixes the back-off's direction, and so runs.
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& n : contactNormalsTowardsArm(kind)) sum += n;
   return sum;
 }
 

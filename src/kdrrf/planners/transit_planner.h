@@ -150,6 +150,8 @@ class TransitPlanner {
   // The sum of the contact normals in data_ between the arm and geoms of `kind` (an object, a
   // static geom), each pointing from that geom towards the arm.
   Eigen::Vector3d normalsTowardsArm(bool (World::*kind)(int) const) const;
+  // Those normals one by one, in contact order (unit; a geom pair's contacts share one).
+  std::vector<Eigen::Vector3d> contactNormalsTowardsArm(bool (World::*kind)(int) const) const;
   std::vector<int> touchedObjects(const panda::Joints& q);  // ascending
   // The static geoms the arm at q touches (ascending), nullopt when it touches itself; the
   // contacts stay in data_.
