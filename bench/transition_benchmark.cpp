@@ -1,6 +1,7 @@
 // Cost of the transition function Gamma per simulated second, for N = 9, 20 and 36 objects in a
 // grid on the table, with the tool pushing into the clutter (contacts) or moving beside it; and,
-// next to it, the full-physics executor's world (issue #13) doing the same push.
+// next to it, the full-physics executor's world (issue #13) doing the same push. Gamma's second
+// argument is the planner model's friction cone (0 pyramidal, the default; 1 elliptic), side by side.
 // Run: ./build/transition_benchmark  (reports real time per simulated second as "time").
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
@@ -29,7 +30,9 @@ Scene gridScene(int n) {
 
 void runGamma(benchmark::State& st, bool into_clutter) {
   const int n = static_cast<int>(st.range(0));
-  World world(gridScene(n));
+  Scene scene = gridScene(n);
+  scene.physics.friction_cone = st.range(1) ? FrictionCone::Elliptic : FrictionCone::Pyramidal;
+  World world(scene);
   MjDataPtr d = world.makeData();
   Rng rng(1);
   const Pose2 start = into_clutter ? Pose2{0.43, 0.035, kPi / 2} : Pose2{0.35, 0.0, 0.0};
@@ -105,7 +108,7 @@ BENCHMARK(BM_FullWorldFreeMotion)->Arg(9)->Arg(20)->Arg(36)->Unit(benchmark::kMi
 void BM_GammaIntoClutter(benchmark::State& st) { runGamma(st, true); }
 void BM_GammaFreeMotion(benchmark::State& st) { runGamma(st, false); }
 
-BENCHMARK(BM_GammaIntoClutter)->Arg(9)->Arg(20)->Arg(36)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_GammaFreeMotion)->Arg(9)->Arg(20)->Arg(36)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GammaIntoClutter)->ArgsProduct({{9, 20, 36}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GammaFreeMotion)->ArgsProduct({{9, 20, 36}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -461,6 +461,48 @@ TEST(Merge, KeepsCameraAndGaussianTrialsApart) {
   EXPECT_THROW(parseRecord(predicted), RecordError);
 }
 
+// --friction-cone elliptic, --robot-friction: the scenes' cone is part of the trial's settings and its key, so an
+// elliptic line is a row of its own beside the pyramidal one; the pyramidal trial's fingerprint is
+// the one written before the option existed (no "friction_cone" in its settings).
+TEST(Merge, KeepsEllipticAndPyramidalTrialsApart) {
+  TrialRequest request;
+  request.trials = 1;
+  const Trial pyramidal = planTrials(findSuite("quick"), request).front();
+  request.friction_cone = FrictionCone::Elliptic;
+  const Trial elliptic = planTrials(findSuite("quick"), request).front();
+  EXPECT_EQ(pyramidal.scene.friction_cone, FrictionCone::Pyramidal);
+  EXPECT_EQ(elliptic.scene.friction_cone, FrictionCone::Elliptic);
+  EXPECT_FALSE(pyramidal.settings()["scene"].contains("friction_cone"));
+  EXPECT_EQ(elliptic.settings()["scene"]["friction_cone"], "elliptic");
+  EXPECT_NE(pyramidal.fingerprint(), elliptic.fingerprint());
+  EXPECT_EQ(elliptic.key(), trialKey(pyramidal.suite, pyramidal.task, pyramidal.planner + "@elliptic",
+                                     pyramidal.scene_seed));
+  // The scene the trial generates has the cone, on the same layout.
+  const Scene a = generateScene(pyramidal.task, pyramidal.scene_seed, pyramidal.scene);
+  const Scene b = generateScene(elliptic.task, elliptic.scene_seed, elliptic.scene);
+  EXPECT_EQ(b.physics.friction_cone, FrictionCone::Elliptic);
+  EXPECT_EQ(a.objects, b.objects);
+  const json p = fakeLine(pyramidal, true, 1.0, 5), e = fakeLine(elliptic, true, 2.0, 7);
+  EXPECT_EQ(parseRecord(p).label(), pyramidal.planner);
+  EXPECT_EQ(parseRecord(e).label(), pyramidal.planner + "@elliptic");
+  EXPECT_EQ(mergeLines({{"p", {p}}, {"e", {e}}}).size(), 2u);
+  json bad = e;
+  bad["scene"]["friction_cone"] = "round";
+  EXPECT_THROW(parseRecord(bad), RecordError);
+  // --robot-friction likewise, after the cone in the key.
+  request.robot_friction = 0.5;
+  const Trial both = planTrials(findSuite("quick"), request).front();
+  EXPECT_EQ(both.settings()["scene"]["robot_friction"], 0.5);
+  EXPECT_EQ(both.key(), trialKey(pyramidal.suite, pyramidal.task, pyramidal.planner + "@elliptic@robot-mu0.5",
+                                 pyramidal.scene_seed));
+  EXPECT_EQ(generateScene(both.task, both.scene_seed, both.scene).physics.robot_friction, 0.5);
+  const json r = fakeLine(both, true, 2.0, 7);
+  EXPECT_EQ(parseRecord(r).label(), pyramidal.planner + "@elliptic@robot-mu0.5");
+  bad = r;
+  bad["scene"]["robot_friction"] = -1;
+  EXPECT_THROW(parseRecord(bad), RecordError);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Report, plot, OMPL log
 

@@ -196,6 +196,24 @@ TEST(SceneIoErrors, FrictionMustNotBeNegative) {
   expectError(with("{id: b,", "{id: b, friction: -0.1,"), 8, "objects[1].friction", "must not be negative");
   expectError(with("name: t\n", "name: t\nphysics:\n  contact_friction: -1\n"), 3, "physics.contact_friction",
               "must not be negative");
+  expectError(with("name: t\n", "name: t\nphysics: {robot_friction: -0.5}\n"), 2, "physics.robot_friction",
+              "must not be negative");
+}
+
+TEST(SceneIoErrors, FrictionConeIsPyramidalOrElliptic) {
+  expectError(with("name: t\n", "name: t\nphysics:\n  friction_cone: circular\n"), 3, "physics.friction_cone",
+              "'circular' is not a friction cone (expected pyramidal or elliptic)");
+  expectError(with("name: t\n", "name: t\nphysics: {friction_cone: [elliptic]}\n"), 2, "physics.friction_cone",
+              "expected a string");
+  // The planner's model takes the cone; its default is the pyramid the planners were measured with.
+  EXPECT_EQ(parseScene(kBase, "t.yaml").physics.friction_cone, FrictionCone::Pyramidal);
+  for (const FrictionCone cone : {FrictionCone::Pyramidal, FrictionCone::Elliptic}) {
+    Scene s = parseScene(with("name: t\n", fmt::format("name: t\nphysics: {{friction_cone: {}}}\n", toString(cone))),
+                         "t.yaml");
+    EXPECT_EQ(s.physics.friction_cone, cone);
+    const MjModelPtr model = loadModelFromXml(buildSceneMjcf(s), "t.xml");
+    EXPECT_EQ(model->opt.cone, cone == FrictionCone::Elliptic ? mjCONE_ELLIPTIC : mjCONE_PYRAMIDAL);
+  }
 }
 
 TEST(SceneIoErrors, ObjectsMustNotOverlap) {
@@ -303,7 +321,7 @@ Scene awkwardScene() {
   s.robot.base = {-1e-300, 1.0 / 3.0, -kPi};
   s.robot.initial_joints = panda::Joints{0.1, -0.2, 0.3, -2.0, 1e-17, 2.0, std::nextafter(0.8, 1.0)};
   s.robot.push_height = 0.012345678901234567;
-  s.physics = {0.0025, 0.7};
+  s.physics = {0.0025, 0.7, 0.3, FrictionCone::Elliptic};
   s.objects[1].mass = 1e-6;
   s.objects[1].friction = 0;
   s.objects[1].class_id = 7;

@@ -87,6 +87,42 @@ TEST(World, TouchingAnObjectIsValidButNotFree) {
   EXPECT_TRUE(world.robotInCollision(q, d.get()));
 }
 
+// Robot-object contacts have physics.robot_friction whether it is below or above the objects'
+// contact_friction (the arm's geoms win their contacts), object-object contacts contact_friction;
+// the default is the 1 every earlier figure was measured with.
+TEST(World, ContactFrictionIsTheScenesRobotAndObjectFriction) {
+  EXPECT_EQ(PhysicsSpec{}.robot_friction, 1.0);
+  for (const double robot_mu : {0.3, 1.0, 1.4}) {
+    Scene s;
+    s.physics.contact_friction = 0.5;
+    s.physics.robot_friction = robot_mu;
+    s.objects = {cube("a", 0.55, 0.0), cube("b", 0.6, 0.2)};
+    World world(s);
+    MjDataPtr d = world.makeData();
+    State q = stateWithArmAt(world, d.get(), {0.55 - 0.03, 0.0, kPi / 2});  // fingers on cube a
+    q.setObject(1, {0.55, 0.0499, 0.0});  // b overlapping a's side by 0.1 mm
+    world.loadState(q, d.get());
+    world.collide(d.get());
+    const mjModel* m = world.model();
+    int robot_contacts = 0, object_contacts = 0;
+    for (int c = 0; c < d->ncon; ++c) {
+      const mjContact& con = d->contact[c];
+      const std::string g1 = mj_id2name(m, mjOBJ_GEOM, con.geom1), g2 = mj_id2name(m, mjOBJ_GEOM, con.geom2);
+      const bool obj1 = g1.rfind("obj", 0) == 0, obj2 = g2.rfind("obj", 0) == 0;
+      if (obj1 && obj2) {
+        ++object_contacts;
+        EXPECT_DOUBLE_EQ(con.friction[0], 0.5) << g1 << "-" << g2;
+      } else if (obj1 || obj2) {
+        ++robot_contacts;
+        EXPECT_DOUBLE_EQ(con.friction[0], robot_mu) << g1 << "-" << g2;
+        EXPECT_EQ(con.dim, 3);
+      }
+    }
+    EXPECT_GT(robot_contacts, 0) << robot_mu;
+    EXPECT_GT(object_contacts, 0) << robot_mu;
+  }
+}
+
 // Near points: a hand a few mm short of a cube's face has the front finger's within a margin
 // larger than the gap, at that gap and pointing back along the approach, and none within a
 // smaller margin (the palm, over the cube's top, is 5 mm above it: pointing up).

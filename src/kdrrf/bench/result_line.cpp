@@ -244,6 +244,18 @@ TrialRecord parseRecord(const json& line) {
   r.heuristic_final = number(line, "heuristic_final");
   r.params = field(line, "params");
   r.scene = field(line, "scene");
+  if (r.scene.is_object() && r.scene.contains("friction_cone")) {
+    const json& cone = r.scene["friction_cone"];
+    if (!cone.is_string() || !parseFrictionCone(cone.get<std::string>()))
+      throw RecordError("field 'scene.friction_cone' is " + cone.dump() + ", expected \"pyramidal\" or \"elliptic\"");
+    r.physics.friction_cone = *parseFrictionCone(cone.get<std::string>());
+  }
+  if (r.scene.is_object() && r.scene.contains("robot_friction")) {
+    const json& mu = r.scene["robot_friction"];
+    if (!mu.is_number() || !(mu.get<double>() >= 0))
+      throw RecordError("field 'scene.robot_friction' is " + mu.dump() + ", expected a friction coefficient >= 0");
+    r.physics.robot_friction = mu.get<double>();
+  }
   r.perturbation = field(line, "perturbation");
   r.host = text(line, "host");
   r.cpu = text(line, "cpu");

@@ -57,6 +57,9 @@ struct TrialRecord {
   int num_actions = 0, num_transit_motions = 0, num_cycles = 0;
   int num_refused_controls = 0;           // 0 in lines written before it was recorded
   std::string executor = "simple";        // "simple" in lines written before it was recorded
+  // The generated scenes' physics options (scene.friction_cone, scene.robot_friction; the defaults
+  // where absent): physicsSuffix(physics) is part of the label.
+  GeneratorOptions physics;
   int reflex_stops = 0;
   // Per executed rearranging segment: the model gap (closed_loop.h ModelGap); empty before #13.
   std::vector<double> gap_object_mm, gap_yaw_rad, gap_tool_mm;
@@ -76,11 +79,13 @@ struct TrialRecord {
   std::string host, cpu, finished_at, version;
   int jobs = 1, threads = 1;
 
-  // The row a report gives the trial: the variant's name, else the planner's. Full-executor and
-  // camera trials are rows of their own: "<label>@full", "<label>@camera", "<label>@camera+predict"...
+  // The row a report gives the trial: the variant's name, else the planner's. Elliptic-cone,
+  // full-executor and camera trials are rows of their own: "<label>@elliptic", "<label>@full",
+  // "<label>@camera", "<label>@camera+predict"..., in the order of Trial::key().
   std::string label() const {
     const std::string& base = variant.empty() ? planner : variant;
-    return base + (executor == "full" ? "@full" : "") + (perception ? "@" + perception_mode : "");
+    return base + physicsSuffix(physics) + (executor == "full" ? "@full" : "") +
+           (perception ? "@" + perception_mode : "");
   }
 };
 

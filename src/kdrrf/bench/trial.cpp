@@ -24,6 +24,13 @@ std::uint64_t trialSeed(const std::string& task, std::uint64_t scene_seed) {
 
 }  // namespace
 
+std::string physicsSuffix(const GeneratorOptions& scene) {
+  std::string out;
+  if (scene.friction_cone == FrictionCone::Elliptic) out += "@elliptic";
+  if (scene.robot_friction != GeneratorOptions{}.robot_friction) out += fmt::format("@robot-mu{}", scene.robot_friction);
+  return out;
+}
+
 std::string trialKey(const std::string& suite, const std::string& task, const std::string& planner,
                      std::uint64_t scene_seed) {
   return fmt::format("{}/{}/{}/seed-{}", suite, task, planner, scene_seed);
@@ -32,7 +39,8 @@ std::string trialKey(const std::string& suite, const std::string& task, const st
 std::string Trial::key() const {
   const std::string label = variant.empty() ? planner : variant;
   return trialKey(suite, task,
-                  label + (executor == ExecutorKind::Full ? "@full" : "") + (perception != "gaussian" ? "@" + perception : ""),
+                  label + physicsSuffix(scene) +
+                      (executor == ExecutorKind::Full ? "@full" : "") + (perception != "gaussian" ? "@" + perception : ""),
                   scene_seed);
 }
 
@@ -46,6 +54,9 @@ nlohmann::json toJson(const GeneratorOptions& o) {
                       {"num_classes", o.num_classes},
                       {"num_obstacles", o.num_obstacles}};
   if (!o.task_params.empty()) j["task_params"] = o.task_params;
+  // Only when not the default, so that the fingerprints of the trials run before it are unchanged.
+  if (o.friction_cone != FrictionCone::Pyramidal) j["friction_cone"] = toString(o.friction_cone);
+  if (o.robot_friction != GeneratorOptions{}.robot_friction) j["robot_friction"] = o.robot_friction;
   return j;
 }
 
@@ -139,6 +150,8 @@ std::vector<Trial> planTrials(const Suite& suite, const TrialRequest& request) {
         trial.index = i;
         trial.scene_seed = request.first_seed + static_cast<std::uint64_t>(i);
         trial.scene = t->scene;
+        trial.scene.friction_cone = request.friction_cone;
+        trial.scene.robot_friction = request.robot_friction;
         trial.budget_s = t->budget_s * request.budget_scale;
         trial.params = params[k];
         trial.perturbation = suite.perturbation;

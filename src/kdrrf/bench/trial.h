@@ -41,6 +41,10 @@ struct Trial {
   std::string fingerprint() const;
 };
 
+// "@elliptic" and "@robot-mu<value>" for the scene physics that differ from the defaults, in that
+// order; "" for the defaults.
+std::string physicsSuffix(const GeneratorOptions& scene);
+
 std::string trialKey(const std::string& suite, const std::string& task, const std::string& planner,
                      std::uint64_t scene_seed);
 
@@ -54,6 +58,11 @@ struct TrialRequest {
   std::vector<std::string> params;    // name=value, applied after the suite's
   ExecutorKind executor = ExecutorKind::Simple;
   std::string perception = "gaussian";  // gaussian | camera
+  // The generated scenes' physics.friction_cone and physics.robot_friction (the planner's model and
+  // the simple executor's); trials with other than the defaults are keyed and reported as
+  // <planner>@elliptic, <planner>@robot-mu0.5 (physicsSuffix).
+  FrictionCone friction_cone = FrictionCone::Pyramidal;
+  double robot_friction = PhysicsSpec{}.robot_friction;
 };
 
 // The trials in a fixed order: task (suite order), then trial index, then planner (request

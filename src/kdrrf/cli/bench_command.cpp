@@ -76,6 +76,7 @@ struct RunArgs {
   std::string runs_dir;
   bool dry_run = false;
   std::string executor = "simple";
+  std::string friction_cone = "pyramidal";
 };
 
 // The trials of the request that the results file does not hold yet. A key that is there with
@@ -111,6 +112,7 @@ void runBench(const RunArgs& args) {
   const Shard shard = parseShard(args.shard);
   TrialRequest request = args.request;
   request.executor = parseExecutorKind(args.executor);
+  request.friction_cone = *parseFrictionCone(args.friction_cone);  // CLI11 checked the name
   const std::vector<Trial> all = planTrials(suite, request);
   std::vector<Trial> mine;
   for (size_t i : shardPositions(all.size(), shard)) mine.push_back(all[i]);
@@ -226,6 +228,18 @@ void addRunCommand(CLI::App& bench) {
                   "camera+predict, camera+confirm, camera+predict+confirm (docs/perception.md); camera trials "
                   "are keyed and reported as <planner>@<perception>")
       ->check(CLI::IsMember(perceptionNames()))
+      ->capture_default_str();
+  run->add_option("--friction-cone", args->friction_cone,
+                  "the scenes' physics.friction_cone: pyramidal (the paper's model) or elliptic (Coulomb's circle), "
+                  "for the planner's model and the simple executor alike (the full executor is always elliptic); "
+                  "elliptic trials are keyed and reported as <planner>@elliptic")
+      ->check(CLI::IsMember({"pyramidal", "elliptic"}))
+      ->capture_default_str();
+  run->add_option("--robot-friction", args->request.robot_friction,
+                  "the scenes' physics.robot_friction, the arm-object sliding friction, for the planner's model and "
+                  "both executors; trials with another than the default are keyed and reported as "
+                  "<planner>@robot-mu<value>")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   run->add_option("--runs-dir", args->runs_dir, "also write each trial's full run JSON (with trajectory) here");
   run->add_flag("--dry-run", args->dry_run, "print how many trials would run, run none");

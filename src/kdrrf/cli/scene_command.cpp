@@ -108,9 +108,18 @@ void addGenerateCommand(CLI::App& scene) {
   gen->add_option("--objects", options->num_objects, "override the number of objects");
   gen->add_option("--classes", options->num_classes, "override the number of classes (sorting)");
   gen->add_option("--obstacles", options->num_obstacles, "override the number of static obstacles");
+  auto cone = std::make_shared<std::string>("pyramidal");
+  gen->add_option("--friction-cone", *cone, "physics.friction_cone: pyramidal or elliptic (docs/scene-format.md)")
+      ->check(CLI::IsMember({"pyramidal", "elliptic"}))
+      ->capture_default_str();
+  gen->add_option("--robot-friction", options->robot_friction,
+                  "physics.robot_friction, the arm-object sliding friction (docs/scene-format.md)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   gen->add_option("-o,--output", *output, "scene file to write (YAML)")->required();
-  gen->callback([task, output, seed, options] {
+  gen->callback([task, output, seed, options, cone] {
     requireWritableFile("-o", *output);
+    options->friction_cone = *parseFrictionCone(*cone);  // CLI11 checked the name
     const Scene scene = generateScene(*task, *seed, *options);
     saveScene(scene, *output);
     fmt::print("{}: wrote {}\n", summary(scene), *output);

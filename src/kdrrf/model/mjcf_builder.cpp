@@ -18,6 +18,9 @@ std::string yawQuat(double yaw) { return fmt::format("{:.17g} 0 0 {:.17g}", std:
 // for a rectangle we use the square of the mean edge, which is within 5% up to aspect ratio 2.
 double meanFrictionRadius(double a, double b) { return 0.3826 * 0.5 * (a + b); }
 
+// The default class of the arm's geoms (buildSceneMjcf).
+constexpr const char* kRobotClass = "robot";
+
 }  // namespace
 
 int contactBufferSize(int objects) { return 60 + 8 * objects; }
@@ -66,9 +69,9 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
   xml += "  <compiler angle=\"radian\"/>\n";
   if (!full) {
     xml += fmt::format(
-        "  <option timestep=\"{:.17g}\" gravity=\"0 0 0\" integrator=\"Euler\" cone=\"pyramidal\" "
+        "  <option timestep=\"{:.17g}\" gravity=\"0 0 0\" integrator=\"Euler\" cone=\"{}\" "
         "solver=\"Newton\" jacobian=\"sparse\" iterations=\"50\" tolerance=\"1e-10\"/>\n",
-        scene.physics.timestep);
+        scene.physics.timestep, toString(scene.physics.friction_cone));
   } else {
     // Resting and stacked boxes: a step of at most 2 ms (a tenth of the contacts' 20 ms time
     // constant), elliptic friction cones (Coulomb's circle, where pyramids let a resting box creep
@@ -87,6 +90,13 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
   const int offwidth = std::max(1280, options.camera ? options.camera->width : 0);
   const int offheight = std::max(960, options.camera ? options.camera->height : 0);
   xml += fmt::format("  <visual><global offwidth=\"{}\" offheight=\"{}\"/></visual>\n", offwidth, offheight);
+  // The arm's geoms (the robot_base body's childclass) win their contacts' parameters (priority 1),
+  // so robot-object contacts have exactly physics.robot_friction; MuJoCo would otherwise take the
+  // larger of the two geoms' frictions. Condim, solref and solimp stay MuJoCo's defaults, as the
+  // objects' are.
+  xml += fmt::format("  <default>\n    <default class=\"{}\">\n      <geom priority=\"1\" friction=\"{:.17g} 0.005 0.0001\"/>\n"
+                     "    </default>\n  </default>\n",
+                     kRobotClass, scene.physics.robot_friction);
   xml += "  <asset>\n"
          "    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\".25 .26 .28\" rgb2=\".3 .31 .33\" "
          "width=\"256\" height=\"256\"/>\n"
@@ -112,8 +122,8 @@ std::string buildSceneMjcf(const Scene& scene, const MjcfOptions& options) {
          "contype=\"0\" conaffinity=\"0\"/>\n";
 
   // The robot comes first so that qpos and qvel start with its 7 joints.
-  xml += fmt::format("    <body name=\"robot_base\" pos=\"{:.17g} {:.17g} 0\" quat=\"{}\">\n", scene.robot.base.x,
-                     scene.robot.base.y, yawQuat(scene.robot.base.yaw));
+  xml += fmt::format("    <body name=\"robot_base\" childclass=\"{}\" pos=\"{:.17g} {:.17g} 0\" quat=\"{}\">\n",
+                     kRobotClass, scene.robot.base.x, scene.robot.base.y, yawQuat(scene.robot.base.yaw));
   if (!full) {
     xml += panda::bodyMjcf();
   } else {

@@ -67,9 +67,26 @@ struct TaskSpec {
   bool operator==(const TaskSpec&) const = default;
 };
 
+// The friction cone of the planner's model's contacts (robot-object, object-object,
+// object-obstacle). MuJoCo's pyramidal cone couples a contact's normal and tangential forces: a
+// finger slipping along a box's face pushes it with a force up to the friction force (the cause of
+// most transit kicks, docs/benchmark.md "What kicks them, measured"); the elliptic cone is
+// Coulomb's circle. The full-physics executor uses elliptic cones whatever this says.
+enum class FrictionCone { Pyramidal, Elliptic };
+
+// "pyramidal" | "elliptic"; the parser returns nullopt for any other text.
+const char* toString(FrictionCone cone);
+std::optional<FrictionCone> parseFrictionCone(const std::string& text);
+
 struct PhysicsSpec {
   double timestep = 0.008;         // MuJoCo step (s)
-  double contact_friction = 0.5;   // robot-object and object-object sliding friction
+  double contact_friction = 0.5;   // object-object and object-obstacle sliding friction
+  // Robot-object sliding friction: the arm's geoms take precedence in their contacts (MuJoCo geom
+  // priority), so it is exactly this. 1 is MuJoCo's default geom friction, the value every figure
+  // before this field was measured with (those builds left the arm's geoms at the default, and
+  // MuJoCo takes the larger of two geoms' frictions).
+  double robot_friction = 1.0;
+  FrictionCone friction_cone = FrictionCone::Pyramidal;  // the paper's model and ours so far
   bool operator==(const PhysicsSpec&) const = default;
 };
 

@@ -265,10 +265,17 @@ RobotSpec SceneReader::robot(const Located& at) {
 }
 
 PhysicsSpec SceneReader::physics(const Located& at) {
-  const Entries f = entries(at, {"timestep", "contact_friction"});
+  const Entries f = entries(at, {"timestep", "contact_friction", "robot_friction", "friction_cone"});
   PhysicsSpec p;
   if (const auto v = get(f, "timestep")) p.timestep = number(*v);
   if (const auto v = get(f, "contact_friction")) p.contact_friction = number(*v);
+  if (const auto v = get(f, "robot_friction")) p.robot_friction = number(*v);
+  if (const auto v = get(f, "friction_cone")) {
+    const std::string name = text(*v);
+    const auto cone = parseFrictionCone(name);
+    if (!cone) fail(*v, fmt::format("'{}' is not a friction cone (expected pyramidal or elliptic)", name));
+    p.friction_cone = *cone;
+  }
   return p;
 }
 
@@ -456,6 +463,14 @@ Scene parseScene(const std::string& yaml_text, const std::string& source_name, S
   return scene;
 }
 
+const char* toString(FrictionCone cone) { return cone == FrictionCone::Elliptic ? "elliptic" : "pyramidal"; }
+
+std::optional<FrictionCone> parseFrictionCone(const std::string& text) {
+  if (text == "pyramidal") return FrictionCone::Pyramidal;
+  if (text == "elliptic") return FrictionCone::Elliptic;
+  return std::nullopt;
+}
+
 std::string readSceneFile(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw SceneError(path, 0, "", "is a directory, not a scene file");
@@ -482,8 +497,17 @@ std::string sceneToYaml(const Scene& s) {
   if (const auto& t = s.robot.start_tool) out += fmt::format("  start_tool: {}\n", numList({t->x, t->y, t->yaw}));
   out += fmt::format("  push_height: {}\n", num(s.robot.push_height));
 
-  out += fmt::format("physics: {{timestep: {}, contact_friction: {}}}\n", num(s.physics.timestep),
-                     num(s.physics.contact_friction));
+  // The robot's friction and the cone only when not the default, so that the files written before
+  // they existed are unchanged.
+  const PhysicsSpec defaults;
+  out += fmt::format("physics: {{timestep: {}, contact_friction: {}{}{}}}\n", num(s.physics.timestep),
+                     num(s.physics.contact_friction),
+                     s.physics.robot_friction == defaults.robot_friction
+                         ? ""
+                         : fmt::format(", robot_friction: {}", num(s.physics.robot_friction)),
+                     s.physics.friction_cone == defaults.friction_cone
+                         ? ""
+                         : fmt::format(", friction_cone: {}", toString(s.physics.friction_cone)));
 
   out += s.objects.empty() ? "objects: []\n" : "objects:\n";
   for (const ObjectSpec& o : s.objects) {

@@ -105,6 +105,7 @@ void checkValues(const Scene& s) {
                                 estimatedMjDataBytes(static_cast<int>(s.objects.size())) / 1e6, kMaxObjects,
                                 estimatedMjDataBytes(kMaxObjects) / 1e6));
   requireNonNegative("physics.contact_friction", s.physics.contact_friction);
+  requireNonNegative("physics.robot_friction", s.physics.robot_friction);
 
   for (size_t i = 0; i < s.objects.size(); ++i) {
     const ObjectSpec& o = s.objects[i];

@@ -348,6 +348,9 @@ Scene generateScene(const std::string& task_type, std::uint64_t seed, const Gene
   base.name = fmt::format("{}-{}-{}", task_type, options.setup, seed);
   base.task.type = task_type;
   base.task.params = options.task_params;
+  // Physics only: the same seed gives the same layout whatever the cone and the robot's friction.
+  base.physics.friction_cone = options.friction_cone;
+  base.physics.robot_friction = options.robot_friction;
 
   // The start configuration depends on the robot alone: solve it once, in a world without objects,
   // and keep the arm's geoms there as bounding spheres.

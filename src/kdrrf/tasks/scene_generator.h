@@ -28,6 +28,9 @@ struct GeneratorOptions {
   // edge closest to the robot, fingers side by side along world x.
   Pose2 start_tcp = kDefaultStartTool;
   int max_attempts = 100;  // layouts tried before giving up (std::runtime_error)
+  // The scene's physics.friction_cone and physics.robot_friction (scene.h).
+  FrictionCone friction_cone = FrictionCone::Pyramidal;
+  double robot_friction = PhysicsSpec{}.robot_friction;
 };
 
 // Throws std::invalid_argument for an unknown task type or set-up and for counts out of range
