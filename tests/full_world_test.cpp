@@ -191,6 +191,46 @@ TEST(FullExecutor, ATransitDescendsOntoThePushingHeightWithoutTouchingTheTable) 
   EXPECT_NEAR(last.tcp[2], h, 0.002);
 }
 
+// A level transit through a box stops once the box has moved past the tolerance, and the report
+// says what moved it, as the simple executor's does: the steps in which the hand touched it, the
+// last the stopping one, with the hand's geom pressing on it and the table under it.
+TEST(FullExecutor, ATransitThatMovesABoxSaysWhatMovedIt) {
+  const Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.3)});
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  const panda::Joints from = testing::armAt(world, d.get(), {0.5, 0.2, 0.0});
+  const panda::Joints to = testing::armAt(world, d.get(), {0.5, 0.4, 0.0});
+  State start = world.initialState();
+  start.setRobot(from);
+  FullExecutor exec(scene, start, {}, {}, 1);
+  exec.settle();
+  ASSERT_EQ(exec.transitTolerance(), 0.002);
+  const ExecutionReport r = exec.follow({from, to});
+  EXPECT_TRUE(r.ok) << r.reason;
+  ASSERT_EQ(r.displaced_object, 0) << r.reason;
+  EXPECT_GT(r.max_displacement_m, 0.002);
+  ASSERT_FALSE(r.displacing_steps.empty());
+  EXPECT_LE(static_cast<int>(r.displacing_steps.size()), r.robot_object_contacts + 1);
+  EXPECT_NEAR(r.displacing_steps.back().t_s, r.duration_s, 1e-12);
+  bool pressed = false, on_table = false;
+  double previous = 0;
+  for (const ExecutionReport::ContactStep& k : r.displacing_steps) {
+    EXPECT_GT(k.t_s, previous);
+    previous = k.t_s;
+    EXPECT_GT(k.tool_speed_mps, 0.0);
+    EXPECT_LT(k.tool_speed_mps, 1.0);
+    for (const ObjectContact& c : k.contacts) {
+      EXPECT_GE(c.normal_force_n, 0.0) << c.with;
+      EXPECT_NEAR(std::hypot(c.normal[0], c.normal[1], c.normal[2]), 1.0, 1e-9);
+      if (c.with == kTableTopGeom) on_table = on_table || c.normal[2] < -0.99;  // from the box down
+      else if (c.normal_force_n > 0.1) pressed = true;
+    }
+  }
+  EXPECT_TRUE(pressed);
+  EXPECT_TRUE(on_table);
+  EXPECT_GT(r.displacing_steps.back().object_speed_mps, 0.0);
+}
+
 // Two transit paths the planner gave on the real suite (build e487232248, full executor), both at
 // the table's far edge, where gravity takes most of joint 2's torque: a descent onto the pushing
 // height (sorting, kdrrf-guided, seed 1, cycle 11), and a move that reaches joint 2's upper limit

@@ -72,6 +72,44 @@ TEST(Transition, PushMovesTheObjectInTheTwistDirection) {
   EXPECT_EQ(r.touched_objects, std::vector<int>{0});
 }
 
+// A finger that has just touched a cube's face (moved up to it in 0.1 mm steps) then slips along
+// it at `slip` m/s while opening the contact at `opening` m/s for 48 ms: how far the cube moves.
+// A transit's back-off starts so (docs/benchmark.md, "What kicks them, measured").
+double slipDisplacement(FrictionCone cone, double robot_friction, double opening, double slip) {
+  Scene s;
+  s.physics.friction_cone = cone;
+  s.physics.robot_friction = robot_friction;
+  s.objects = {cube("a", 0.55, 0.0)};
+  World world(s);
+  MjDataPtr d = world.makeData();
+  TransitionFunction gamma(world);
+  State q;
+  double x = 0.46;  // fingers side by side along x (yaw pi/2): the leading one meets the face
+  for (; x < 0.55; x += 1e-4) {
+    q = stateWithArmAt(world, d.get(), {x, 0.0, kPi / 2});
+    if (world.robotInCollision(q, d.get())) break;
+  }
+  EXPECT_LT(x, 0.55) << "the finger never touched the cube";
+  const TransitionResult r = gamma(d.get(), q, {-opening, slip, 0.0}, 0.048);
+  EXPECT_TRUE(r.ok()) << r.reason;
+  const Pose2 a = q.object(0), b = r.state.object(0);
+  return std::hypot(b.x - a.x, b.y - a.y);
+}
+
+// What moves the cube is the slip while the contact is still closed, under either cone: an
+// elliptic (Coulomb) cone drags it as far as MuJoCo's pyramid does (within 15 %), a lower finger
+// friction does not stop it, and opening the contact as fast as the finger slips does.
+TEST(Transition, ASlippingFingerDragsABoxUnderEitherConeUnlessItOpensAsFast) {
+  for (const double mu : {1.0, 0.5}) {
+    const double pyramidal = slipDisplacement(FrictionCone::Pyramidal, mu, 0.02, 0.2);
+    const double elliptic = slipDisplacement(FrictionCone::Elliptic, mu, 0.02, 0.2);
+    EXPECT_GT(pyramidal, 5e-4) << "robot friction " << mu;
+    EXPECT_NEAR(elliptic / pyramidal, 1.0, 0.15) << "robot friction " << mu;
+    for (const FrictionCone cone : {FrictionCone::Pyramidal, FrictionCone::Elliptic})
+      EXPECT_LT(slipDisplacement(cone, mu, 0.2, 0.2), 1e-5) << "robot friction " << mu;
+  }
+}
+
 TEST(Transition, PushedObjectPushesTheNextOne) {
   Scene s;
   s.objects = {cube("a", 0.55, 0.0), cube("b", 0.62, 0.0)};

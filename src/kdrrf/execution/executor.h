@@ -9,6 +9,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "kdrrf/planners/motion_segment.h"
@@ -57,7 +58,7 @@ struct ExecutionReport {
   // The object that moved farther than the transit tolerance; the transit stopped there (ok stays
   // true: nothing invalid happened, but the segment's controls no longer fit) and the loop replans.
   int displaced_object = -1;
-  // Where displaced_object >= 0 (the simple executor): the transit's steps in which the arm
+  // Where displaced_object >= 0 (either executor): the transit's steps in which the arm
   // touched that object, and the step that stopped the transit, each with the tool's and the
   // object's speed after it and the object's contacts in it: what kicked or dragged the object.
   struct ContactStep {
@@ -71,6 +72,38 @@ struct ExecutionReport {
   // or contact force above the robot's thresholds, or a tracking error above its bound. ok stays
   // true and the loop replans from the observed state.
   bool reflex = false;
+};
+
+// One step of a transit's contact account: `t_s` since the transit began, the tool's velocity over
+// the step, the object's planar speed after it (its x, y velocity), its contacts in the step.
+inline ExecutionReport::ContactStep contactStep(double t_s, const Eigen::Vector3d& tool_velocity, double object_vx,
+                                               double object_vy, std::vector<ObjectContact> contacts) {
+  return {t_s, tool_velocity.norm(), std::hypot(object_vx, object_vy),
+          {tool_velocity.x(), tool_velocity.y(), tool_velocity.z()}, std::move(contacts)};
+}
+
+// A transit's steps in which the arm touched objects (a handful in a transit, if any), kept so that
+// a transit stopped by a displaced object can say what moved it (displacing_steps). At most
+// kMaxSteps: a long drag past that loses its later steps, never the stopping one.
+class TouchLog {
+ public:
+  static constexpr size_t kMaxSteps = 64;
+  void add(int object, ExecutionReport::ContactStep step) {
+    if (steps_.size() < kMaxSteps) steps_.emplace_back(object, std::move(step));
+  }
+  // The logged steps that touched `object`, in order, then `stop` (the step that stopped the
+  // transit, made only when it is not the last of them already).
+  template <class MakeStop>
+  std::vector<ExecutionReport::ContactStep> stepsOf(int object, double stop_t_s, MakeStop make_stop) const {
+    std::vector<ExecutionReport::ContactStep> out;
+    for (const auto& [i, step] : steps_)
+      if (i == object) out.push_back(step);
+    if (out.empty() || out.back().t_s != stop_t_s) out.push_back(make_stop());
+    return out;
+  }
+
+ private:
+  std::vector<std::pair<int, ExecutionReport::ContactStep>> steps_;
 };
 
 class Executor {

@@ -174,6 +174,12 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
   // no test of where the arm starts: the servo holding it may have eased off by a hair, onto the
   // contact margin's other side.)
   bool leaving = true;
+  TouchLog touches;
+  Eigen::Vector3d tool_velocity = Eigen::Vector3d::Zero();
+  const auto stepOf = [&](int i) {
+    const mjtNum* v = data_->qvel + world_->objectDof(i);
+    return contactStep(time_ - start_time, tool_velocity, v[0], v[1], world_->objectContacts(data_.get(), i));
+  };
   // One step towards the reference; false when the transit stops there.
   const auto advance = [&] {
     StepOutcome o = step({});
@@ -183,8 +189,12 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
       leaving = false;
     const Eigen::Vector3d now = tcpPoseAt(data_.get(), world_->tcpSite()).position;
     report.tool_path_m += (now - tool).norm();
+    tool_velocity = (now - tool) / dt_;
     tool = now;
-    if (world_->checkStep(data_.get()).robot_touches_object) ++report.robot_object_contacts;
+    if (world_->checkStep(data_.get()).robot_touches_object) {
+      ++report.robot_object_contacts;
+      for (const int i : world_->armTouchedObjects(data_.get())) touches.add(i, stepOf(i));
+    }
     if (!o.stop.empty()) {
       report.reason = "transit: " + o.stop;
       report.reflex = o.reflex;
@@ -199,6 +209,7 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
         report.displaced_object = i;
         report.reason = fmt::format("transit moved object {} '{}' by {:.1f} mm (tolerance {:.1f} mm)", i,
                                     world_->scene().objects[i].id, 1000 * dist, 1000 * transit_tolerance_);
+        report.displacing_steps = touches.stepsOf(i, time_ - start_time, [&] { return stepOf(i); });
         return false;
       }
     }

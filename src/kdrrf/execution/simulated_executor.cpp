@@ -145,18 +145,11 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
   Eigen::Vector3d tool = tool_start;
   const double start_time = time_;
   bool stopped = false;
-  // The steps in which the arm touches an object (a handful in a transit, if any), kept so that a
-  // transit stopped by a displaced object can say what moved it.
-  static constexpr size_t kMaxTouchedSteps = 64;
-  std::vector<std::pair<int, ExecutionReport::ContactStep>> touched_steps;
+  TouchLog touches;
   Eigen::Vector3d tool_velocity = Eigen::Vector3d::Zero();
-  const auto contactStep = [&](int i) {
+  const auto stepOf = [&](int i) {
     const mjtNum* v = data_->qvel + world_->objectDof(i);
-    return ExecutionReport::ContactStep{time_ - start_time,
-                                        tool_velocity.norm(),
-                                        std::hypot(v[0], v[1]),
-                                        {tool_velocity.x(), tool_velocity.y(), tool_velocity.z()},
-                                        world_->objectContacts(data_.get(), i)};
+    return contactStep(time_ - start_time, tool_velocity, v[0], v[1], world_->objectContacts(data_.get(), i));
   };
   for (size_t k = 1; k < path.size() && !stopped; ++k) {
     const panda::Joints& a = path[k - 1];
@@ -180,8 +173,7 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
       // Positions too: the retreat may slide along objects, and one swept off the table is gone.
       const ContactSummary c = world_->summarizeStep(data_.get());
       if (c.robot_touches_object) ++report.robot_object_contacts;
-      for (const int i : c.touched_objects)
-        if (touched_steps.size() < kMaxTouchedSteps) touched_steps.emplace_back(i, contactStep(i));
+      for (const int i : c.touched_objects) touches.add(i, stepOf(i));
       if (c.validity != Validity::Valid) {
         report.ok = false;
         report.reason = fmt::format("transit: {}", toString(c.validity));
@@ -197,11 +189,7 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
           report.reason = fmt::format("transit moved object {} '{}' by {:.1f} mm (tolerance {:.1f} mm)", i,
                                       world_->scene().objects[i].id, 1000 * d, 1000 * transit_tolerance_);
           stopped = true;
-          for (const auto& [object, step] : touched_steps)
-            if (object == i) report.displacing_steps.push_back(step);
-          const bool stop_step_kept = !report.displacing_steps.empty() &&
-                                      report.displacing_steps.back().t_s == time_ - start_time;
-          if (!stop_step_kept) report.displacing_steps.push_back(contactStep(i));
+          report.displacing_steps = touches.stepsOf(i, time_ - start_time, [&] { return stepOf(i); });
         }
       }
       if (!stopped && time_ - last_record_ >= record_period_ - 1e-9) record(TrajectoryFrame::Phase::Transit);

@@ -157,9 +157,10 @@ std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
 }
 
 // A motion within 45 degrees of a contact's normal slips along it at most as fast as it opens it,
-// so on a pyramidal cone with friction up to 1 no edge of the pyramid resists it: the contact
-// lets go without pushing (measured: the fingers' first step at 0.3-0.6 m/s, slipping along a
-// box's face, pushed it with 1.6-8 N and sent it off at 0.1-0.28 m/s; docs/benchmark.md).
+// and a contact opened as fast as it slips lets go without dragging (test
+// Transition.ASlippingFingerDragsABoxUnderEitherConeUnlessItOpensAsFast; measured: the fingers'
+// first step at 0.3-0.6 m/s, slipping along a box's face, pushed it with 1.6-8 N and sent it off
+// at 0.1-0.28 m/s; docs/benchmark.md).
 std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
   if (params_.backoff_separation <= 0) return std::nullopt;
   // An object near under the palm counts as a contact on it: the executor's box may be that much
@@ -260,8 +261,8 @@ std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
   const bool clearance = params_.backoff_clearance > 0;
   const NearObjects near = clearance ? nearObjects(from) : NearObjects{};
   // With the palm over an object's top too, the back-off rises at 45 degrees: a level one drags
-  // that object by friction, a straight lift kicks one beside the fingers (a pyramidal friction
-  // cone turns the slip into normal force); at 45 degrees, with friction up to 1, neither contact
+  // that object by friction, a straight lift kicks one beside the fingers (a finger slipping up a
+  // face it still touches drags the box); at 45 degrees, with friction up to 1, neither contact
   // needs a force to open.
   const bool rise = near.under;
   setArm(world_, data_.get(), from);

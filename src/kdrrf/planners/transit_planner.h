@@ -37,7 +37,8 @@ struct TransitParams {
   // m, ours, 0 = off: a start that touches objects first moves this far straight out of every
   // contact (separate()), then backs off as above. The back-off's own direction comes from the
   // near points, not the contacts, and its first step already runs at speed: the fingers slip along
-  // the face they touch, and a pyramidal friction cone turns that slip into a push.
+  // the face they touch faster than they open it, and that slip drags the box (under either
+  // friction cone: tests/transition_test.cpp).
   double backoff_separation = 0;
   double leave_distance = 0.05;        // m, the longest line out of a static contact (leaveStaticContact)
   // The executed path (executedPath): lift by lift_height above the higher end, move across,

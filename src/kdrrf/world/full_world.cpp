@@ -1,5 +1,6 @@
 #include "kdrrf/world/full_world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -51,6 +52,10 @@ FullWorld::FullWorld(Scene scene) : scene_(std::move(scene)) {
     if (pair < 0) throw MujocoError(fmt::format("object {} has no table-top contact pair", i));
     table_pair_.push_back(pair);
   }
+  geom_object_.assign(m->ngeom, -1);
+  for (int g = 0; g < m->ngeom; ++g)
+    for (int i = 0; i < numObjects(); ++i)
+      if (m->geom_bodyid[g] == object_body_[i]) geom_object_[g] = i;
   role_.assign(m->ngeom, Role::Other);
   const int robot_root = requireId(m, mjOBJ_BODY, "robot_base");
   const int table = requireId(m, mjOBJ_GEOM, "table");
@@ -174,6 +179,18 @@ Eigen::Vector3d FullWorld::armContactForce(const mjData* d) const {
     total += second ? world : Eigen::Vector3d(-world);
   }
   return total;
+}
+
+std::vector<int> FullWorld::armTouchedObjects(const mjData* d) const {
+  std::vector<int> out;
+  for (int k = 0; k < d->ncon; ++k) {
+    const mjContact& con = d->contact[k];
+    if (isRobotGeom(con.geom1) && geom_object_[con.geom2] >= 0) out.push_back(geom_object_[con.geom2]);
+    if (isRobotGeom(con.geom2) && geom_object_[con.geom1] >= 0) out.push_back(geom_object_[con.geom1]);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 }  // namespace kdrrf

@@ -82,6 +82,12 @@ class FullWorld {
 
   // The contact force on the arm's geoms (world frame, summed over contacts, N) in d's contacts.
   Eigen::Vector3d armContactForce(const mjData* d) const;
+  // The objects the arm's geoms touch in d's contacts, ascending, no repeats.
+  std::vector<int> armTouchedObjects(const mjData* d) const;
+  // Object i's contacts in d (the table's among them) with their forces.
+  std::vector<ObjectContact> objectContacts(const mjData* d, int i) const {
+    return contactsOfObject(model_.get(), d, geom_object_, i);
+  }
   bool isRobotGeom(int g) const { return role_[g] == Role::Robot; }
 
  private:
@@ -93,6 +99,7 @@ class FullWorld {
   ArmIndices arm_qpos_{}, arm_dof_{};
   std::vector<int> object_qpos_, object_dof_, object_body_, table_pair_;
   std::vector<Role> role_;
+  std::vector<int> geom_object_;  // object index of an object's geom, -1 otherwise
 };
 
 }  // namespace kdrrf

@@ -188,11 +188,15 @@ ContactSummary World::summarizeStep(const mjData* d) const {
 }
 
 std::vector<ObjectContact> World::objectContacts(const mjData* d, int object) const {
+  return contactsOfObject(model_.get(), d, geom_object_, object);
+}
+
+std::vector<ObjectContact> contactsOfObject(const mjModel* m, const mjData* d, const std::vector<int>& geom_object,
+                                            int object) {
   std::vector<ObjectContact> out;
-  const mjModel* m = model_.get();
   for (int c = 0; c < d->ncon; ++c) {
     const mjContact& con = d->contact[c];
-    const bool first = geom_object_[con.geom1] == object, second = geom_object_[con.geom2] == object;
+    const bool first = geom_object[con.geom1] == object, second = geom_object[con.geom2] == object;
     if (first == second) continue;  // not the object's (or one of its geoms against another)
     const int other = first ? con.geom2 : con.geom1;
     const char* name = mj_id2name(m, mjOBJ_GEOM, other);

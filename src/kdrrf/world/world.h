@@ -40,6 +40,11 @@ struct ObjectContact {
   std::array<double, 3> normal{};  // unit, world frame, from the object towards the other geom
 };
 
+// The contacts in d between object `object` (the geoms g with geom_object[g] == object) and any
+// other geom, with their forces: World's and FullWorld's objectContacts.
+std::vector<ObjectContact> contactsOfObject(const mjModel* m, const mjData* d, const std::vector<int>& geom_object,
+                                            int object);
+
 class World {
  public:
   explicit World(Scene scene);
