@@ -121,17 +121,24 @@ void bindScene(py::module_& m) {
   m.def(
       "generate_scene",
       [](const std::string& task, std::uint64_t seed, const std::string& setup, int objects, int classes,
-         int obstacles) {
+         int obstacles, const std::string& friction_cone, double robot_friction) {
         GeneratorOptions o;
         o.setup = setup, o.num_objects = objects, o.num_classes = classes, o.num_obstacles = obstacles;
+        const auto cone = parseFrictionCone(friction_cone);
+        if (!cone)
+          throw py::value_error("friction_cone: '" + friction_cone + "' is not a friction cone (expected pyramidal or elliptic)");
+        if (!(robot_friction >= 0))
+          throw py::value_error("robot_friction: must not be negative, got " + std::to_string(robot_friction));
+        o.friction_cone = *cone, o.robot_friction = robot_friction;
         py::gil_scoped_release nogil;
         return generateScene(task, seed, o);
       },
       py::arg("task"), py::arg("seed"), py::arg("setup") = "sim", py::arg("objects") = 0, py::arg("classes") = 0,
-      py::arg("obstacles") = -1,
+      py::arg("obstacles") = -1, py::arg("friction_cone") = "pyramidal", py::arg("robot_friction") = PhysicsSpec{}.robot_friction,
       "A seeded scene of the paper's set-ups ('sim' or 'real'), as `kdrrf scene generate` makes it.\n"
       "task: grasping | relocating | sorting | sorting-goals; objects/classes > 0 and obstacles >= 0\n"
-      "override the set-up's counts.");
+      "override the set-up's counts; friction_cone and robot_friction set the scene's physics\n"
+      "(docs/scene-format.md), the layout is the seed's whatever they are.");
 }
 
 void bindExecutors(py::module_& m) {

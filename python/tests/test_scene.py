@@ -27,6 +27,21 @@ def test_generate_is_deterministic_and_seeded():
     assert kdrrf.generate_scene("relocating", 6, objects=6) != a
 
 
+def test_generate_sets_the_physics_on_the_same_layout():
+    pyramidal = kdrrf.generate_scene("relocating", 5, objects=6)
+    elliptic = kdrrf.generate_scene("relocating", 5, objects=6, friction_cone="elliptic", robot_friction=0.5)
+    assert elliptic != pyramidal
+    assert "friction_cone: elliptic" in elliptic.to_yaml() and "robot_friction: 0.5" in elliptic.to_yaml()
+    assert "friction_cone" not in pyramidal.to_yaml() and "robot_friction" not in pyramidal.to_yaml()
+    # Only the physics line differs: the same objects where they were.
+    differ = [(a, b) for a, b in zip(pyramidal.to_yaml().splitlines(), elliptic.to_yaml().splitlines()) if a != b]
+    assert len(differ) == 1 and differ[0][0].startswith("physics:")
+    with pytest.raises(ValueError, match="friction_cone"):
+        kdrrf.generate_scene("relocating", 5, friction_cone="round")
+    with pytest.raises(ValueError, match="robot_friction"):
+        kdrrf.generate_scene("relocating", 5, robot_friction=-1)
+
+
 def test_start_joints_solved_when_absent(small_scene_text):
     raw = kdrrf.Scene.from_yaml(small_scene_text, "s.yaml", solve_start=False)
     assert raw.initial_joints is None
