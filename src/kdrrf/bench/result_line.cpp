@@ -246,9 +246,10 @@ TrialRecord parseRecord(const json& line) {
   r.scene = field(line, "scene");
   if (r.scene.is_object() && r.scene.contains("friction_cone")) {
     const json& cone = r.scene["friction_cone"];
-    if (!cone.is_string() || !parseFrictionCone(cone.get<std::string>()))
+    const auto parsed = cone.is_string() ? parseFrictionCone(cone.get<std::string>()) : std::nullopt;
+    if (!parsed)
       throw RecordError("field 'scene.friction_cone' is " + cone.dump() + ", expected \"pyramidal\" or \"elliptic\"");
-    r.physics.friction_cone = *parseFrictionCone(cone.get<std::string>());
+    r.physics.friction_cone = *parsed;
   }
   if (r.scene.is_object() && r.scene.contains("robot_friction")) {
     const json& mu = r.scene["robot_friction"];

@@ -68,10 +68,10 @@ struct TaskSpec {
 };
 
 // The friction cone of the planner's model's contacts (robot-object, object-object,
-// object-obstacle). MuJoCo's pyramidal cone couples a contact's normal and tangential forces: a
-// finger slipping along a box's face pushes it with a force up to the friction force (the cause of
-// most transit kicks, docs/benchmark.md "What kicks them, measured"); the elliptic cone is
-// Coulomb's circle. The full-physics executor uses elliptic cones whatever this says.
+// object-obstacle): MuJoCo's pyramid of edges, or the elliptic cone (Coulomb's circle). Measured,
+// the elliptic one did not stop a slipping finger from dragging a box and made transit kicks more
+// frequent (docs/benchmark.md, "The cone and the finger's friction, measured"). The full-physics
+// executor uses elliptic cones whatever this says.
 enum class FrictionCone { Pyramidal, Elliptic };
 
 // "pyramidal" | "elliptic"; the parser returns nullopt for any other text.
