@@ -209,6 +209,21 @@ double firstTouchX(const World& world, mjData* d, TransitPlanner& transit, doubl
   return 0;
 }
 
+// The transit parameters of separation_widest's tests: the presets' clearance, a 2 mm separation.
+TransitParams widestSeparation() {
+  TransitParams params;
+  params.backoff_clearance = 0.008;
+  params.backoff_separation = 0.002;
+  params.separation_widest = true;
+  return params;
+}
+
+// The tool centre point of the arm at q.
+Eigen::Vector3d toolAt(const World& world, mjData* d, const panda::Joints& q) {
+  setArm(world, d, q);
+  return tcpPose(world, d).position;
+}
+
 // After a push the fingers touch the cube. The transit first backs off horizontally, away from it,
 // to where the arm touches nothing, then lifts: executed in the simulated world, it leaves the cube
 // where it was (a straight lift while touching it would drag it along).
@@ -354,6 +369,137 @@ TEST(Transit, SeparatesFromATouchedFaceBeforeBackingOff) {
   }
   EXPECT_LE(reports[1].robot_object_contacts, 1);
   EXPECT_LE(reports[1].max_displacement_m, reports[0].max_displacement_m);
+}
+
+// widestOpening: the axis that opens the least-opened of a set of contacts fastest.
+TEST(Transit, WidestOpeningIsTheAxisOfTheSmallestConeAroundTheNormals) {
+  using V = Eigen::Vector3d;
+  const auto at = [](double deg) { return V(std::cos(deg * kPi / 180), std::sin(deg * kPi / 180), 0); };
+  const auto one = widestOpening({V::UnitX()});
+  EXPECT_TRUE(one.first.isApprox(V::UnitX()));
+  EXPECT_NEAR(one.second, 1.0, 1e-12);
+  EXPECT_EQ(widestOpening({}).second, -1.0);
+  // Two faces at a right angle: their bisector, 45 degrees from each.
+  const auto corner = widestOpening({V::UnitX(), V::UnitY()});
+  EXPECT_TRUE(corner.first.isApprox(V(1, 1, 0).normalized()));
+  EXPECT_NEAR(corner.second, M_SQRT1_2, 1e-12);
+  // A face, the top and a side face: the cube's corner diagonal, at acos(1/sqrt 3) from each.
+  const auto three = widestOpening({-V::UnitX(), V::UnitZ(), V::UnitY()});
+  EXPECT_TRUE(three.first.isApprox(V(-1, 1, 1).normalized()));
+  EXPECT_NEAR(three.second, 1 / std::sqrt(3.0), 1e-12);
+  // Pinched between opposite faces: no direction opens both.
+  EXPECT_LE(widestOpening({V::UnitX(), -V::UnitX()}).second, 1e-12);
+  // Two near-equal normals and one 85 degrees away: their sum leans to the pair, 57.5 degrees
+  // from the lone one, past 45; the widest axis is halfway, at 42.5 from both ends.
+  const std::vector<V> skewed = {at(0), at(5), at(85)};
+  const V sum = (skewed[0] + skewed[1] + skewed[2]).normalized();
+  EXPECT_LT(sum.dot(skewed[2]), M_SQRT1_2);
+  const auto widest = widestOpening(skewed);
+  EXPECT_TRUE(widest.first.isApprox(at(42.5), 1e-9));
+  EXPECT_NEAR(widest.second, std::cos(42.5 * kPi / 180), 1e-12);
+}
+
+// With separation_widest the separation opens the fingers' contact on the cube's face along that
+// face's normal, level: the palm 5 mm over the cube's top touches nothing, and rising with the
+// first step (as the sum axis does, up as far as back) would slip the finger up the face as fast
+// as it opens it. The back-off that follows rises, touching nothing. Executed, the cube stays.
+TEST(Transit, WidestSeparationOpensTheTouchedFaceLevelBeforeRising) {
+  CubeBeforeTheHand cube_scene;
+  auto& [scene, world, d] = cube_scene;
+  const TransitParams params = widestSeparation();
+  TransitPlanner transit(world, params, 1);
+  transit.setObstacles(world.initialState());
+  const double touch_x = firstTouchX(world, d.get(), transit, 0.0005);
+  ASSERT_GT(touch_x, 0.0);
+  const panda::Joints touching = testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2});
+  const JointPath path = transit.startOf(touching);
+  ASSERT_GE(path.size(), 3u);
+  const Eigen::Vector3d p0 = toolAt(world, d.get(), path[0]), p1 = toolAt(world, d.get(), path[1]),
+                        p2 = toolAt(world, d.get(), path.back());
+  EXPECT_NEAR(p1.x() - p0.x(), -params.backoff_separation, 2e-4);
+  EXPECT_NEAR(p1.y(), p0.y(), 2e-4);
+  EXPECT_NEAR(p1.z(), p0.z(), 2e-4);
+  EXPECT_TRUE(transit.isFree(path[1]));
+  EXPECT_GT(p2.z() - p1.z(), 0.001);  // then the back-off's rise
+  EXPECT_TRUE(transit.isClear(path.back()));
+  State start = world.initialState();
+  start.setRobot(touching);
+  SimulatedExecutor executor(scene, start, {}, {}, 1);
+  const ExecutionReport report = executor.follow(path);
+  EXPECT_TRUE(report.ok) << report.reason;
+  EXPECT_LE(report.robot_object_contacts, 1);
+  EXPECT_LT(report.max_displacement_m, 2e-4);
+}
+
+// After a push the fingers often rest in a gap between boxes: here the leading finger touches the
+// cube and a second cube lies 1 mm behind the hand. Straight out of the touched face for the
+// separation's 2 mm would run into it (the sum's separation, 45 degrees up and back, too);
+// separation_widest opens the face by a shorter move that comes no nearer the second cube than
+// half its gap, and touches neither on the way; executed, neither moves.
+TEST(Transit, WidestSeparationFitsTheGapBehindTheFingers) {
+  // How far the trailing finger is from the second cube (object 1).
+  const auto gapTo = [](const World& world, mjData* d, const panda::Joints& q) {
+    setArm(world, d, q);
+    const int finger = mj_name2id(world.model(), mjOBJ_GEOM, "finger_right");
+    const int second = mj_name2id(world.model(), mjOBJ_GEOM, "obj1_geom");
+    double gap = 1.0;
+    for (const World::NearPoint& p : world.robotObjectsWithin(d, 0.2))
+      if (p.robot_geom == finger && p.object_geom == second) gap = std::min(gap, p.gap);
+    return gap;
+  };
+  // Where the hand touches the first cube, and how far it is from a second one at x = 0.3.
+  double touch_x = 0, shift = 0;
+  {
+    const Scene far = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("c", 0.3, 0.0)});
+    World world(far);
+    MjDataPtr d = world.makeData();
+    TransitPlanner transit(world, {}, 1);
+    transit.setObstacles(world.initialState());
+    touch_x = firstTouchX(world, d.get(), transit, 0.0005);
+    ASSERT_GT(touch_x, 0.0);
+    world.loadState(world.initialState(), d.get());
+    const double gap = gapTo(world, d.get(), testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2}));
+    ASSERT_GT(gap, 0.002);
+    ASSERT_LT(gap, 0.19);
+    shift = gap - 0.001;
+  }
+  const Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("c", 0.3 + shift, 0.0)});
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  const TransitParams params = widestSeparation();
+  TransitPlanner transit(world, params, 1);
+  transit.setObstacles(world.initialState());
+  world.loadState(world.initialState(), d.get());
+  const panda::Joints touching = testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2});
+  ASSERT_FALSE(transit.isFree(touching));
+  ASSERT_NEAR(gapTo(world, d.get(), touching), 0.001, 2e-4);
+  const JointPath path = transit.startOf(touching);
+  ASSERT_GE(path.size(), 2u);  // the separation, then a back-off where one clears the arm
+  const Eigen::Vector3d p0 = toolAt(world, d.get(), path[0]);
+  const Eigen::Vector3d move = toolAt(world, d.get(), path[1]) - p0;
+  // Straight out of the face, level, a quarter of the separation's length: the longest that keeps
+  // within half the gap behind (a steeper 2 mm move that opened the face at a quarter of its speed
+  // dragged the cube 1 mm).
+  EXPECT_NEAR(move.x(), -params.backoff_separation / 4, 5e-5);
+  EXPECT_NEAR(move.y(), 0.0, 5e-5);
+  EXPECT_NEAR(move.z(), 0.0, 5e-5);
+  EXPECT_TRUE(transit.isFree(path[1]));
+  EXPECT_GT(gapTo(world, d.get(), path[1]), 0.0004);
+  // The sum's separation would have touched the second cube: its start does not separate.
+  TransitParams sum = params;
+  sum.separation_widest = false;
+  TransitPlanner summed(world, sum, 1);
+  summed.setObstacles(world.initialState());
+  const JointPath plain = summed.startOf(touching);
+  ASSERT_GE(plain.size(), 2u);
+  EXPECT_GT((toolAt(world, d.get(), plain[1]) - p0).norm(), 0.004) << "a back-off step, not a 2 mm separation";
+  for (size_t k = 2; k < path.size(); ++k) EXPECT_TRUE(transit.segmentFree(path[k - 1], path[k], 1e-4)) << k;
+  State start = world.initialState();
+  start.setRobot(touching);
+  SimulatedExecutor executor(scene, start, {}, {}, 1);
+  const ExecutionReport report = executor.follow(path);
+  EXPECT_TRUE(report.ok) << report.reason;
+  EXPECT_LT(report.max_displacement_m, 2e-4);
 }
 
 // ExistsPath's answer for a root is a witness checked at the planning resolution only (a free

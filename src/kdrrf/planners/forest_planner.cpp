@@ -67,6 +67,10 @@ ParamSet forestPlannerParams() {
   p.declareReal("transit_separation", 0.0, 0.0, 0.01,
                 "m, how far a transit that starts touching objects first moves straight out of every contact "
                 "(within 45 degrees of each normal) before it backs off; ours, 0 = off");
+  p.declareChoice("transit_separation_axis", "sum", {"sum", "widest"},
+                  "which way transit_separation moves: the unit sum of the contact normals (and up where an "
+                  "object is near under the palm), or the axis that opens the least-opened actual contact "
+                  "fastest (ours)");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
   p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
                   "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");
@@ -150,6 +154,7 @@ TransitParams transitParams(const ParamSet& p) {
   t.lift_height = p.real("transit_lift");
   t.backoff_clearance = p.real("transit_clearance");
   t.backoff_separation = p.real("transit_separation");
+  t.separation_widest = p.choice("transit_separation_axis") == "widest";
   return t;
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -30,6 +32,13 @@ class SeededJointSampler : public ob::RealVectorStateSampler {
 
 // rad: a larger step between consecutive IK waypoints means the solver jumped to another branch.
 constexpr double kMaxWaypointJump = 0.3;
+// The separation's widest directions: how much farther than its length a near object is heeded
+// (m), and how many directions are tried before it gives up.
+constexpr double kSeparationMargin = 0.001;
+constexpr size_t kSeparationTries = 8;
+// The least opening (cos of the angle to a contact normal) a separation may have where none opens
+// every contact as fast as it slips: a tenth of its speed.
+constexpr double kMinOpening = 0.1;
 
 double jointDistance(const panda::Joints& a, const panda::Joints& b) {
   double s = 0;
@@ -68,6 +77,30 @@ bool holdsAlong(const panda::Joints& a, const panda::Joints& b, double resolutio
 }
 
 }  // namespace
+
+std::pair<Eigen::Vector3d, double> widestOpening(const std::vector<Eigen::Vector3d>& normals) {
+  std::pair<Eigen::Vector3d, double> best{Eigen::Vector3d::Zero(), -1.0};
+  const auto consider = [&](Eigen::Vector3d d) {
+    if (d.norm() < 1e-9) return;
+    d.normalize();
+    double least = 1.0;
+    for (const Eigen::Vector3d& n : normals) least = std::min(least, d.dot(n));
+    if (least > best.second + 1e-12) best = {d, least};
+  };
+  const size_t n = normals.size();
+  for (size_t i = 0; i < n; ++i) {
+    consider(normals[i]);
+    for (size_t j = i + 1; j < n; ++j) {
+      consider(normals[i] + normals[j]);
+      // Equally near three: on the line normal to the plane through their tips, on their side.
+      for (size_t k = j + 1; k < n; ++k) {
+        const Eigen::Vector3d axis = (normals[j] - normals[i]).cross(normals[k] - normals[i]);
+        consider(axis.dot(normals[i]) >= 0 ? axis : Eigen::Vector3d(-axis));
+      }
+    }
+  }
+  return best;
+}
 
 double jointPathLength(const JointPath& path) {
   double len = 0;
@@ -165,7 +198,7 @@ std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
   if (params_.backoff_separation <= 0) return std::nullopt;
   // An object near under the palm counts as a contact on it: the executor's box may be that much
   // taller than the model's, and a level move would then slip the palm along its top.
-  const bool under = params_.backoff_clearance > 0 && nearObjects(from).under;
+  const bool under = !params_.separation_widest && params_.backoff_clearance > 0 && nearObjects(from).under;
   setArm(world_, data_.get(), from);
   world_.collideRobot(data_.get());
   std::vector<Eigen::Vector3d> normals;  // from the object towards the arm
@@ -177,25 +210,90 @@ std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
     if (!seen) normals.push_back(n);
   }
   if (normals.size() == (under ? 1u : 0u)) return std::nullopt;  // no contact to open
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (const Eigen::Vector3d& n : normals) sum += n;
-  if (sum.norm() < 1e-6) return std::nullopt;
-  const Eigen::Vector3d out = sum.normalized();
-  for (const Eigen::Vector3d& n : normals)
-    if (out.dot(n) < M_SQRT1_2 - 1e-3) return std::nullopt;  // it would slip along this one
+  std::vector<Separation> moves;  // best first
+  if (params_.separation_widest) {
+    moves = openingMoves(normals);
+  } else {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& n : normals) sum += n;
+    if (sum.norm() < 1e-6) return std::nullopt;
+    const Eigen::Vector3d out = sum.normalized();
+    for (const Eigen::Vector3d& n : normals)
+      if (out.dot(n) < M_SQRT1_2 - 1e-3) return std::nullopt;  // it would slip along this one
+    moves = {{out, params_.backoff_separation}};
+  }
+  setArm(world_, data_.get(), from);
   const TcpPose tcp = tcpPose(world_, data_.get());
-  const Eigen::Vector3d target = tcp.position + params_.backoff_separation * out;
   const std::vector<int> touched = touchedObjects(from);
-  JointPath line{from};
-  if (!appendToolLine(line, {target.x(), target.y(), tcp.yaw()}, target.z(), 1) || line.size() < 2) return std::nullopt;
-  const bool valid = holdsAlong(line[0], line.back(), params_.final_check_resolution, [&](const panda::Joints& q) {
-    if (free_.isFree(q)) return true;
-    if (!free_.isValidTouchingObjects(q)) return false;
-    const std::vector<int> now = touchedObjects(q);
-    return std::includes(touched.begin(), touched.end(), now.begin(), now.end());
-  });
-  if (!valid) return std::nullopt;
-  return JointPath{from, line.back()};
+  for (const auto& [out, length] : moves) {
+    const Eigen::Vector3d target = tcp.position + length * out;
+    JointPath line{from};
+    if (!appendToolLine(line, {target.x(), target.y(), tcp.yaw()}, target.z(), 1) || line.size() < 2) continue;
+    const bool valid = holdsAlong(line[0], line.back(), params_.final_check_resolution, [&](const panda::Joints& q) {
+      if (free_.isFree(q)) return true;
+      if (!free_.isValidTouchingObjects(q)) return false;
+      const std::vector<int> now = touchedObjects(q);
+      return std::includes(touched.begin(), touched.end(), now.begin(), now.end());
+    });
+    if (valid) return JointPath{from, line.back()};
+  }
+  return std::nullopt;
+}
+
+// The fingers usually rest in a gap between objects after a push (in the sim suite's stops, a
+// neighbour lay 0.01-1.4 mm behind the finger, so straight out of the touched face ran into it):
+// the separation must open the contacts and not close on what is that near; a shorter one may
+// fit where the full length does not (it only has to open contacts a fraction of a millimetre
+// deep; the back-off then starts free).
+std::vector<TransitPlanner::Separation> TransitPlanner::openingMoves(const std::vector<Eigen::Vector3d>& contacts) {
+  // data_ holds the arm at the start, with its contacts (separate()). The near objects it does
+  // not touch: a move of length L along d closes on one by L * -(d . away).
+  std::vector<int> touching_geoms;
+  for (int c = 0; c < data_->ncon; ++c) {
+    const mjContact& con = data_->contact[c];
+    if (world_.isObjectGeom(con.geom1)) touching_geoms.push_back(con.geom1);
+    if (world_.isObjectGeom(con.geom2)) touching_geoms.push_back(con.geom2);
+  }
+  std::vector<World::NearPoint> near;
+  for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.backoff_separation + kSeparationMargin))
+    if (std::find(touching_geoms.begin(), touching_geoms.end(), p.object_geom) == touching_geoms.end()) near.push_back(p);
+  // Candidates: the contacts' widest axis, then the upper hemisphere every 3 degrees.
+  std::vector<Eigen::Vector3d> candidates = {widestOpening(contacts).first};
+  constexpr int kSteps = 120;  // 3 degrees
+  for (int e = 0; e <= kSteps / 4; ++e) {
+    const double elevation = 2 * kPi * e / kSteps;
+    const int around = e == kSteps / 4 ? 1 : kSteps;
+    for (int a = 0; a < around; ++a) {
+      const double azimuth = 2 * kPi * a / kSteps;
+      candidates.emplace_back(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
+                              std::sin(elevation));
+    }
+  }
+  // Kept where every contact opens and no near object comes within half its gap, the fastest
+  // least opening first (ties in the order listed), per length, longest first. Those that open
+  // each contact at least as fast as they slip along it come first, at any length (a shorter
+  // separation still opens contacts a fraction of a millimetre deep); where the fingers are
+  // wedged (contacts on opposite sides) none does, and a slower opening still lets go sooner than
+  // the back-off, whose direction comes from the near points and may press into a contact.
+  std::vector<Separation> moves;
+  for (const auto& [lowest, below] : {std::pair{M_SQRT1_2 - 1e-3, 2.0}, std::pair{kMinOpening, M_SQRT1_2 - 1e-3}}) {
+    for (const double length : {params_.backoff_separation, params_.backoff_separation / 2, params_.backoff_separation / 4}) {
+      std::vector<std::pair<double, Eigen::Vector3d>> kept;
+      for (const Eigen::Vector3d& d : candidates) {
+        if (d.isZero()) continue;
+        double least = 1.0;
+        for (const Eigen::Vector3d& n : contacts) least = std::min(least, d.dot(n));
+        if (least < lowest || least >= below) continue;
+        const bool closes = std::any_of(near.begin(), near.end(), [&](const World::NearPoint& p) {
+          return -length * d.dot(Eigen::Vector3d(p.away[0], p.away[1], p.away[2])) > p.gap / 2;
+        });
+        if (!closes) kept.emplace_back(least, d);
+      }
+      std::stable_sort(kept.begin(), kept.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+      for (size_t k = 0; k < kept.size() && k < kSeparationTries; ++k) moves.push_back({kept[k].second, length});
+    }
+  }
+  return moves;
 }
 
 std::vector<int> TransitPlanner::touchedObjects(const panda::Joints& q) {

@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -40,6 +41,18 @@ struct TransitParams {
   // the face they touch faster than they open it, and that slip drags the box (under either
   // friction cone: tests/transition_test.cpp).
   double backoff_separation = 0;
+  // Which way the separation moves. false: the unit sum of the distinct contact normals, with
+  // straight up where an object is within backoff_clearance under the palm, taken only where it is
+  // within 45 degrees of each. true (ours): the direction that opens the least-opened of the arm's
+  // actual object contacts fastest (widestOpening; else the best of a 3-degree grid of the upper
+  // hemisphere) that comes within half its gap of no untouched object (after a push the fingers
+  // often rest in a gap between boxes): within 45 degrees of every contact, so that each opens at
+  // least as fast as it slips, at backoff_separation, else at half or a quarter of it, where there
+  // is one; else (fingers wedged between boxes) within 84 degrees, opening each at a tenth of the
+  // speed or more, at those lengths. An object near under
+  // the palm but not touching it is left to the back-off that follows, which moves only once
+  // nothing touches.
+  bool separation_widest = false;
   double leave_distance = 0.05;        // m, the longest line out of a static contact (leaveStaticContact)
   // The executed path (executedPath): lift by lift_height above the higher end, move across,
   // descend; a second try at twice the height clears the scene's obstacles.
@@ -51,6 +64,14 @@ struct TransitParams {
 
 // Joint-space path length (sum of L2 distances between waypoints), rad.
 double jointPathLength(const JointPath& path);
+
+// The unit direction d whose least dot product with the unit `normals` is greatest, and that
+// least value (cos of the widest angle to any of them); {0, -1} for no normals. A move along d
+// opens each contact whose normal is in `normals` at cos(angle) of its speed and slips along it at
+// sin(angle): opening at least as fast as slipping needs a least value of cos 45 degrees. The
+// optimum is equally near one, two or three of the normals (the axis of the smallest cone holding
+// them all), so those candidates are all tried.
+std::pair<Eigen::Vector3d, double> widestOpening(const std::vector<Eigen::Vector3d>& normals);
 
 class TransitPlanner {
  public:
@@ -131,10 +152,19 @@ class TransitPlanner {
   std::optional<JointPath> backOff(const panda::Joints& from);
   // With backoff_separation: the straight tool line that far from `from` along the unit sum of the
   // arm's object contact normals (and straight up, where an object is near under the palm: the
-  // back-off's rise), where that direction is within 45 degrees of each of them and the
+  // back-off's rise), or with separation_widest along the contacts' widestOpening axis alone,
+  // where that direction is within 45 degrees of each of them and the
   // line touches no object it did not touch at the start (nor the table, an obstacle or itself);
   // nullopt otherwise, or without contacts.
   std::optional<JointPath> separate(const panda::Joints& from);
+  // A straight tool move out of contacts: unit direction and length (m).
+  struct Separation {
+    Eigen::Vector3d direction;
+    double length;
+  };
+  // separation_widest's moves for the arm in data_ (after collideRobot) and its distinct object
+  // contact normals (unit, towards the arm), best first (at most a few per length).
+  std::vector<Separation> openingMoves(const std::vector<Eigen::Vector3d>& contacts);
   // The xy direction away from the objects the arm at d's joints touches (zero when none).
   Eigen::Vector2d awayFromContacts();
   // The arm at q's near points (World::robotObjectsWithin) within backoff_clearance: those whose
