@@ -399,36 +399,39 @@ TEST(Transit, WidestOpeningIsTheAxisOfTheSmallestConeAroundTheNormals) {
   EXPECT_NEAR(widest.second, std::cos(42.5 * kPi / 180), 1e-12);
 }
 
-// With separation_widest the separation opens the fingers' contact on the cube's face along that
-// face's normal, level: the palm 5 mm over the cube's top touches nothing, and rising with the
-// first step (as the sum axis does, up as far as back) would slip the finger up the face as fast
-// as it opens it. The back-off that follows rises, touching nothing. Executed, the cube stays.
-TEST(Transit, WidestSeparationOpensTheTouchedFaceLevelBeforeRising) {
+// With separation_widest the separation opens the fingers' contact on the cube's face, and, where
+// the palm is within the clearance over the cube's top (5 mm, within the presets' 8 mm), that too:
+// the widest axis of the face's normal and straight up, 45 degrees up and back (the executor's box
+// may be taller than the model's). With a clearance of 4 mm the palm does not count, and the
+// separation is level, straight out of the face. Executed, neither moves the cube.
+TEST(Transit, WidestSeparationOpensTheTouchedFaceAndThePalmsClearance) {
   CubeBeforeTheHand cube_scene;
   auto& [scene, world, d] = cube_scene;
-  const TransitParams params = widestSeparation();
-  TransitPlanner transit(world, params, 1);
-  transit.setObstacles(world.initialState());
-  const double touch_x = firstTouchX(world, d.get(), transit, 0.0005);
-  ASSERT_GT(touch_x, 0.0);
-  const panda::Joints touching = testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2});
-  const JointPath path = transit.startOf(touching);
-  ASSERT_GE(path.size(), 3u);
-  const Eigen::Vector3d p0 = toolAt(world, d.get(), path[0]), p1 = toolAt(world, d.get(), path[1]),
-                        p2 = toolAt(world, d.get(), path.back());
-  EXPECT_NEAR(p1.x() - p0.x(), -params.backoff_separation, 2e-4);
-  EXPECT_NEAR(p1.y(), p0.y(), 2e-4);
-  EXPECT_NEAR(p1.z(), p0.z(), 2e-4);
-  EXPECT_TRUE(transit.isFree(path[1]));
-  EXPECT_GT(p2.z() - p1.z(), 0.001);  // then the back-off's rise
-  EXPECT_TRUE(transit.isClear(path.back()));
-  State start = world.initialState();
-  start.setRobot(touching);
-  SimulatedExecutor executor(scene, start, {}, {}, 1);
-  const ExecutionReport report = executor.follow(path);
-  EXPECT_TRUE(report.ok) << report.reason;
-  EXPECT_LE(report.robot_object_contacts, 1);
-  EXPECT_LT(report.max_displacement_m, 2e-4);
+  for (const double clearance : {0.008, 0.004}) {
+    SCOPED_TRACE(clearance);
+    TransitParams params = widestSeparation();
+    params.backoff_clearance = clearance;
+    TransitPlanner transit(world, params, 1);
+    transit.setObstacles(world.initialState());
+    const double touch_x = firstTouchX(world, d.get(), transit, 0.0005);
+    ASSERT_GT(touch_x, 0.0);
+    const panda::Joints touching = testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2});
+    const JointPath path = transit.startOf(touching);
+    ASSERT_GE(path.size(), 2u);
+    const Eigen::Vector3d move = toolAt(world, d.get(), path[1]) - toolAt(world, d.get(), path[0]);
+    const double up = clearance > 0.005 ? M_SQRT1_2 : 0.0, back = clearance > 0.005 ? M_SQRT1_2 : 1.0;
+    EXPECT_NEAR(move.x(), -back * params.backoff_separation, 2e-4);
+    EXPECT_NEAR(move.y(), 0.0, 2e-4);
+    EXPECT_NEAR(move.z(), up * params.backoff_separation, 2e-4);
+    EXPECT_TRUE(transit.isFree(path[1]));
+    State start = world.initialState();
+    start.setRobot(touching);
+    SimulatedExecutor executor(scene, start, {}, {}, 1);
+    const ExecutionReport report = executor.follow(path);
+    EXPECT_TRUE(report.ok) << report.reason;
+    EXPECT_LE(report.robot_object_contacts, 1);
+    EXPECT_LT(report.max_displacement_m, 2e-4);
+  }
 }
 
 // After a push the fingers often rest in a gap between boxes: here the leading finger touches the
@@ -477,12 +480,12 @@ TEST(Transit, WidestSeparationFitsTheGapBehindTheFingers) {
   ASSERT_GE(path.size(), 2u);  // the separation, then a back-off where one clears the arm
   const Eigen::Vector3d p0 = toolAt(world, d.get(), path[0]);
   const Eigen::Vector3d move = toolAt(world, d.get(), path[1]) - p0;
-  // Straight out of the face, level, a quarter of the separation's length: the longest that keeps
-  // within half the gap behind (a steeper 2 mm move that opened the face at a quarter of its speed
-  // dragged the cube 1 mm).
-  EXPECT_NEAR(move.x(), -params.backoff_separation / 4, 5e-5);
+  // Out of the face and up from the palm over the second cube (45 degrees), a quarter of the
+  // separation's length: the longest that keeps within half the gap behind (a steeper 2 mm move
+  // that opened the face at a quarter of its speed dragged the cube 1 mm).
+  EXPECT_NEAR(move.x(), -M_SQRT1_2 * params.backoff_separation / 4, 5e-5);
   EXPECT_NEAR(move.y(), 0.0, 5e-5);
-  EXPECT_NEAR(move.z(), 0.0, 5e-5);
+  EXPECT_NEAR(move.z(), M_SQRT1_2 * params.backoff_separation / 4, 5e-5);
   EXPECT_TRUE(transit.isFree(path[1]));
   EXPECT_GT(gapTo(world, d.get(), path[1]), 0.0004);
   // The sum's separation would have touched the second cube: its start does not separate.

@@ -198,7 +198,7 @@ std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
   if (params_.backoff_separation <= 0) return std::nullopt;
   // An object near under the palm counts as a contact on it: the executor's box may be that much
   // taller than the model's, and a level move would then slip the palm along its top.
-  const bool under = !params_.separation_widest && params_.backoff_clearance > 0 && nearObjects(from).under;
+  const bool under = params_.backoff_clearance > 0 && nearObjects(from).under;
   setArm(world_, data_.get(), from);
   world_.collideRobot(data_.get());
   std::vector<Eigen::Vector3d> normals;  // from the object towards the arm

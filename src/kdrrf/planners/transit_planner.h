@@ -44,14 +44,14 @@ struct TransitParams {
   // Which way the separation moves. false: the unit sum of the distinct contact normals, with
   // straight up where an object is within backoff_clearance under the palm, taken only where it is
   // within 45 degrees of each. true (ours): the direction that opens the least-opened of the arm's
-  // actual object contacts fastest (widestOpening; else the best of a 3-degree grid of the upper
+  // object contacts fastest (widestOpening; else the best of a 3-degree grid of the upper
   // hemisphere) that comes within half its gap of no untouched object (after a push the fingers
   // often rest in a gap between boxes): within 45 degrees of every contact, so that each opens at
   // least as fast as it slips, at backoff_separation, else at half or a quarter of it, where there
   // is one; else (fingers wedged between boxes) within 84 degrees, opening each at a tenth of the
-  // speed or more, at those lengths. An object near under
-  // the palm but not touching it is left to the back-off that follows, which moves only once
-  // nothing touches.
+  // speed or more, at those lengths. An object within backoff_clearance under the palm counts as a
+  // contact straight up, as for the sum (the executor's box may be taller than the model's: left
+  // to the back-off, a level separation slid the palm on it in the real suite).
   bool separation_widest = false;
   double leave_distance = 0.05;        // m, the longest line out of a static contact (leaveStaticContact)
   // The executed path (executedPath): lift by lift_height above the higher end, move across,
@@ -152,8 +152,8 @@ class TransitPlanner {
   std::optional<JointPath> backOff(const panda::Joints& from);
   // With backoff_separation: the straight tool line that far from `from` along the unit sum of the
   // arm's object contact normals (and straight up, where an object is near under the palm: the
-  // back-off's rise), or with separation_widest along the contacts' widestOpening axis alone,
-  // where that direction is within 45 degrees of each of them and the
+  // back-off's rise), or with separation_widest the first of openingMoves (those contacts too),
+  // where that direction is within 45 degrees of each of them (openingMoves: or 84) and the
   // line touches no object it did not touch at the start (nor the table, an obstacle or itself);
   // nullopt otherwise, or without contacts.
   std::optional<JointPath> separate(const panda::Joints& from);
