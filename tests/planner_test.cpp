@@ -278,10 +278,7 @@ TEST(Transit, BacksOffANearObjectWithAClearance) {
       n += std::abs(p.away[2]) < 0.7 ? 1 : 0;
     return n;
   };
-  const auto tool = [&](const panda::Joints& q) {
-    setArm(world, d.get(), q);
-    return tcpPose(world, d.get()).position;
-  };
+  const auto tool = [&](const panda::Joints& q) { return toolAt(world, d.get(), q); };
   cleared.setObstacles(world.initialState());
   plain.setObstacles(world.initialState());
   const double touch_x = firstTouchX(world, d.get(), plain, 0.0005);
@@ -333,10 +330,7 @@ TEST(Transit, SeparatesFromATouchedFaceBeforeBackingOff) {
   TransitPlanner plain(world, params, 1), separated(world, separating, 1);
   plain.setObstacles(world.initialState());
   separated.setObstacles(world.initialState());
-  const auto tool = [&](const panda::Joints& q) {
-    setArm(world, d.get(), q);
-    return tcpPose(world, d.get()).position;
-  };
+  const auto tool = [&](const panda::Joints& q) { return toolAt(world, d.get(), q); };
   const double touch_x = firstTouchX(world, d.get(), plain, 0.0005);
   ASSERT_GT(touch_x, 0.0);
   const panda::Joints touching = testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2});

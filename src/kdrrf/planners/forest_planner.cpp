@@ -69,8 +69,8 @@ ParamSet forestPlannerParams() {
                 "(within 45 degrees of each normal) before it backs off; ours, 0 = off");
   p.declareChoice("transit_separation_axis", "sum", {"sum", "widest"},
                   "which way transit_separation moves: the unit sum of the contact normals (and up where an "
-                  "object is near under the palm), or the axis that opens the least-opened actual contact "
-                  "fastest (ours)");
+                  "object is near under the palm), or the direction that opens the least-opened of those "
+                  "contacts fastest without closing on a near object, shorter where the gap asks (ours)");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
   p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
                   "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");

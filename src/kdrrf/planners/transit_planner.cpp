@@ -200,7 +200,7 @@ std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
   // taller than the model's, and a level move would then slip the palm along its top.
   const bool under = params_.backoff_clearance > 0 && nearObjects(from).under;
   setArm(world_, data_.get(), from);
-  world_.collideRobot(data_.get());
+  const std::vector<int> touched = world_.collideRobot(data_.get()).touched_objects;
   std::vector<Eigen::Vector3d> normals;  // from the object towards the arm
   if (under) normals.push_back(Eigen::Vector3d::UnitZ());
   // Each direction once: a face pair makes up to four contacts with one normal, and their sum
@@ -222,9 +222,7 @@ std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
       if (out.dot(n) < M_SQRT1_2 - 1e-3) return std::nullopt;  // it would slip along this one
     moves = {{out, params_.backoff_separation}};
   }
-  setArm(world_, data_.get(), from);
-  const TcpPose tcp = tcpPose(world_, data_.get());
-  const std::vector<int> touched = touchedObjects(from);
+  const TcpPose tcp = tcpPose(world_, data_.get());  // openingMoves left data_ at `from`
   for (const auto& [out, length] : moves) {
     const Eigen::Vector3d target = tcp.position + length * out;
     JointPath line{from};
@@ -257,7 +255,8 @@ std::vector<TransitPlanner::Separation> TransitPlanner::openingMoves(const std::
   std::vector<World::NearPoint> near;
   for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.backoff_separation + kSeparationMargin))
     if (std::find(touching_geoms.begin(), touching_geoms.end(), p.object_geom) == touching_geoms.end()) near.push_back(p);
-  // Candidates: the contacts' widest axis, then the upper hemisphere every 3 degrees.
+  // Candidates: the contacts' widest axis, then the upper hemisphere every 3 degrees; each with
+  // its least opening (the least dot product with a contact normal).
   std::vector<Eigen::Vector3d> candidates = {widestOpening(contacts).first};
   constexpr int kSteps = 120;  // 3 degrees
   for (int e = 0; e <= kSteps / 4; ++e) {
@@ -275,14 +274,19 @@ std::vector<TransitPlanner::Separation> TransitPlanner::openingMoves(const std::
   // separation still opens contacts a fraction of a millimetre deep); where the fingers are
   // wedged (contacts on opposite sides) none does, and a slower opening still lets go sooner than
   // the back-off, whose direction comes from the near points and may press into a contact.
+  std::vector<double> opening;
+  for (const Eigen::Vector3d& d : candidates) {
+    double least = 1.0;
+    for (const Eigen::Vector3d& n : contacts) least = std::min(least, d.dot(n));
+    opening.push_back(d.isZero() ? -1.0 : least);  // a zero axis (no contacts) opens nothing
+  }
   std::vector<Separation> moves;
   for (const auto& [lowest, below] : {std::pair{M_SQRT1_2 - 1e-3, 2.0}, std::pair{kMinOpening, M_SQRT1_2 - 1e-3}}) {
     for (const double length : {params_.backoff_separation, params_.backoff_separation / 2, params_.backoff_separation / 4}) {
       std::vector<std::pair<double, Eigen::Vector3d>> kept;
-      for (const Eigen::Vector3d& d : candidates) {
-        if (d.isZero()) continue;
-        double least = 1.0;
-        for (const Eigen::Vector3d& n : contacts) least = std::min(least, d.dot(n));
+      for (size_t c = 0; c < candidates.size(); ++c) {
+        const Eigen::Vector3d& d = candidates[c];
+        const double least = opening[c];
         if (least < lowest || least >= below) continue;
         const bool closes = std::any_of(near.begin(), near.end(), [&](const World::NearPoint& p) {
           return -length * d.dot(Eigen::Vector3d(p.away[0], p.away[1], p.away[2])) > p.gap / 2;
