@@ -11,6 +11,7 @@
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
 #include "kdrrf/execution/simulated_run.h"
+#include "kdrrf/model/box_projection.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/planners/root_sampler.h"
 #include "kdrrf/tasks/scene_generator.h"
@@ -497,6 +498,148 @@ TEST(Transit, WidestSeparationFitsTheGapBehindTheFingers) {
   const ExecutionReport report = executor.follow(path);
   EXPECT_TRUE(report.ok) << report.reason;
   EXPECT_LT(report.max_displacement_m, 2e-4);
+}
+
+// The palm's lowest point, its reach along +y and its centre's x, for the arm in d.
+struct PalmExtent {
+  double low, y_reach, x;
+};
+PalmExtent palmExtent(const World& world, const mjData* d) {
+  const int palm = mj_name2id(world.model(), mjOBJ_GEOM, "hand_palm");
+  const mjtNum up[3] = {0, 0, 1}, side[3] = {0, 1, 0};
+  const mjtNum* mat = d->geom_xmat + 9 * palm;
+  const mjtNum* half = world.model()->geom_size + 3 * palm;
+  return {d->geom_xpos[3 * palm + 2] - boxHalfExtentAlong(mat, half, up),
+          d->geom_xpos[3 * palm + 1] + boxHalfExtentAlong(mat, half, side), d->geom_xpos[3 * palm]};
+}
+
+// With contact_margin, a free start whose palm is just past a box's top edge in the model (0.5 mm
+// above its top, 2 mm beside it: a sideways separating axis, so not under the palm) counts the box
+// as under it and rises at 45 degrees as it moves away; without the margin it backs off level.
+// The executor's box is 2.5 mm nearer and 0.6 mm taller (the real suite's observation noise and
+// size spread), so the palm rests on its edge: the level back-off drags it, the rise does not.
+TEST(Transit, ContactMarginRisesFromABoxThePalmMayRestOn) {
+  const Pose2 hand{0.45, 0.0, kPi / 2};
+  // The palm's lowest point and how far it reaches towards +y, for the hand at `hand`.
+  double palm_low = 0, palm_y = 0, palm_x = 0;
+  {
+    const Scene empty = smallScene("sorting-goals", {cube("far", 0.65, 0.3)});
+    World world(empty);
+    MjDataPtr d = world.makeData();
+    ASSERT_GE(mj_name2id(world.model(), mjOBJ_GEOM, "hand_palm"), 0);
+    setArm(world, d.get(), testing::armAt(world, d.get(), hand));
+    const PalmExtent palm = palmExtent(world, d.get());
+    palm_low = palm.low;
+    palm_y = palm.y_reach;
+    palm_x = palm.x;
+  }
+  const auto box = [&](double gap, double height) {
+    ObjectSpec o = cube("edge", palm_x, palm_y + gap + 0.025);
+    o.size_z = height;
+    return o;
+  };
+  const Scene model = smallScene("sorting-goals", {box(0.002, palm_low - 0.0005), cube("far", 0.65, 0.3)});
+  Scene truth = model;
+  truth.objects[0] = box(-0.0005, palm_low - 0.0005 + 0.0006);
+  World world(model);
+  MjDataPtr d = world.makeData();
+  world.loadState(world.initialState(), d.get());
+  const panda::Joints from = testing::armAt(world, d.get(), hand);
+  // The model's palm: the box within the margin, its separating axis sideways.
+  setArm(world, d.get(), from);
+  const int palm = mj_name2id(world.model(), mjOBJ_GEOM, "hand_palm");
+  bool beside = false;
+  for (const World::NearPoint& p : world.robotObjectsWithin(d.get(), 0.003))
+    if (p.robot_geom == palm) beside = std::abs(p.away[2]) < 0.1 && p.away[1] < -0.9 && p.gap > 0.0015;
+  ASSERT_TRUE(beside);
+  std::vector<ExecutionReport> reports;
+  for (const double margin : {0.0, 0.003}) {
+    SCOPED_TRACE(margin);
+    TransitParams params = widestSeparation();
+    params.contact_margin = margin;
+    TransitPlanner transit(world, params, 1);
+    transit.setObstacles(world.initialState());
+    ASSERT_TRUE(transit.isFree(from));
+    const JointPath path = transit.startOf(from);
+    ASSERT_GE(path.size(), 2u);
+    const Eigen::Vector3d move = toolAt(world, d.get(), path[1]) - toolAt(world, d.get(), path[0]);
+    EXPECT_LT(move.y(), -0.0004) << "away from the box";
+    if (margin > 0)
+      EXPECT_NEAR(move.z(), std::hypot(move.x(), move.y()), 2e-4) << "45 degrees up";
+    else
+      EXPECT_NEAR(move.z(), 0.0, 2e-4) << "level";
+    State start(2);
+    start.setRobot(from);
+    start.setObject(0, {truth.objects[0].pose.x, truth.objects[0].pose.y, 0.0});
+    start.setObject(1, {0.65, 0.3, 0.0});
+    SimulatedExecutor executor(truth, start, {}, {}, 1);
+    reports.push_back(executor.follow(path));
+  }
+  EXPECT_GT(reports[0].robot_object_contacts, 0) << "the executor's palm rests on the box";
+  EXPECT_LT(reports[1].max_displacement_m, 2e-4);
+  EXPECT_GT(reports[0].max_displacement_m, 5 * reports[1].max_displacement_m);
+  std::printf("level back-off moved the box %.2f mm, the rise %.2f mm\n", 1000 * reports[0].max_displacement_m,
+              1000 * reports[1].max_displacement_m);
+}
+
+// With contact_margin, a start that the model sees clear, nothing beside the hand and the palm
+// 2.4 mm over a box's top (within the margin: the executor's box may be that much taller), first
+// lifts the palm off it; without the margin the path leaves from the start as it is. Where the
+// path is a straight joint-space line (no lift-move-descend: its IK failed, as it does at the
+// table's edge) the executor's box, 2.5 mm taller, is dragged by the palm; lifted first, it stays.
+TEST(Transit, ContactMarginLiftsThePalmOffABoxTopFirst) {
+  CubeBeforeTheHand cube_scene;
+  double palm_low = 0, touch_x = 0;
+  {
+    auto& [scene, world, d] = cube_scene;
+    TransitPlanner transit(world, {}, 1);
+    transit.setObstacles(world.initialState());
+    touch_x = firstTouchX(world, d.get(), transit, 0.0005);
+    ASSERT_GT(touch_x, 0.0);
+    setArm(world, d.get(), testing::armAt(world, d.get(), {touch_x, 0.0, kPi / 2}));
+    palm_low = palmExtent(world, d.get()).low;
+  }
+  // The front finger 10 mm from the cube's face, beyond the clearance; the palm over the cube.
+  ObjectSpec low = cube("a", 0.5, 0.0), tall = low;
+  low.size_z = palm_low - 0.0024;
+  tall.size_z = palm_low + 0.0001;
+  const Scene model = smallScene("sorting-goals", {low, cube("b", 0.65, 0.25)});
+  Scene truth = model;
+  truth.objects[0] = tall;
+  World world(model);
+  MjDataPtr d = world.makeData();
+  world.loadState(world.initialState(), d.get());
+  const panda::Joints from = testing::armAt(world, d.get(), {touch_x - 0.010, 0.0, kPi / 2});
+  const panda::Joints to = testing::armAt(world, d.get(), {0.40, -0.2, 1.0});
+  std::vector<ExecutionReport> reports;
+  for (const double margin : {0.0, 0.003}) {
+    SCOPED_TRACE(margin);
+    TransitParams params = widestSeparation();
+    params.contact_margin = margin;
+    params.lift_move_descend = false;
+    TransitPlanner transit(world, params, 1);
+    transit.setObstacles(world.initialState());
+    ASSERT_TRUE(transit.isClear(from));
+    const JointPath& start = transit.startOf(from);
+    if (margin == 0) {
+      EXPECT_EQ(start.size(), 1u);
+    } else {
+      ASSERT_GE(start.size(), 2u);
+      const Eigen::Vector3d move = toolAt(world, d.get(), start[1]) - toolAt(world, d.get(), start[0]);
+      EXPECT_NEAR(move.z(), params.backoff_separation, 2e-4) << "straight up";
+      EXPECT_NEAR(std::hypot(move.x(), move.y()), 0.0, 2e-4);
+    }
+    const auto path = transit.executedPath(from, to, {});
+    ASSERT_TRUE(path.has_value());
+    State start_state(2);
+    start_state.setRobot(from);
+    start_state.setObject(0, {0.5, 0.0, 0.0});
+    start_state.setObject(1, {0.65, 0.25, 0.0});
+    SimulatedExecutor executor(truth, start_state, {}, {}, 1);
+    reports.push_back(executor.follow(*path));
+  }
+  EXPECT_GT(reports[0].max_displacement_m, 0.002) << "the palm drags the executor's box";
+  EXPECT_LT(reports[1].max_displacement_m, 2e-4);
 }
 
 // ExistsPath's answer for a root is a witness checked at the planning resolution only (a free

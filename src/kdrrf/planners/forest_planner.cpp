@@ -71,6 +71,10 @@ ParamSet forestPlannerParams() {
                   "which way transit_separation moves: the unit sum of the contact normals (and up where an "
                   "object is near under the palm), or the direction that opens the least-opened of those "
                   "contacts fastest without closing on a near object, shorter where the gap asks (ours)");
+  p.declareReal("transit_contact_margin", 0.0, 0.0, 0.01,
+                "m, how far the executor's objects may be from the model's: a transit start this near an object "
+                "separates from it as from a contact (with transit_separation), and one this near below the palm "
+                "counts as under it; ours, 0 = off");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
   p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
                   "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");
@@ -155,6 +159,7 @@ TransitParams transitParams(const ParamSet& p) {
   t.backoff_clearance = p.real("transit_clearance");
   t.backoff_separation = p.real("transit_separation");
   t.separation_widest = p.choice("transit_separation_axis") == "widest";
+  t.contact_margin = p.real("transit_contact_margin");
   return t;
 }
 

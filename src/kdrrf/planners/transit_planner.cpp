@@ -13,6 +13,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 
+#include "kdrrf/model/box_projection.h"
 #include "kdrrf/world/kinematics.h"
 
 namespace ob = ompl::base;
@@ -166,11 +167,7 @@ bool TransitPlanner::segmentFree(const panda::Joints& a, const panda::Joints& b,
 // Cartesian line instead: a motion that may slide along the objects it touches but must not meet
 // the table, an obstacle or itself.
 std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
-  if (std::optional<JointPath> opened = separate(from)) {
-    // From out of the contacts, the back-off as usual (it keeps to the near objects' clearance).
-    if (std::optional<JointPath> backed = backOff(opened->back())) return joined(*opened, std::move(*backed));
-    if (isFree(opened->back())) return opened;
-  }
+  if (auto opened = separateThenBackOff(from)) return opened;
   if (auto backed = backOff(from)) return backed;
   setArm(world_, data_.get(), from);
   const TcpPose tcp = tcpPose(world_, data_.get());
@@ -189,6 +186,15 @@ std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
   return path;
 }
 
+std::optional<JointPath> TransitPlanner::separateThenBackOff(const panda::Joints& from) {
+  std::optional<JointPath> opened = separate(from);
+  if (!opened) return std::nullopt;
+  // From out of the contacts, the back-off as usual (it keeps to the near objects' clearance).
+  if (std::optional<JointPath> backed = backOff(opened->back())) return joined(*opened, std::move(*backed));
+  if (isFree(opened->back())) return opened;
+  return std::nullopt;
+}
+
 // A motion within 45 degrees of a contact's normal slips along it at most as fast as it opens it,
 // and a contact opened as fast as it slips lets go without dragging (test
 // Transition.ASlippingFingerDragsABoxUnderEitherConeUnlessItOpensAsFast; measured: the fingers'
@@ -205,11 +211,20 @@ std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
   if (under) normals.push_back(Eigen::Vector3d::UnitZ());
   // Each direction once: a face pair makes up to four contacts with one normal, and their sum
   // would outweigh a contact in another direction.
-  for (const Eigen::Vector3d& n : contactNormalsTowardsArm(&World::isObjectGeom)) {
+  const auto add = [&normals](const Eigen::Vector3d& n) {
     const bool seen = std::any_of(normals.begin(), normals.end(), [&n](const Eigen::Vector3d& m) { return m.dot(n) > 0.999; });
     if (!seen) normals.push_back(n);
+  };
+  for (const Eigen::Vector3d& n : contactNormalsTowardsArm(&World::isObjectGeom)) add(n);
+  bool contact = normals.size() > (under ? 1u : 0u);
+  if (params_.contact_margin > 0) {
+    // What the model sees this near may be touching in the executor, the palm's clearance too.
+    for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.contact_margin)) {
+      add(Eigen::Vector3d(p.away[0], p.away[1], p.away[2]));
+      contact = true;
+    }
   }
-  if (normals.size() == (under ? 1u : 0u)) return std::nullopt;  // no contact to open
+  if (!contact) return std::nullopt;  // no contact to open
   std::vector<Separation> moves;  // best first
   if (params_.separation_widest) {
     moves = openingMoves(normals);
@@ -338,9 +353,20 @@ TransitPlanner::NearObjects TransitPlanner::nearObjects(const panda::Joints& q) 
     // Within 45 degrees of horizontal: beside the arm; within 45 degrees of straight up: under it
     // (the palm over a pushed box's top).
     if (std::abs(p.away[2]) <= M_SQRT1_2) near.beside.push_back(p);
-    if (p.away[2] > M_SQRT1_2) near.under = true;
+    if (p.away[2] > M_SQRT1_2 || mayBeUnder(p)) near.under = true;
   }
   return near;
+}
+
+bool TransitPlanner::mayBeUnder(const World::NearPoint& p) const {
+  if (params_.contact_margin <= 0 || p.gap >= params_.contact_margin) return false;
+  const mjModel* m = world_.model();
+  if (m->geom_type[p.robot_geom] != mjGEOM_BOX || m->geom_type[p.object_geom] != mjGEOM_BOX) return false;
+  const mjtNum up[3] = {0, 0, 1};
+  const auto reach = [&](int g) { return boxHalfExtentAlong(data_->geom_xmat + 9 * g, m->geom_size + 3 * g, up); };
+  const double lowest = data_->geom_xpos[3 * p.robot_geom + 2] - reach(p.robot_geom);
+  const double top = data_->geom_xpos[3 * p.object_geom + 2] + reach(p.object_geom);
+  return lowest >= top;
 }
 
 Eigen::Vector2d TransitPlanner::awayFrom(const std::vector<World::NearPoint>& beside) const {
@@ -478,7 +504,12 @@ const JointPath& TransitPlanner::startOf(const panda::Joints& from) {
     // A free start near an object backs off too (backoff_clearance); it stays where it is when no
     // back-off clears it.
     std::optional<JointPath> backed;
-    if (params_.backoff_clearance > 0 && !isClear(from)) backed = backOff(from);
+    // Within contact_margin of an object, the executor's hand may be touching it: open it first.
+    if (params_.contact_margin > 0) {
+      setArm(world_, data_.get(), from);
+      if (!world_.robotObjectsWithin(data_.get(), params_.contact_margin).empty()) backed = separateThenBackOff(from);
+    }
+    if (!backed && params_.backoff_clearance > 0 && !isClear(from)) backed = backOff(from);
     cached_start_ = backed ? *backed : JointPath{from};
   } else {
     // The retreat draws from rng_ (IK restarts): once per start, so a cycle's later queries see

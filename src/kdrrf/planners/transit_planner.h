@@ -53,6 +53,15 @@ struct TransitParams {
   // contact straight up, as for the sum (the executor's box may be taller than the model's: left
   // to the back-off, a level separation slid the palm on it in the real suite).
   bool separation_widest = false;
+  // m, ours, 0 = off: how far the executor's objects may be from where the model has them
+  // (observation noise, boxes larger or taller than modelled). The start's separation opens every
+  // object within this distance of the arm as if it touched it (normal: the pair's separating
+  // axis), a free start included, and an object whose top is within it below a hand geom, within
+  // it sideways too, counts as under the palm (nearObjects). Without it the planner saw a free
+  // hand 1-3 mm from boxes its executor's hand was touching, or the palm just past a box's top
+  // edge, and backed off level: in the real suite most transits that moved an object more than
+  // 2 mm did so in their first 16 ms.
+  double contact_margin = 0;
   double leave_distance = 0.05;        // m, the longest line out of a static contact (leaveStaticContact)
   // The executed path (executedPath): lift by lift_height above the higher end, move across,
   // descend; a second try at twice the height clears the scene's obstacles.
@@ -150,12 +159,16 @@ class TransitPlanner {
   // nothing; else straight up, sliding along them. nullopt when neither is possible.
   std::optional<JointPath> retreat(const panda::Joints& from);
   std::optional<JointPath> backOff(const panda::Joints& from);
+  // separate(), then the back-off from where it ends (or the separation alone where that end is
+  // free but no back-off clears it); nullopt when no separation is possible.
+  std::optional<JointPath> separateThenBackOff(const panda::Joints& from);
   // With backoff_separation: the straight tool line that far from `from` along the unit sum of the
   // arm's object contact normals (and straight up, where an object is near under the palm: the
   // back-off's rise), or with separation_widest the first of openingMoves (those contacts too),
   // where that direction is within 45 degrees of each of them (openingMoves: or 84) and the
   // line touches no object it did not touch at the start (nor the table, an obstacle or itself);
-  // nullopt otherwise, or without contacts.
+  // nullopt otherwise, or without contacts. With contact_margin, the objects within it count as
+  // contacts too.
   std::optional<JointPath> separate(const panda::Joints& from);
   // A straight tool move out of contacts: unit direction and length (m).
   struct Separation {
@@ -169,7 +182,8 @@ class TransitPlanner {
   Eigen::Vector2d awayFromContacts();
   // The arm at q's near points (World::robotObjectsWithin) within backoff_clearance: those whose
   // directions are within 45 degrees of horizontal (beside it), and whether any is within 45
-  // degrees of straight up (under it: the palm over a pushed box's top).
+  // degrees of straight up (under it: the palm over a pushed box's top), or, with contact_margin,
+  // may be (mayBeUnder).
   struct NearObjects {
     std::vector<World::NearPoint> beside;
     bool under = false;
@@ -178,6 +192,11 @@ class TransitPlanner {
   // The xy direction away from near points beside the arm: their directions, each weighted by how
   // much nearer than the clearance it is (zero when none).
   Eigen::Vector2d awayFrom(const std::vector<World::NearPoint>& beside) const;
+  // Whether a near point's object may be under its robot geom in the executor: both boxes, the
+  // object within contact_margin, and the geom's lowest point no lower than the object's top
+  // (data_'s kinematics current). A palm just past a box's top edge has a sideways separating
+  // axis, yet the executor's box, shifted or larger by that much, lies under it.
+  bool mayBeUnder(const World::NearPoint& p) const;
   // The sum of the contact normals in data_ between the arm and geoms of `kind` (an object, a
   // static geom), each pointing from that geom towards the arm.
   Eigen::Vector3d normalsTowardsArm(bool (World::*kind)(int) const) const;
