@@ -195,6 +195,41 @@ TEST(Transit, NaturalPathLiftsMovesAcrossAndDescends) {
   EXPECT_TRUE(transit.plan(from, to).has_value());
 }
 
+// By the base the arm is folded, and a 2 cm step of the tool straight up turns its joints by more
+// than the jump that counts as another IK branch: without line_refinement the lift fails and the
+// transit falls back to RRT-Connect; halving such steps (up to 4 times) lifts, moves across and
+// descends, every segment free, within 15 % of the natural bound.
+TEST(Transit, LineRefinementLiftsByTheFoldedBase) {
+  const Scene scene = smallScene("sorting-goals", {cube("far", 0.65, 0.3)});
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  const panda::Joints from = testing::armAt(world, d.get(), {0.32, 0.0, 2.4});
+  const panda::Joints to = testing::armAt(world, d.get(), {0.6, -0.2, 0.5});
+  std::vector<double> lifts;
+  for (const int refinement : {0, 4}) {
+    SCOPED_TRACE(refinement);
+    TransitParams params;
+    params.line_refinement = refinement;
+    TransitPlanner transit(world, params, 1);
+    transit.setObstacles(world.initialState());
+    double lift = -1;
+    const auto path = transit.executedPath(from, to, {}, &lift);
+    ASSERT_TRUE(path.has_value());
+    lifts.push_back(lift);
+    if (refinement == 0) continue;
+    for (size_t k = 1; k < path->size(); ++k) EXPECT_TRUE(transit.segmentFree((*path)[k - 1], (*path)[k], 0.0005)) << k;
+    const auto tool = [&](const panda::Joints& q) {
+      setArm(world, d.get(), q);
+      return tcpPose(world, d.get()).position;
+    };
+    const double bound = (tool(to) - tool(from)).norm() + 2 * lift;
+    const double length = toolPathLength(world, d.get(), *path);
+    EXPECT_LE(length, 1.15 * bound) << "tool path " << length << " m against " << bound << " m";
+  }
+  EXPECT_EQ(lifts[0], 0.0) << "without refinement: not lift-move-descend";
+  EXPECT_EQ(lifts[1], TransitParams{}.lift_height);
+}
+
 // A cube at (0.5, 0) for the hand to approach along x, and one out of the way.
 struct CubeBeforeTheHand {
   Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("b", 0.65, 0.25)});

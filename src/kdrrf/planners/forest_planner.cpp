@@ -75,6 +75,9 @@ ParamSet forestPlannerParams() {
                 "m, how far the executor's objects may be from the model's: a transit start this near an object "
                 "separates from it as from a contact (with transit_separation), and one this near below the palm "
                 "counts as under it; ours, 0 = off");
+  p.declareInt("transit_line_refinement", 0, 0, 8,
+               "times a transit's straight tool line may halve a step whose IK jumps too far (by the base, "
+               "where the arm is folded, lifts and descents failed and fell back to RRT-Connect); ours, 0 = off");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
   p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
                   "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");
@@ -160,6 +163,7 @@ TransitParams transitParams(const ParamSet& p) {
   t.backoff_separation = p.real("transit_separation");
   t.separation_widest = p.choice("transit_separation_axis") == "widest";
   t.contact_margin = p.real("transit_contact_margin");
+  t.line_refinement = p.integer("transit_line_refinement");
   return t;
 }
 

@@ -636,15 +636,25 @@ bool TransitPlanner::appendToolLine(JointPath& path, const Pose2& target, double
   PlanarIkOptions ik;
   ik.random_restarts = 0;  // continuity: only the previous waypoint seeds the next
   const double dyaw = wrapAngle(target.yaw - start.yaw());
-  for (int k = 1; k <= steps; ++k) {
-    const double t = static_cast<double>(k) / steps;
-    const Pose2 p{start.position.x() + t * (target.x - start.position.x()),
-                  start.position.y() + t * (target.y - start.position.y()), start.yaw() + t * dyaw};
-    const double z = start.position.z() + t * (height - start.position.z());
+  // The waypoint at fraction t of the line, seeded by the last one; a jump past kMaxWaypointJump
+  // is taken for the other IK branch, unless halving the step (line_refinement times) brings it
+  // within: near the folded arm's singularity, by the base, a 2 cm step of the tool turned the
+  // joints by 0.30-0.52 rad, which a step of a few millimetres turns by less.
+  const std::function<bool(double, double, int)> reach = [&](double from_t, double to_t, int halvings) {
+    const Pose2 p{start.position.x() + to_t * (target.x - start.position.x()),
+                  start.position.y() + to_t * (target.y - start.position.y()), start.yaw() + to_t * dyaw};
+    const double z = start.position.z() + to_t * (height - start.position.z());
     const auto q = solvePlanarIk(world_, data_.get(), p, z, path.back(), rng_, ik);
-    if (!q || jointDistance(*q, path.back()) > kMaxWaypointJump) return false;
-    path.push_back(*q);
-  }
+    if (q && jointDistance(*q, path.back()) <= kMaxWaypointJump) {
+      path.push_back(*q);
+      return true;
+    }
+    if (halvings <= 0) return false;
+    const double mid = 0.5 * (from_t + to_t);
+    return reach(from_t, mid, halvings - 1) && reach(mid, to_t, halvings - 1);
+  };
+  for (int k = 1; k <= steps; ++k)
+    if (!reach(static_cast<double>(k - 1) / steps, static_cast<double>(k) / steps, params_.line_refinement)) return false;
   return true;
 }
 

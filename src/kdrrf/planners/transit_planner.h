@@ -68,6 +68,11 @@ struct TransitParams {
   bool lift_move_descend = true;
   double lift_height = 0.08;           // m, above the push height: clears the objects' tops
   double waypoint_spacing = 0.02;      // m of tool travel between the primitive's IK waypoints
+  // Ours, 0 = off: how many times a tool line's step may be halved where the IK's next waypoint
+  // jumps too far from the last (appendToolLine). Off, lifting or descending by the base, where
+  // the arm is folded, failed for a tenth of the sim suite's transits, which then took an
+  // RRT-Connect path of 7.6 times the tool's straight distance.
+  int line_refinement = 0;
   int executed_shortcut_attempts = 300;  // shortcuts of an RRT-Connect path that is executed
 };
 
@@ -206,8 +211,9 @@ class TransitPlanner {
   // The static geoms the arm at q touches (ascending), nullopt when it touches itself; the
   // contacts stay in data_.
   std::optional<std::vector<int>> touchedStaticGeoms(const panda::Joints& q);
-  // Free configurations from `from` along the tool's straight line to `target` at `height`,
-  // appended to `path` every waypoint_spacing; false when IK fails or jumps branch.
+  // Configurations along the tool's straight line from path.back() to `target` at `height`,
+  // appended to `path` in `steps` equal steps (finer where line_refinement halves one); false
+  // when IK fails or jumps branch.
   bool appendToolLine(JointPath& path, const Pose2& target, double height, int steps);
   std::optional<JointPath> liftMoveDescend(const panda::Joints& from, const panda::Joints& to, double lift);
   // RRT-Connect between two free configurations; with `dense`, shortcut `attempts` times and
