@@ -145,6 +145,12 @@ TEST_P(ExecutionStaysValid, AndOnTheManifold) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, ExecutionStaysValid, ::testing::Values(3, 11, 23));
 
+// The tool centre point of the arm at q.
+Eigen::Vector3d toolAt(const World& world, mjData* d, const panda::Joints& q) {
+  setArm(world, d, q);
+  return tcpPose(world, d).position;
+}
+
 // The tool centre point's path along a joint path, sampled densely (FK of the planner's model).
 double toolPathLength(const World& world, mjData* d, const JointPath& path, double* top = nullptr) {
   double length = 0;
@@ -218,11 +224,7 @@ TEST(Transit, LineRefinementLiftsByTheFoldedBase) {
     lifts.push_back(lift);
     if (refinement == 0) continue;
     for (size_t k = 1; k < path->size(); ++k) EXPECT_TRUE(transit.segmentFree((*path)[k - 1], (*path)[k], 0.0005)) << k;
-    const auto tool = [&](const panda::Joints& q) {
-      setArm(world, d.get(), q);
-      return tcpPose(world, d.get()).position;
-    };
-    const double bound = (tool(to) - tool(from)).norm() + 2 * lift;
+    const double bound = (toolAt(world, d.get(), to) - toolAt(world, d.get(), from)).norm() + 2 * lift;
     const double length = toolPathLength(world, d.get(), *path);
     EXPECT_LE(length, 1.15 * bound) << "tool path " << length << " m against " << bound << " m";
   }
@@ -252,12 +254,6 @@ TransitParams widestSeparation() {
   params.backoff_separation = 0.002;
   params.separation_widest = true;
   return params;
-}
-
-// The tool centre point of the arm at q.
-Eigen::Vector3d toolAt(const World& world, mjData* d, const panda::Joints& q) {
-  setArm(world, d, q);
-  return tcpPose(world, d).position;
 }
 
 // After a push the fingers touch the cube. The transit first backs off horizontally, away from it,
