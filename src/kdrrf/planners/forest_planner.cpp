@@ -64,18 +64,18 @@ ParamSet forestPlannerParams() {
                 "m, how clear of objects beside the arm a transit starts (it backs off, up to 3 cm, until none is "
                 "this near; rising at 45 degrees where one is this near under the palm) and ends (a root nearer "
                 "one is rejected); ours, 0 = only free as the paper's Q^R_free");
-  p.declareReal("transit_separation", 0.0, 0.0, 0.01,
+  p.declareReal("transit_separation", 0.002, 0.0, 0.01,
                 "m, how far a transit that starts touching objects first moves straight out of every contact "
                 "(within 45 degrees of each normal) before it backs off; ours, 0 = off");
-  p.declareChoice("transit_separation_axis", "sum", {"sum", "widest"},
+  p.declareChoice("transit_separation_axis", "widest", {"sum", "widest"},
                   "which way transit_separation moves: the unit sum of the contact normals (and up where an "
                   "object is near under the palm), or the direction that opens the least-opened of those "
                   "contacts fastest without closing on a near object, shorter where the gap asks (ours)");
-  p.declareReal("transit_contact_margin", 0.0, 0.0, 0.01,
+  p.declareReal("transit_contact_margin", 0.008, 0.0, 0.01,
                 "m, how far the executor's objects may be from the model's: a transit start this near an object "
                 "separates from it as from a contact (with transit_separation), and one this near below the palm "
                 "counts as under it; ours, 0 = off");
-  p.declareInt("transit_line_refinement", 0, 0, 8,
+  p.declareInt("transit_line_refinement", 4, 0, 8,
                "times a transit's straight tool line may halve a step whose IK jumps too far (by the base, "
                "where the arm is folded, lifts and descents failed and fell back to RRT-Connect); ours, 0 = off");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
