@@ -222,6 +222,45 @@ TEST(Transition, ThePenetrationBoundRefusesASqueeze) {
   EXPECT_GT(deeper.max_object_penetration, start_depth);
 }
 
+// With joint_limit_margin a push may not bring a joint within the margin of its limit, as the
+// full executor's servo stops short of it; a start already within the margin may turn that joint
+// away, not on. Joint 7 is turned (pure yaw twists) to within 0.35 rad of its upper limit, then a
+// short turn ends inside a margin that the start is outside of.
+TEST(Transition, JointLimitMarginRefusesAPushTowardsTheLimit) {
+  World world(Scene{});
+  MjDataPtr d = world.makeData();
+  const TransitionFunction plain(world);
+  const double kTurn = 0.096;  // s, 12 steps
+  State q = stateWithArmAt(world, d.get(), {0.45, 0.1, 0.3});
+  const auto gap = [](const State& s) { return panda::kJointUpper[6] - s.robot()[6]; };
+  // Which way of yaw turns joint 7 towards its upper limit.
+  const TransitionResult probe = plain(d.get(), q, {0, 0, 1.0}, kTurn);
+  ASSERT_TRUE(probe.ok()) << probe.reason;
+  const double towards = gap(probe.state) < gap(q) ? 1.0 : -1.0;
+  for (int k = 0; k < 80 && gap(q) > 0.35; ++k) {
+    const TransitionResult r = plain(d.get(), q, {0, 0, towards}, kTurn);
+    ASSERT_TRUE(r.ok()) << "turn " << k << ": " << r.reason;
+    q = r.state;
+  }
+  ASSERT_LE(gap(q), 0.35);
+  ASSERT_GT(gap(q), 0.15);
+  const TransitionResult turned = plain(d.get(), q, {0, 0, towards}, kTurn);
+  ASSERT_TRUE(turned.ok()) << turned.reason;
+  ASSERT_LT(gap(turned.state), gap(q) - 0.03);
+
+  TransitionParams margined;
+  margined.joint_limit_margin = 0.5 * (gap(q) + gap(turned.state));
+  const TransitionFunction gamma(world, margined);
+  const TransitionResult refused = gamma(d.get(), q, {0, 0, towards}, kTurn);
+  EXPECT_EQ(refused.status, TransitionStatus::Invalid);
+  EXPECT_EQ(refused.validity, Validity::JointLimit) << refused.reason;
+  EXPECT_LT(refused.steps, gamma.stepsFor(kTurn));
+  // The other way is free, and from inside the margin turning away is too, turning on is not.
+  EXPECT_TRUE(gamma(d.get(), q, {0, 0, -towards}, kTurn).ok());
+  EXPECT_TRUE(gamma(d.get(), turned.state, {0, 0, -towards}, kTurn).ok());
+  EXPECT_EQ(gamma(d.get(), turned.state, {0, 0, towards}, kTurn).validity, Validity::JointLimit);
+}
+
 TEST(Transition, SameInputsGiveBitIdenticalOutputs) {
   Scene s;
   s.objects = {cube("a", 0.55, 0.0), cube("b", 0.6, 0.06, 0.4)};

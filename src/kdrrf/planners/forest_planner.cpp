@@ -37,6 +37,9 @@ ParamSet forestPlannerParams() {
   p.declareReal("max_linear_speed", 0.2, 1e-3, 1.0, "m/s, bound on |vx| and |vy|");
   p.declareReal("max_angular_speed", 1.0, 1e-3, 10.0, "rad/s, bound on |omega|");
   p.declareReal("min_manipulability", 0.01, 0.0, 1.0, "Jacobian projection fails below sqrt(det(J J^T))");
+  p.declareReal("joint_limit_margin", 0.0, 0.0, 0.2,
+                "rad, a push that brings a joint this near its limit is outside Q_valid (a start nearer may move "
+                "that joint away); the full executor's servo stops 0.02 rad short of each limit; ours, 0 = off");
   p.declareChoice("root_selection", "task", {"uniform", "task"},
                   "which object a root is sampled near: uniform P(i) = 1/N or task-oriented (Sec. IV-A)");
   p.declareChoice("stretch", "exp", {"exp", "power"}, "f of task-oriented selection: e^x or x^k");
@@ -183,6 +186,7 @@ TransitionParams transitionParams(const ForestSettings& s, const ParamSet& p) {
   t.max_angular_speed = s.max_angular_speed;
   t.min_manipulability = p.real("min_manipulability");
   t.max_penetration = p.real("max_penetration");
+  t.joint_limit_margin = p.real("joint_limit_margin");
   return t;
 }
 }  // namespace

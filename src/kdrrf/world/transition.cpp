@@ -150,6 +150,23 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
   };
 
   double squeeze_bound = 0;  // set at the first step when max_penetration is
+  // With joint_limit_margin, each joint's range this rollout keeps to: the margin inside the limits,
+  // widened to the start where the start is nearer a limit already.
+  JointVector joint_low, joint_high;
+  if (params_.joint_limit_margin > 0) {
+    const JointVector q0 = toVector(readArm(world_, d));
+    for (int j = 0; j < panda::kDof; ++j) {
+      joint_low[j] = std::min(panda::kJointLower[j] + params_.joint_limit_margin, q0[j]);
+      joint_high[j] = std::max(panda::kJointUpper[j] - params_.joint_limit_margin, q0[j]);
+    }
+  }
+  const auto outsideMargin = [&] {
+    if (params_.joint_limit_margin <= 0) return false;
+    const JointVector q = toVector(readArm(world_, d));
+    for (int j = 0; j < panda::kDof; ++j)
+      if (q[j] < joint_low[j] || q[j] > joint_high[j]) return true;
+    return false;
+  };
   mju_zero(d->qacc_warmstart, m->nv);
   // The warnings read below are this rollout's own.
   std::memset(d->warning, 0, sizeof(d->warning));
@@ -186,6 +203,7 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     ContactSummary contacts = world_.summarizeStep(d);
     for (int i : contacts.touched_objects) result.touched_objects.push_back(i);
     noteObjectContacts(contacts, squeeze_bound, result);
+    if (contacts.validity == Validity::Valid && outsideMargin()) contacts.validity = Validity::JointLimit;
     if (contacts.validity != Validity::Valid) {
       result.validity = contacts.validity;
       mujocoCall(d, "mj_kinematics", [&] { mj_kinematics(m, d); });

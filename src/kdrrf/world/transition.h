@@ -37,6 +37,13 @@ struct TransitionParams {
   // in packed sorting scenes, and every expansion then failed for the rest of the budget) may be
   // left, but not squeezed further. 0: off (the papers' Q_valid).
   double max_penetration = 0;                // m
+  // Ours, 0 = off: a step that brings a joint within this of its limit is outside Q_valid
+  // (Validity::JointLimit); a start already that near may move that joint away, not nearer. A
+  // robot's controller keeps its references short of the hardware limits (the full executor's
+  // servo by 20 mrad, FullExecutor::kReferenceLimitMargin): a push planned to the very limit
+  // stalls that joint there while the others go on, and the tilted tool met the table (the final
+  // tables of build 6b10f67daa: 5 runs of the full executor ended so, joint 6 held at 3.733 rad).
+  double joint_limit_margin = 0;             // rad
 };
 
 enum class TransitionStatus {
