@@ -673,6 +673,61 @@ TEST(Transit, ContactMarginLiftsThePalmOffABoxTopFirst) {
   EXPECT_LT(reports[1].max_displacement_m, 2e-4);
 }
 
+// The arm as a push left it when the full executor's servo held joint 6 short of its limit while the
+// other joints went on (sim sorting with goals, seed 18, build 6b10f67): the tool 6.3 mm up, tilted
+// 0.068 rad, the palm in the box it pushed. The seeded IK cannot put the tool upright above that
+// point within the limits, so neither the back-off nor the straight lift starts from there, and
+// without upright_recovery every transit (every root of every later cycle) fails. With it, one
+// joint-space line to the upright tool, higher and nearer the base, free at its end and well
+// inside every limit, touching nothing but that box on the way.
+TEST(Transit, UprightRecoveryLeavesAHandTiltedAtAJointLimit) {
+  ObjectSpec pushed = cube("obj0", 0.41975409559149524, 0.04548316855442012, 0.8738349594350936);
+  pushed.size_x = 0.05014090768182007, pushed.size_y = 0.04890169230523729, pushed.size_z = 0.04942600737806234;
+  const Scene scene = smallScene("sorting-goals", {pushed});
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  const panda::Joints tilted = {0.5845560194234917,  0.8663431383067459, -0.5925674045894213, -1.8432812251737158,
+                                -2.3869842221620696, 3.7448580642002627, -1.0031069348885138};
+  State start = world.initialState();
+  start.setRobot(tilted);
+  world.loadState(start, d.get());
+  ASSERT_EQ(world.collideRobot(d.get()).touched_objects, std::vector<int>{0});
+  TransitionFunction gamma(world);
+  ASSERT_NE(gamma.manifoldError(d.get(), start), "") << "the tool is off the manifold";
+  const Eigen::Vector3d before = toolAt(world, d.get(), tilted);
+  for (const bool recovery : {false, true}) {
+    SCOPED_TRACE(recovery);
+    TransitParams params = widestSeparation();
+    params.contact_margin = 0.008;
+    params.line_refinement = 4;
+    params.upright_recovery = recovery;
+    TransitPlanner transit(world, params, 1);
+    transit.setObstacles(start);
+    ASSERT_FALSE(transit.isFree(tilted));
+    const JointPath path = transit.startOf(tilted);
+    if (!recovery) {
+      EXPECT_TRUE(path.empty());
+      continue;
+    }
+    ASSERT_EQ(path.size(), 2u);
+    const panda::Joints& end = path.back();
+    EXPECT_TRUE(transit.isFree(end));
+    for (int j = 0; j < panda::kDof; ++j) {
+      EXPECT_GE(end[j], panda::kJointLower[j] + 0.05 - 1e-9) << "joint " << j + 1;
+      EXPECT_LE(end[j], panda::kJointUpper[j] - 0.05 + 1e-9) << "joint " << j + 1;
+    }
+    // Upright: on the manifold's orientation, a little higher, drawn in towards the base.
+    const Eigen::Vector3d after = toolAt(world, d.get(), end);
+    EXPECT_GT(after.z(), before.z() + 0.005);
+    EXPECT_LT(std::hypot(after.x(), after.y()), std::hypot(before.x(), before.y()) + 1e-3);
+    setArm(world, d.get(), end);
+    EXPECT_LT(tcpPose(world, d.get()).tilt(), 0.01);
+    // From there a transit goes on as usual: to a root across the table.
+    const panda::Joints root = testing::armAt(world, d.get(), {0.6, -0.2, 0.0});
+    EXPECT_TRUE(transit.plan(tilted, root).has_value());
+  }
+}
+
 // ExistsPath's answer for a root is a witness checked at the planning resolution only (a free
 // straight line costs about length / check_resolution checks, not four times that); the chosen
 // tree's refine() makes it fit to execute: free when re-checked ten times finer than it was built.

@@ -18,6 +18,13 @@ inline constexpr Joints kJointUpper = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 
 inline constexpr Joints kJointVelocityLimit = {2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
 inline constexpr Joints kJointAccelerationLimit = {15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};  // rad/s^2
 
+// Whether every joint of q is within its limits, the limits themselves included.
+inline bool withinLimits(const Joints& q) {
+  for (int j = 0; j < kDof; ++j)
+    if (q[j] < kJointLower[j] || q[j] > kJointUpper[j]) return false;
+  return true;
+}
+
 // Modified DH (Craig) parameters a_{i-1}, d_i, alpha_{i-1} for joints 1..7, then the flange.
 struct DhRow {
   double a;

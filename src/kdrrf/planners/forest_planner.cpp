@@ -37,9 +37,10 @@ ParamSet forestPlannerParams() {
   p.declareReal("max_linear_speed", 0.2, 1e-3, 1.0, "m/s, bound on |vx| and |vy|");
   p.declareReal("max_angular_speed", 1.0, 1e-3, 10.0, "rad/s, bound on |omega|");
   p.declareReal("min_manipulability", 0.01, 0.0, 1.0, "Jacobian projection fails below sqrt(det(J J^T))");
-  p.declareReal("joint_limit_margin", 0.0, 0.0, 0.2,
+  p.declareReal("joint_limit_margin", 0.05, 0.0, 0.2,
                 "rad, a push that brings a joint this near its limit is outside Q_valid (a start nearer may move "
-                "that joint away); the full executor's servo stops 0.02 rad short of each limit; ours, 0 = off");
+                "that joint away); the full executor's servo stops 0.02 rad short of each limit, and a push "
+                "carried to the limit tilted the hand into the table; ours, 0 = off");
   p.declareChoice("root_selection", "task", {"uniform", "task"},
                   "which object a root is sampled near: uniform P(i) = 1/N or task-oriented (Sec. IV-A)");
   p.declareChoice("stretch", "exp", {"exp", "power"}, "f of task-oriented selection: e^x or x^k");
@@ -81,6 +82,10 @@ ParamSet forestPlannerParams() {
   p.declareInt("transit_line_refinement", 4, 0, 8,
                "times a transit's straight tool line may halve a step whose IK jumps too far (by the base, "
                "where the arm is folded, lifts and descents failed and fell back to RRT-Connect); ours, 0 = off");
+  p.declareBool("transit_upright_recovery", true,
+                "where a transit start touching objects can neither back off nor lift straight up (a hand left "
+                "tilted by a push stopped at a joint limit), one joint-space line to the tool upright, 1-8 cm "
+                "higher and up to 6 cm nearer the base, touching nothing new; ours, false = off");
   p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
   p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
                   "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");
@@ -167,6 +172,7 @@ TransitParams transitParams(const ParamSet& p) {
   t.separation_widest = p.choice("transit_separation_axis") == "widest";
   t.contact_margin = p.real("transit_contact_margin");
   t.line_refinement = p.integer("transit_line_refinement");
+  t.upright_recovery = p.boolean("transit_upright_recovery");
   return t;
 }
 

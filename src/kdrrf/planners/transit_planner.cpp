@@ -33,6 +33,11 @@ class SeededJointSampler : public ob::RealVectorStateSampler {
 
 // rad: a larger step between consecutive IK waypoints means the solver jumped to another branch.
 constexpr double kMaxWaypointJump = 0.3;
+// upright_recovery (uprightNearby): the longest joint-space line it takes (rad), and how far inside
+// every limit its end keeps the arm (rad): farther than the full executor's servo, which holds its
+// reference 0.02 rad inside them (FullExecutor), so that the servo can follow the line to its end.
+constexpr double kRecoveryJump = 0.5;
+constexpr double kRecoveryLimitMargin = 0.05;
 // The separation's widest directions: how much farther than its length a near object is heeded
 // (m), and how many directions are tried before it gives up.
 constexpr double kSeparationMargin = 0.001;
@@ -173,17 +178,58 @@ std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
   const TcpPose tcp = tcpPose(world_, data_.get());
   JointPath path{from};
   const int steps = std::max(1, static_cast<int>(std::ceil(params_.retreat_height / params_.backoff_step)));
-  if (!appendToolLine(path, {tcp.position.x(), tcp.position.y(), tcp.yaw()},
-                      tcp.position.z() + params_.retreat_height, steps))
-    return std::nullopt;
-  if (!isFree(path.back())) return std::nullopt;
-  // Touching objects is allowed on the way up; the table, obstacles and the arm itself are not.
-  for (size_t k = 1; k < path.size(); ++k) {
-    const bool valid = holdsAlong(path[k - 1], path[k], params_.final_check_resolution,
-                                  [this](const panda::Joints& q) { return free_.isValidTouchingObjects(q); });
-    if (!valid) return std::nullopt;
+  const auto up = [&]() -> std::optional<JointPath> {
+    if (!appendToolLine(path, {tcp.position.x(), tcp.position.y(), tcp.yaw()},
+                        tcp.position.z() + params_.retreat_height, steps))
+      return std::nullopt;
+    if (!isFree(path.back())) return std::nullopt;
+    // Touching objects is allowed on the way up; the table, obstacles and the arm itself are not.
+    for (size_t k = 1; k < path.size(); ++k) {
+      const bool valid = holdsAlong(path[k - 1], path[k], params_.final_check_resolution,
+                                    [this](const panda::Joints& q) { return free_.isValidTouchingObjects(q); });
+      if (!valid) return std::nullopt;
+    }
+    return path;
+  };
+  if (std::optional<JointPath> lifted = up()) return lifted;
+  if (params_.upright_recovery) return uprightNearby(from);
+  return std::nullopt;
+}
+
+// Measured (the full executor, sim sorting with goals, seed 18, build 6b10f67): a push stopped with
+// joint 6 at 3.745 rad (its limit 3.7525, the executor's servo holding it 0.02 short) and the other
+// joints gone on, so the tool stood 6.3 mm up, tilted 0.068 rad, its palm in a box. Above that
+// point the upright tool needs joint 6 past its limit: the seeded IK failed at every height and at
+// yaws up to 0.4 rad off, and its random restarts found only the other branches, 3.6-6.9 rad away.
+// Drawn 3-6 cm in towards the base (a shorter reach bends the wrist less), it was 0.18-0.30 rad
+// away, free, and the line to it touched only the box the palm was in.
+std::optional<JointPath> TransitPlanner::uprightNearby(const panda::Joints& from) {
+  const std::vector<int> touched = touchedObjects(from);
+  setArm(world_, data_.get(), from);
+  const TcpPose tcp = tcpPose(world_, data_.get());
+  const Pose2& base = world_.scene().robot.base;
+  Eigen::Vector2d in(base.x - tcp.position.x(), base.y - tcp.position.y());
+  if (in.norm() < 1e-6) return std::nullopt;
+  in.normalize();
+  PlanarIkOptions ik;
+  ik.random_restarts = 0;  // a nearby configuration, on the start's branch
+  ik.limit_margin = kRecoveryLimitMargin;
+  const auto allowed = [&](const panda::Joints& q) {
+    if (free_.isFree(q)) return true;
+    if (!free_.isValidTouchingObjects(q)) return false;
+    const std::vector<int> now = touchedObjects(q);
+    return std::includes(touched.begin(), touched.end(), now.begin(), now.end());
+  };
+  // The least horizontal motion first (it is what drags a touched box), then the least lift.
+  for (const double draw : {0.0, 0.01, 0.02, 0.03, 0.04, 0.06}) {
+    for (const double lift : {0.01, 0.02, 0.04, 0.08}) {
+      const Pose2 target{tcp.position.x() + draw * in.x(), tcp.position.y() + draw * in.y(), tcp.yaw()};
+      const std::optional<panda::Joints> q = solvePlanarIk(world_, data_.get(), target, tcp.position.z() + lift, from, rng_, ik);
+      if (!q || jointDistance(*q, from) > kRecoveryJump || !isFree(*q)) continue;
+      if (holdsAlong(from, *q, params_.final_check_resolution, allowed)) return JointPath{from, *q};
+    }
   }
-  return path;
+  return std::nullopt;
 }
 
 std::optional<JointPath> TransitPlanner::separateThenBackOff(const panda::Joints& from) {
@@ -472,8 +518,7 @@ std::optional<JointPath> TransitPlanner::leaveStaticContact(const panda::Joints&
   // On the way the arm may keep touching what it touched at the start, and objects; not itself,
   // and no other static geom.
   const auto allowed = [&](const panda::Joints& q) {
-    for (int j = 0; j < panda::kDof; ++j)
-      if (q[j] < panda::kJointLower[j] || q[j] > panda::kJointUpper[j]) return false;
+    if (!panda::withinLimits(q)) return false;
     const std::optional<std::vector<int>> now = touchedStaticGeoms(q);
     return now && std::includes(start->begin(), start->end(), now->begin(), now->end());
   };

@@ -63,6 +63,11 @@ struct TransitParams {
   // 2 mm did so in their first 16 ms.
   double contact_margin = 0;
   double leave_distance = 0.05;        // m, the longest line out of a static contact (leaveStaticContact)
+  // Ours, false = off: where a start that is not free has neither a back-off nor a straight-up
+  // retreat, one joint-space line to the tool upright, a little higher and drawn in towards the
+  // base (uprightNearby). A push the executor stopped at a joint limit leaves the hand tilted, and
+  // then every transit from there failed, and with it every root of every later cycle.
+  bool upright_recovery = false;
   // The executed path (executedPath): lift by lift_height above the higher end, move across,
   // descend; a second try at twice the height clears the scene's obstacles.
   bool lift_move_descend = true;
@@ -164,6 +169,12 @@ class TransitPlanner {
   // nothing; else straight up, sliding along them. nullopt when neither is possible.
   std::optional<JointPath> retreat(const panda::Joints& from);
   std::optional<JointPath> backOff(const panda::Joints& from);
+  // upright_recovery's line: {from, q} to the first configuration q (IK seeded at from, within
+  // kRecoveryLimitMargin of every limit) whose tool points down above a point up to 6 cm nearer the
+  // base, 1-8 cm higher, that is free, within kRecoveryJump of from, and whose line from `from`
+  // touches no object the arm did not touch at the start (nor the table, an obstacle or itself);
+  // nullopt when none is.
+  std::optional<JointPath> uprightNearby(const panda::Joints& from);
   // separate(), then the back-off from where it ends (or the separation alone where that end is
   // free but no back-off clears it); nullopt when no separation is possible.
   std::optional<JointPath> separateThenBackOff(const panda::Joints& from);

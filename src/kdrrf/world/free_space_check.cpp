@@ -28,12 +28,6 @@ bool bodiesMayCollide(const mjModel* m, int a, int b) {
   return true;
 }
 
-bool withinLimits(const panda::Joints& q) {
-  for (int j = 0; j < panda::kDof; ++j)
-    if (q[j] < panda::kJointLower[j] || q[j] > panda::kJointUpper[j]) return false;
-  return true;
-}
-
 using Vec3 = std::array<double, 3>;
 
 double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -190,7 +184,7 @@ ContactSummary FreeSpaceCheck::fullCheck(const panda::Joints& q) {
 
 bool FreeSpaceCheck::isFree(const panda::Joints& q) {
   ++checks_;
-  if (!withinLimits(q)) return false;
+  if (!panda::withinLimits(q)) return false;
   bool object_only = false;
   if (!volumesMeet(q, object_only)) return true;
   const ContactSummary s = fullCheck(q);
@@ -199,7 +193,7 @@ bool FreeSpaceCheck::isFree(const panda::Joints& q) {
 
 bool FreeSpaceCheck::isValidTouchingObjects(const panda::Joints& q) {
   ++checks_;
-  if (!withinLimits(q)) return false;
+  if (!panda::withinLimits(q)) return false;
   bool object_only = false;
   if (!volumesMeet(q, object_only) || object_only) return true;
   return fullCheck(q).validity == Validity::Valid;
