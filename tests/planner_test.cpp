@@ -849,6 +849,30 @@ std::vector<State> firstForestRoots(const World& world, const Task& task, const 
   return roots;
 }
 
+// no_transit_progress lowers p for the tree that needs no transit only: over a whole run, every
+// cycle that ended on progress behind a transit made more than p, every one from where the hand was
+// more than its share of p, and some of those less than p (the lower bar was what ended them).
+TEST(Planner, NoTransitProgressLowersTheBarForTheCurrentStatesTreeOnly) {
+  const Scene scene = sortingScene();
+  const double p = 0.002;  // small, so that many cycles end on progress in this small scene
+  for (const double share : {1.0, 0.2}) {
+    SCOPED_TRACE(share);
+    const PlannedRun run =
+        runOn(scene, "kdrrf", 3, 120, {fmt::format("progress={}", p), fmt::format("no_transit_progress={}", share)});
+    ASSERT_TRUE(run.result.success) << run.result.message;
+    int below_p = 0, progress_cycles = 0;
+    for (const CycleRecord& c : run.result.cycles) {
+      if (c.reason != "progress") continue;
+      ++progress_cycles;
+      const double made = c.stats.heuristic_start - c.heuristic_predicted;
+      EXPECT_GT(made, c.transit ? p : share * p) << "cycle " << c.cycle;
+      below_p += !c.transit && made <= p;
+    }
+    EXPECT_GT(progress_cycles, 0);
+    if (share < 1) EXPECT_GT(below_p, 0);
+  }
+}
+
 // root_joint_margin keeps every sampled root's arm that far inside each joint limit; the default
 // (the IK solver's 1 mrad) lets roots come closer, which is what the option is for.
 TEST(Planner, RootJointMarginKeepsRootsInsideTheLimits) {

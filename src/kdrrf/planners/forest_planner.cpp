@@ -28,6 +28,10 @@ ParamSet forestPlannerParams() {
   p.declareChoice("horizon", "dynamic", {"dynamic", "goal"},
                   "dynamic: stop at progress p or S_max nodes (dhRRT/kdRRF); goal: grow until the goal (kdRRT)");
   p.declareReal("progress", 0.05, 0.0, 1e6, "p: heuristic decrease that ends a cycle");
+  p.declareReal("no_transit_progress", 1.0, 0.01, 1.0,
+                "share of p that ends a cycle at a node of the tree that needs no transit (the current state's), "
+                "so that a push from where the hand is wins over a transit's for a little less progress; ours, "
+                "1 = the paper's single p");
   p.declareInt("max_forest_size", 200, 2, 10000000, "S_max: forest size that ends a cycle (dynamic horizon)");
   p.declareBool("replan", true, "observe and replan after executing (false: open loop)");
   p.declareInt("controls", 5, 1, 1000, "C: controls sampled per expansion");
@@ -113,6 +117,7 @@ ForestSettings ForestSettings::from(const ParamSet& p) {
   s.goal_horizon = p.choice("horizon") == "goal";
   s.replan = p.boolean("replan");
   s.progress = p.real("progress");
+  s.no_transit_progress = p.real("no_transit_progress");
   s.max_forest_size = p.integer("max_forest_size");
   s.controls = p.integer("controls");
   s.steered_controls = std::min(p.integer("steered_controls"), s.controls);
@@ -553,7 +558,9 @@ std::optional<MotionSegment> ForestPlanner::evaluateProgress(int node) {
   if (task_.goal(n.state, n.tcp)) {
     chosen = node, reason = SegmentReason::Goal;
   } else if (!settings_.goal_horizon) {
-    if (current_h_ - n.heuristic > settings_.progress)
+    const double p = forest_.transit(n.tree).size() < 2 ? settings_.no_transit_progress * settings_.progress
+                                                       : settings_.progress;
+    if (current_h_ - n.heuristic > p)
       chosen = node, reason = SegmentReason::Progress;
     else if (forest_.size() >= settings_.max_forest_size)
       chosen = settings_.forest_limit_best_node ? forest_.bestNode() : forest_.bestLeaf(),

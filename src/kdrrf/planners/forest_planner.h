@@ -35,6 +35,10 @@ struct ForestSettings {
   bool goal_horizon = false;  // horizon "goal" (kdRRT) rather than "dynamic"
   bool replan = true;
   double progress = 0.05;
+  // The share of p that ends a cycle at a node of a tree that needs no transit (the current
+  // state's): below 1 a push that goes on from where the hand is wins over one behind a transit
+  // that made a little more progress. Ours; 1, the paper's single p, in every preset.
+  double no_transit_progress = 1.0;
   long max_forest_size = 200;
   long controls = 5, steered_controls = 0;
   double control_duration = 0.2, max_linear_speed = 0.2, max_angular_speed = 1.0;
