@@ -869,7 +869,9 @@ TEST(Planner, NoTransitProgressLowersTheBarForTheCurrentStatesTreeOnly) {
       below_p += !c.transit && made <= p;
     }
     EXPECT_GT(progress_cycles, 0);
-    if (share < 1) EXPECT_GT(below_p, 0);
+    if (share < 1) {
+      EXPECT_GT(below_p, 0);
+    }
   }
 }
 

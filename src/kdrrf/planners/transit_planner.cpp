@@ -174,26 +174,34 @@ bool TransitPlanner::segmentFree(const panda::Joints& a, const panda::Joints& b,
 std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
   if (auto opened = separateThenBackOff(from)) return opened;
   if (auto backed = backOff(from)) return backed;
+  if (auto lifted = liftStraightUp(from)) return lifted;
+  if (params_.upright_recovery) return uprightNearby(from);
+  return std::nullopt;
+}
+
+std::optional<JointPath> TransitPlanner::liftStraightUp(const panda::Joints& from) {
   setArm(world_, data_.get(), from);
   const TcpPose tcp = tcpPose(world_, data_.get());
   JointPath path{from};
   const int steps = std::max(1, static_cast<int>(std::ceil(params_.retreat_height / params_.backoff_step)));
-  const auto up = [&]() -> std::optional<JointPath> {
-    if (!appendToolLine(path, {tcp.position.x(), tcp.position.y(), tcp.yaw()},
-                        tcp.position.z() + params_.retreat_height, steps))
-      return std::nullopt;
-    if (!isFree(path.back())) return std::nullopt;
-    // Touching objects is allowed on the way up; the table, obstacles and the arm itself are not.
-    for (size_t k = 1; k < path.size(); ++k) {
-      const bool valid = holdsAlong(path[k - 1], path[k], params_.final_check_resolution,
-                                    [this](const panda::Joints& q) { return free_.isValidTouchingObjects(q); });
-      if (!valid) return std::nullopt;
-    }
-    return path;
-  };
-  if (std::optional<JointPath> lifted = up()) return lifted;
-  if (params_.upright_recovery) return uprightNearby(from);
-  return std::nullopt;
+  if (!appendToolLine(path, {tcp.position.x(), tcp.position.y(), tcp.yaw()},
+                      tcp.position.z() + params_.retreat_height, steps))
+    return std::nullopt;
+  if (!isFree(path.back())) return std::nullopt;
+  // Touching objects is allowed on the way up; the table, obstacles and the arm itself are not.
+  for (size_t k = 1; k < path.size(); ++k) {
+    const bool valid = holdsAlong(path[k - 1], path[k], params_.final_check_resolution,
+                                  [this](const panda::Joints& q) { return free_.isValidTouchingObjects(q); });
+    if (!valid) return std::nullopt;
+  }
+  return path;
+}
+
+bool TransitPlanner::touchesOnly(const panda::Joints& q, const std::vector<int>& touched) {
+  if (free_.isFree(q)) return true;
+  if (!free_.isValidTouchingObjects(q)) return false;
+  const std::vector<int> now = touchedObjects(q);
+  return std::includes(touched.begin(), touched.end(), now.begin(), now.end());
 }
 
 // Measured (the full executor, sim sorting with goals, seed 18, build 6b10f67): a push stopped with
@@ -214,12 +222,7 @@ std::optional<JointPath> TransitPlanner::uprightNearby(const panda::Joints& from
   PlanarIkOptions ik;
   ik.random_restarts = 0;  // a nearby configuration, on the start's branch
   ik.limit_margin = kRecoveryLimitMargin;
-  const auto allowed = [&](const panda::Joints& q) {
-    if (free_.isFree(q)) return true;
-    if (!free_.isValidTouchingObjects(q)) return false;
-    const std::vector<int> now = touchedObjects(q);
-    return std::includes(touched.begin(), touched.end(), now.begin(), now.end());
-  };
+  const auto allowed = [&](const panda::Joints& q) { return touchesOnly(q, touched); };
   // The least horizontal motion first (it is what drags a touched box), then the least lift.
   for (const double draw : {0.0, 0.01, 0.02, 0.03, 0.04, 0.06}) {
     for (const double lift : {0.01, 0.02, 0.04, 0.08}) {
@@ -288,12 +291,8 @@ std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
     const Eigen::Vector3d target = tcp.position + length * out;
     JointPath line{from};
     if (!appendToolLine(line, {target.x(), target.y(), tcp.yaw()}, target.z(), 1) || line.size() < 2) continue;
-    const bool valid = holdsAlong(line[0], line.back(), params_.final_check_resolution, [&](const panda::Joints& q) {
-      if (free_.isFree(q)) return true;
-      if (!free_.isValidTouchingObjects(q)) return false;
-      const std::vector<int> now = touchedObjects(q);
-      return std::includes(touched.begin(), touched.end(), now.begin(), now.end());
-    });
+    const bool valid = holdsAlong(line[0], line.back(), params_.final_check_resolution,
+                                  [&](const panda::Joints& q) { return touchesOnly(q, touched); });
     if (valid) return JointPath{from, line.back()};
   }
   return std::nullopt;
@@ -455,11 +454,9 @@ std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
     appendToolLine(line, target, tcp.position.z() + (rise ? across : 0.0), steps);  // as far as IK follows the line
     size_t first_free = 0;
     for (size_t k = 1; k < line.size(); ++k) {
+      // Once free, the line stays free.
       const bool valid = holdsAlong(line[k - 1], line[k], params_.final_check_resolution, [&](const panda::Joints& q) {
-        if (free_.isFree(q)) return true;
-        if (first_free > 0 || !free_.isValidTouchingObjects(q)) return false;
-        const std::vector<int> now = touchedObjects(q);
-        return std::includes(touched.begin(), touched.end(), now.begin(), now.end());
+        return first_free > 0 ? free_.isFree(q) : touchesOnly(q, touched);
       });
       if (!valid) break;
       if (!isFree(line[k])) continue;

@@ -169,6 +169,12 @@ class TransitPlanner {
   // nothing; else straight up, sliding along them. nullopt when neither is possible.
   std::optional<JointPath> retreat(const panda::Joints& from);
   std::optional<JointPath> backOff(const panda::Joints& from);
+  // retreat's straight lift: the tool's line retreat_height up, which may slide along objects but
+  // must not meet the table, an obstacle or the arm itself, to a free end; nullopt otherwise.
+  std::optional<JointPath> liftStraightUp(const panda::Joints& from);
+  // Whether the arm at q touches nothing, or only objects in `touched` (ascending) and nothing else
+  // (no table, obstacle or itself): where a move out of contacts may pass.
+  bool touchesOnly(const panda::Joints& q, const std::vector<int>& touched);
   // upright_recovery's line: {from, q} to the first configuration q (IK seeded at from, within
   // kRecoveryLimitMargin of every limit) whose tool points down above a point up to 6 cm nearer the
   // base, 1-8 cm higher, that is free, within kRecoveryJump of from, and whose line from `from`
