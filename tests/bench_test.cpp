@@ -95,6 +95,8 @@ RunResult fakeRun(bool success, double time, int actions) {
   r.num_transit_motions = actions / 4;
   r.heuristic_start = 1.0;
   r.heuristic_final = success ? 0.0 : 0.5;
+  r.object_travel_m = 0.1 + 0.004 * actions;
+  r.least_object_travel_m = 0.05;
   return r;
 }
 
@@ -332,11 +334,15 @@ TEST(ResultLine, RoundTripsThroughParseRecord) {
   EXPECT_EQ(r.params["trees"], 5);
   EXPECT_EQ(r.scene_objects, 4);
   EXPECT_EQ(r.scene_classes, 0);  // grasping: classes do not matter
+  EXPECT_DOUBLE_EQ(r.object_travel_m, 0.1 + 0.004 * 12);
+  EXPECT_DOUBLE_EQ(r.least_object_travel_m, 0.05);
 
   const TrialRecord e = parseRecord(errorLine(trial, "boom", {1, 1}, {"h", "c", 1}));
   EXPECT_FALSE(e.success);
   EXPECT_EQ(e.outcome, kErrorOutcome);
   EXPECT_TRUE(std::isnan(e.heuristic_start));
+  EXPECT_TRUE(std::isnan(e.object_travel_m));
+  EXPECT_TRUE(std::isnan(e.least_object_travel_m));
 
   json missing = line;
   missing.erase("num_actions");
@@ -545,6 +551,21 @@ TEST(Report, PaperLayoutWithThePaperBeside) {
     const std::string line = md.substr(at, md.find('\n', at) - at);
     EXPECT_NE(line.find(fmt::format("| {} / {} (", k, n)), std::string::npos) << line;
     EXPECT_NE(line.find(fmt::format("| {:.1f} ± {:.1f} [", mean, std::sqrt(var))), std::string::npos) << line;
+  }
+  // The motion table's travel columns: per run over the successes, and per action over their actions.
+  const size_t motion = md.find("Object travel per action (mm)");
+  ASSERT_NE(motion, std::string::npos);
+  for (const GroupSummary& g : groups) {
+    int k = 0, actions = 0;
+    double travel = 0;
+    for (const TrialRecord& r : records)
+      if (r.task == g.task && r.planner == g.planner && r.success) ++k, actions += r.num_actions, travel += r.object_travel_m;
+    if (k == 0) continue;
+    const size_t at = md.find(fmt::format("| {} | {} | ", g.task, g.planner), motion);
+    ASSERT_NE(at, std::string::npos);
+    const std::string line = md.substr(at, md.find('\n', at) - at);
+    EXPECT_NE(line.find(fmt::format("| {:.2f} | 0.05 | {:.1f} |", travel / k, 1000 * travel / actions)), std::string::npos)
+        << line;
   }
   EXPECT_NE(md.find("96 / 100"), std::string::npos);      // Table I, kdRRF grasping
   EXPECT_NE(md.find("215.3 ± 52.4"), std::string::npos);  // Table I, dhRRT sorting with goals

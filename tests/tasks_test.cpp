@@ -227,6 +227,18 @@ TEST(RelocatingTask, AnalyticGradientMatchesFiniteDifferences) {
   expectGradientsMatch(*makeTask(s), stateOf(s), 20, 3);
 }
 
+TEST(RelocatingTask, LeastObjectTravelIsTheTargetsDistanceToTheDisc) {
+  const Scene s = relocScene(0.5, 0.4, 0.1);
+  const auto task = makeTask(s);
+  State q = stateOf(s);
+  q.setObject(1, {0.5, 0.0, 0.0});
+  EXPECT_NEAR(task->leastObjectTravel(q), 0.3, 1e-12);
+  q.setObject(0, {2.0, 2.0, 0.0});  // other objects do not count
+  EXPECT_NEAR(task->leastObjectTravel(q), 0.3, 1e-12);
+  q.setObject(1, {0.55, 0.4, 0.0});
+  EXPECT_EQ(task->leastObjectTravel(q), 0.0);
+}
+
 TEST(RelocatingTask, GoalParametersAreValidated) {
   Scene s = relocScene();
   s.task.params.erase("goal_x");
@@ -392,6 +404,24 @@ TEST(SortingGoalsTask, HeuristicIsEquationThree) {
   EXPECT_NEAR(g[0].y(), 2 * (0.0 - 0.25), 1e-12);
   EXPECT_EQ(g[0].z(), 0.0);
   expectGradientsMatch(*task, q, 20, 6);
+}
+
+TEST(SortingGoalsTask, LeastObjectTravelSumsEachObjectsDistanceToItsRectangle) {
+  const Scene s = goalsScene();
+  const auto task = makeTask(s);
+  State q = stateOf(s);
+  // a (0.4, 0) and c (0.6, 0) to G_0's nearest corner region; b (0.5, 0) straight to G_1's edge.
+  const double corner = std::hypot(0.1 - 0.0625, 0.25 - 0.0625);
+  EXPECT_NEAR(task->leastObjectTravel(q), corner + (0.25 - 0.125) + corner, 1e-12);
+  q.setObject(0, {0.5, 0.25, 0.0});
+  q.setObject(1, {0.5, -0.25, 0.0});
+  q.setObject(2, {0.45, 0.2, 0.0});
+  ASSERT_TRUE(task->goal(q, {}));
+  EXPECT_EQ(task->leastObjectTravel(q), 0.0);
+}
+
+TEST(Task, LeastObjectTravelIsUnknownWhereTheTaskHasNoBound) {
+  EXPECT_TRUE(std::isnan(makeTask(graspScene())->leastObjectTravel(stateOf(graspScene()))));
 }
 
 TEST(SortingGoalsTask, EveryClassNeedsExactlyOneRegion) {

@@ -187,6 +187,15 @@ std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& record
       GroupSummary::Motion& m = g.motion;
       m.cycles += r->num_cycles, m.actions += r->num_actions, m.transits += r->num_transit_motions;
       m.progress += r->heuristic_start - r->heuristic_final;
+      if (std::isfinite(r->object_travel_m)) {
+        ++m.travel_trials;
+        m.travel_actions += r->num_actions;
+        m.object_travel_m += r->object_travel_m;
+      }
+      if (std::isfinite(r->least_object_travel_m)) {
+        ++m.least_travel_trials;
+        m.least_travel_m += r->least_object_travel_m;
+      }
       if (std::isfinite(r->transit_time_s) && std::isfinite(r->transit_straight_m)) {
         ++m.trials;
         m.over_tolerance += r->num_transits_over_tolerance;
@@ -290,23 +299,29 @@ std::string ratio(double a, double b, int digits = 2) { return b > 0 ? number(a 
 std::string motionTable(const std::vector<const GroupSummary*>& groups) {
   std::string out =
       "| Task | Planner | Median executed time (s) | Transit share of executed time | Transit path ratio | "
-      "Transits over tolerance | Cycles per run | Actions per cycle | Cycles with a transit | Progress per action |\n"
-      "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+      "Transits over tolerance | Cycles per run | Actions per cycle | Cycles with a transit | Progress per action | "
+      "Object travel per run (m) | Least travel per run (m) | Object travel per action (mm) |\n"
+      "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
   for (const GroupSummary* g : groups) {
     const GroupSummary::Motion& m = g->motion;
     const bool recorded = m.trials > 0;
-    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", g->task, g->planner,
+    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", g->task, g->planner,
                        number(m.execution_s.median), recorded ? ratio(m.transit_time_s, m.execution_time_s) : "--",
                        recorded ? ratio(m.transit_path_m, m.transit_bound_m) : "--",
                        recorded ? fmt::format("{} / {}", m.over_tolerance, m.transits) : "--",
                        ratio(m.cycles, g->successes, 1), ratio(m.actions, m.cycles), ratio(m.transits, m.cycles),
-                       m.actions > 0 ? fmt::format("{:.4f}", m.progress / m.actions) : "--");
+                       m.actions > 0 ? fmt::format("{:.4f}", m.progress / m.actions) : "--",
+                       ratio(m.object_travel_m, m.travel_trials), ratio(m.least_travel_m, m.least_travel_trials),
+                       ratio(1000 * m.object_travel_m, m.travel_actions, 1));
   }
   return out + "\nOver the successful trials. Transit path ratio: the tool centre point's path in transit over the "
                "straight lines between each transit's ends plus twice its lift (1 is the natural lift, move across, "
                "descend). Transits over tolerance: transits that moved an object more than the executor's tolerance "
                "(2 mm; they stop there and the loop replans), of all transits. Progress per action: the heuristic's "
-               "decrease over the run per executed action, in the task heuristic's units.\n\n";
+               "decrease over the run per executed action, in the task heuristic's units. Object travel: the objects' "
+               "planar displacement from the first observation to the last, summed over the objects; least travel: the "
+               "task's lower bound on it (each object's distance to its goal rectangle in sorting with goals, the "
+               "target's to the goal disc in relocating; `--` where the task has none).\n\n";
 }
 
 // The model gap (issue #13): the planner's predicted state after each executed rearranging

@@ -55,6 +55,10 @@ struct GroupSummary {
     double transit_time_s = 0, execution_time_s = 0;
     int cycles = 0, actions = 0;
     double progress = 0;             // heuristic decrease, summed
+    // The objects' travel and the task's least travel (Task::leastObjectTravel), summed over the
+    // successful trials that recorded them, with the actions of those trials.
+    int travel_trials = 0, travel_actions = 0, least_travel_trials = 0;
+    double object_travel_m = 0, least_travel_m = 0;
     Summary execution_s;             // executed (robot) time per successful trial
   } motion;
 };

@@ -1,5 +1,6 @@
 #include "kdrrf/bench/result_line.h"
 
+#include <cmath>
 #include <limits>
 #include <set>
 
@@ -86,6 +87,8 @@ json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, co
   line["transit_joint_length_rad"] = run.transit_joint_length_rad;
   line["heuristic_start"] = run.heuristic_start;
   line["heuristic_final"] = run.heuristic_final;
+  line["object_travel_m"] = run.object_travel_m;
+  line["least_object_travel_m"] = std::isfinite(run.least_object_travel_m) ? json(run.least_object_travel_m) : json(nullptr);
   return line;
 }
 
@@ -113,6 +116,8 @@ json errorLine(const Trial& trial, const std::string& message, const TrialCost& 
   line["transit_joint_length_rad"] = 0.0;
   line["heuristic_start"] = nullptr;
   line["heuristic_final"] = nullptr;
+  line["object_travel_m"] = nullptr;
+  line["least_object_travel_m"] = nullptr;
   return line;
 }
 
@@ -242,6 +247,8 @@ TrialRecord parseRecord(const json& line) {
   r.transit_joint_rad = number(line, "transit_joint_length_rad");
   r.heuristic_start = number(line, "heuristic_start");
   r.heuristic_final = number(line, "heuristic_final");
+  r.object_travel_m = optional("object_travel_m");
+  r.least_object_travel_m = optional("least_object_travel_m");
   r.params = field(line, "params");
   r.scene = field(line, "scene");
   if (r.scene.is_object() && r.scene.contains("friction_cone")) {

@@ -75,6 +75,9 @@ struct TrialRecord {
   int scene_objects = 0, scene_classes = 0;  // of the generated scene; 0 when unknown (an error line)
   double transit_path_m = 0, rearrange_path_m = 0, transit_joint_rad = 0;
   double heuristic_start = 0, heuristic_final = 0;
+  // NaN in lines written before they were recorded, and least_object_travel_m where the task has no
+  // bound (RunResult).
+  double object_travel_m = 0, least_object_travel_m = 0;
   nlohmann::json params, scene, perturbation;
   std::string host, cpu, finished_at, version;
   int jobs = 1, threads = 1;

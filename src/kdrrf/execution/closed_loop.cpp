@@ -95,6 +95,8 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   const Pose2 start_tcp = planner.toolPose(q);
   const panda::Joints start_joints = q.robot();  // where the first observation saw the scene from
   result.heuristic_start = task.heuristic(q, start_tcp);
+  result.least_object_travel_m = task.leastObjectTravel(q);
+  const State first = q;
   bool goal = reached(q);
   MjDataPtr scratch = world.makeData();
   // A cycle of its own that moves the arm along the path `plan` finds (on the planning budget; it
@@ -272,6 +274,8 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   result.final_state = q;
   if (const std::optional<State> truth = executor.groundTruth()) result.success_true = result.success && reached(*truth);
   result.heuristic_final = task.heuristic(q, planner.toolPose(q));
+  for (int i = 0; i < q.numObjects(); ++i)
+    result.object_travel_m += std::hypot(q.object(i).x - first.object(i).x, q.object(i).y - first.object(i).y);
   result.trajectory = executor.trajectory();
   if (!result.trajectory.empty()) result.execution_time_s = result.trajectory.back().time;
   result.rearrange_time_s = result.execution_time_s - result.transit_time_s;

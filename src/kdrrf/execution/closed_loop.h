@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -99,6 +100,10 @@ struct RunResult {
   }
   PhaseTimes phases;  // summed over the cycles
   double heuristic_start = 0, heuristic_final = 0;
+  // The objects' planar travel between the first and the last observation, summed (m), and the
+  // task's lower bound on it from the first (Task::leastObjectTravel; NaN where it has none).
+  double object_travel_m = 0;
+  double least_object_travel_m = std::numeric_limits<double>::quiet_NaN();
   State final_state;
   std::vector<CycleRecord> cycles;
   std::vector<TrajectoryFrame> trajectory;

@@ -201,6 +201,8 @@ json toJson(const RunResult& r) {
           {"phases_s", toJson(r.phases)},
           {"heuristic_start", r.heuristic_start},
           {"heuristic_final", r.heuristic_final},
+          {"object_travel_m", r.object_travel_m},
+          {"least_object_travel_m", std::isfinite(r.least_object_travel_m) ? json(r.least_object_travel_m) : json(nullptr)},
           {"final_state", toJson(r.final_state)},
           {"cycles", cycles},
           {"trajectory", frames}};

@@ -1,5 +1,6 @@
 #include "kdrrf/tasks/relocating_task.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -23,6 +24,11 @@ RelocatingTask::RelocatingTask(const Scene& scene, const RelocatingParams& param
 bool RelocatingTask::goal(const State& q, const Pose2&) const {
   const Pose2 p = q.object(target_);
   return std::hypot(p.x - params_.goal_x, p.y - params_.goal_y) <= params_.goal_radius;
+}
+
+double RelocatingTask::leastObjectTravel(const State& q) const {
+  const Pose2 p = q.object(target_);
+  return std::max(0.0, std::hypot(p.x - params_.goal_x, p.y - params_.goal_y) - params_.goal_radius);
 }
 
 double RelocatingTask::heuristic(const State& q, const Pose2& tcp) const {

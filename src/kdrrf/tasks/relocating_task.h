@@ -27,6 +27,9 @@ class RelocatingTask final : public Task {
   double heuristic(const State& q, const Pose2& tcp) const override;
   std::vector<Eigen::Vector3d> objectGradients(const State& q, const Pose2& tcp) const override;
 
+  // The target's distance to the goal disc (0 inside).
+  double leastObjectTravel(const State& q) const override;
+
   int target() const { return target_; }
   const RelocatingParams& params() const { return params_; }
 

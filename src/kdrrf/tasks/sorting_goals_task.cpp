@@ -1,5 +1,6 @@
 #include "kdrrf/tasks/sorting_goals_task.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -44,6 +45,17 @@ double SortingGoalsTask::heuristic(const State& q, const Pose2&) const {
     h += (p.x - g.center_x) * (p.x - g.center_x) + (p.y - g.center_y) * (p.y - g.center_y);
   }
   return h;
+}
+
+double SortingGoalsTask::leastObjectTravel(const State& q) const {
+  double travel = 0;
+  for (int j = 0; j < q.numObjects(); ++j) {
+    const Pose2 p = q.object(j);
+    const GoalRegion& g = object_region_[j];
+    travel += std::hypot(std::max(0.0, std::abs(p.x - g.center_x) - g.size_x / 2),
+                         std::max(0.0, std::abs(p.y - g.center_y) - g.size_y / 2));
+  }
+  return travel;
 }
 
 std::vector<Eigen::Vector3d> SortingGoalsTask::objectGradients(const State& q, const Pose2&) const {

@@ -22,6 +22,9 @@ class SortingGoalsTask final : public Task {
   // (2 (x_j - x_Gi), 2 (y_j - y_Gi), 0).
   std::vector<Eigen::Vector3d> objectGradients(const State& q, const Pose2& tcp) const override;
 
+  // Each object's distance to its goal rectangle (0 inside), summed.
+  double leastObjectTravel(const State& q) const override;
+
   // The goal region of each object.
   const GoalRegion& regionOf(int object) const { return object_region_[object]; }
 

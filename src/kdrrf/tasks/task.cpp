@@ -1,6 +1,10 @@
 #include "kdrrf/tasks/task.h"
 
+#include <limits>
+
 namespace kdrrf {
+
+double Task::leastObjectTravel(const State&) const { return std::numeric_limits<double>::quiet_NaN(); }
 
 std::vector<Eigen::Vector3d> Task::objectGradients(const State& q, const Pose2& tcp) const {
   return numericObjectGradients(q, tcp);

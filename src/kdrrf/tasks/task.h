@@ -31,6 +31,11 @@ class Task {
   // `kGradientStep`; tasks override it where the derivative is easy to write down.
   virtual std::vector<Eigen::Vector3d> objectGradients(const State& q, const Pose2& tcp) const;
 
+  // A lower bound on the planar distance (m) the objects' centres must travel, summed, for the goal
+  // to hold from q; NaN where the task has no simple one (grasping, sorting without goals). The
+  // bench reports it beside the travel a run made, to tell a long task from a wasteful plan.
+  virtual double leastObjectTravel(const State& q) const;
+
   // The gradient by central differences, whatever the task overrides (tests compare against it).
   std::vector<Eigen::Vector3d> numericObjectGradients(const State& q, const Pose2& tcp) const;
 
