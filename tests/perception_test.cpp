@@ -243,6 +243,24 @@ TEST(Perception, CameraOptionsRunInTheLoop) {
   }
 }
 
+// A look-again (or return, or leave-contact) that found no path leaves the arm where it is; the
+// run file's cycle says why in `no_path`. A move that ran has no such field: its transit_motion
+// says how it went.
+TEST(Perception, AnArmMoveWithoutAPathSaysWhyInTheRunFile) {
+  CycleRecord stayed;
+  stayed.reason = "look-again";
+  stayed.tree = -1;
+  stayed.transit_stopped = "the configuration to move to touches an object, an obstacle or the table: the arm stays";
+  const nlohmann::json j = toJson(stayed);
+  EXPECT_EQ(j["no_path"], stayed.transit_stopped);
+  EXPECT_FALSE(j.contains("transit_motion"));
+  CycleRecord moved = stayed;
+  moved.transit = true;
+  moved.transit_stopped = "";
+  EXPECT_FALSE(toJson(moved).contains("no_path"));
+  EXPECT_TRUE(toJson(moved).contains("transit_motion"));
+}
+
 // kdrrf view --camera: one picture per observation, scaled to the width asked for, as PNG in
 // base64; a run perceived with Gaussian noise has no pictures to give, and says why.
 TEST(Perception, ReplayPageCarriesTheCameraPictures) {

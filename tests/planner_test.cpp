@@ -232,6 +232,50 @@ TEST(Transit, LineRefinementLiftsByTheFoldedBase) {
   EXPECT_EQ(lifts[1], TransitParams{}.lift_height);
 }
 
+// camera+confirm's look-again goes back to the configuration the run started in; where a push has
+// since left a box there, it goes to that configuration with the tool straight above, free. And
+// where no path leads to where the arm should go, transitTo says why.
+TEST(Transit, TheLookoutIsTheStartOrAboveItWhereABoxNowLies) {
+  const Scene scene = relocatingScene();  // the target at (0.5, -0.05), cubes at (0.6, 0.1), (0.45, 0.2)
+  const auto task = makeTask(scene);
+  World world(scene);
+  MjDataPtr d = world.makeData();
+  ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 1);
+  const panda::Joints start = testing::armAt(world, d.get(), {0.4, -0.25, 0.3});
+  State state = world.initialState();
+  state.setRobot(testing::armAt(world, d.get(), {0.65, 0.25, 1.0}));
+  EXPECT_EQ(planner.lookoutFor(state, start), start);
+  // The cube at (0.45, 0.2) pushed against the hand's start: the first of a few spots around the
+  // tool (a box between the open fingers would not touch them) where the hand there touches it.
+  State pushed = state;
+  TransitPlanner check(world, {}, 1);
+  bool blocked = false;
+  for (const double dx : {0.0, 0.03, -0.03})
+    for (const double dy : {0.0, 0.03, -0.03}) {
+      if (blocked) break;
+      pushed.setObject(2, {0.4 + dx, -0.25 + dy, 0.3});
+      check.setObstacles(pushed);
+      blocked = !check.isFree(start);
+    }
+  ASSERT_TRUE(blocked) << "no spot puts the box where the hand starts: the test tests nothing";
+  const panda::Joints lookout = planner.lookoutFor(pushed, start);
+  ASSERT_NE(lookout, start);
+  EXPECT_TRUE(check.isFree(lookout));
+  const Eigen::Vector3d below = toolAt(world, d.get(), start), above = toolAt(world, d.get(), lookout);
+  EXPECT_NEAR(above.x(), below.x(), 1e-3);
+  EXPECT_NEAR(above.y(), below.y(), 1e-3);
+  const double lift = TransitParams{}.lift_height;
+  EXPECT_TRUE(std::abs(above.z() - below.z() - lift) < 1e-3 || std::abs(above.z() - below.z() - 2 * lift) < 1e-3)
+      << "raised by " << above.z() - below.z() << " m";
+  // To the start itself there is no path, and the planner says why; to the lookout there is one.
+  std::string why;
+  EXPECT_FALSE(planner.transitTo(pushed, start, [] { return false; }, nullptr, &why).has_value());
+  EXPECT_NE(why.find("configuration to move to touches"), std::string::npos) << why;
+  why.clear();
+  EXPECT_TRUE(planner.transitTo(pushed, lookout, [] { return false; }, nullptr, &why).has_value()) << why;
+  EXPECT_TRUE(why.empty()) << why;
+}
+
 // A cube at (0.5, 0) for the hand to approach along x, and one out of the way.
 struct CubeBeforeTheHand {
   Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("b", 0.65, 0.25)});

@@ -103,15 +103,16 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
   // sets the lift of a lift-move-descend path), then settles and observes: camera+confirm's
   // look-again and its return, and the way out of a static contact.
   const auto moveArm = [&](int cycle, const char* reason,
-                           const std::function<std::optional<JointPath>(double* lift)>& plan) {
+                           const std::function<std::optional<JointPath>(double* lift, std::string* why)>& plan) {
     CycleRecord move;
     move.cycle = cycle;
     move.reason = reason;
     move.stats.heuristic_start = move.heuristic_predicted = task.heuristic(q, planner.toolPose(q));
     double lift = 0;
+    std::string why = "no free path found";
     const double before = clock.elapsed();
     clock.start();
-    const std::optional<JointPath> path = plan(&lift);
+    const std::optional<JointPath> path = plan(&lift, &why);
     clock.stop();
     move.planning_time_s = clock.elapsed() - before;
     ArmMove outcome = ArmMove::NoPath;
@@ -132,7 +133,7 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
         result.message = report.reason;
       }
     } else {
-      move.transit_stopped = "no free path found: the arm stays";
+      move.transit_stopped = why + ": the arm stays";
     }
     move.heuristic_observed = task.heuristic(q, planner.toolPose(q));
     result.cycles.push_back(std::move(move));
@@ -155,7 +156,11 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
           clock.elapsed() < options.budget_s) {
         ++leave_attempts;
         const ArmMove move =
-            moveArm(cycle, "leave-contact", [&](double*) { return planner.leaveStaticContact(q); });
+            moveArm(cycle, "leave-contact", [&](double*, std::string* no_path) {
+              std::optional<JointPath> out = planner.leaveStaticContact(q);
+              if (!out) *no_path = "no straight line frees the arm of the contact";
+              return out;
+            });
         if (move == ArmMove::Failed) break;
         if (move == ArmMove::Moved) {
           goal = reached(q);
@@ -237,18 +242,20 @@ RunResult runClosedLoop(ForestPlanner& planner, const Task& task, Executor& exec
       break;
     }
     // A goal seen while some objects were not (camera+confirm): look again, with the arm out of
-    // the camera's way where the run started (Executor::confirmGoal).
+    // the camera's way where the run started, or above it where a box now lies there
+    // (Executor::confirmGoal, ForestPlanner::lookoutFor).
     if (goal && executor.confirmGoal() && !sameJoints(q.robot(), start_joints)) {
       // Moves until the arm is at `to`, replanning a move an object stopped early.
       const auto moveUntilThere = [&](const panda::Joints& to, const char* reason) {
         ArmMove move = ArmMove::Moved;
         for (int attempt = 0; attempt < kArmMoveAttempts && move == ArmMove::Moved && !sameJoints(q.robot(), to);
              ++attempt)
-          move = moveArm(++cycle, reason, [&](double* lift) { return planner.transitTo(q, to, ptc, lift); });
+          move = moveArm(++cycle, reason,
+                         [&](double* lift, std::string* why) { return planner.transitTo(q, to, ptc, lift, why); });
         return move;
       };
       const panda::Joints held = q.robot();
-      ArmMove move = moveUntilThere(start_joints, "look-again");
+      ArmMove move = moveUntilThere(planner.lookoutFor(q, start_joints), "look-again");
       if (move != ArmMove::Failed) {
         // The goal on what the look saw, with the arm where it was: a goal that reads the tool
         // (grasping) cannot hold with the arm away, so the arm goes back to where it held.

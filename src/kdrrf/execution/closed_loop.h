@@ -49,6 +49,8 @@ struct CycleRecord {
   // and why it stopped early ("" when it reached the root).
   ExecutionReport transit_report;
   double transit_lift_m = 0;      // of a lift-move-descend path; 0 for any other
+  // Why the transit stopped early; for an arm move (look-again, return, leave-contact) that found
+  // no path (`transit` false), why none was found.
   std::string transit_stopped;
   bool reflex = false;            // the collision reflex stopped this cycle's motion
   std::optional<ModelGap> gap;    // when controls were executed and the executor knows the truth

@@ -114,6 +114,8 @@ json toJson(const CycleRecord& c) {
                                          {"tool_yaw_rad", c.gap->tool_yaw_rad}}
                                   : json(nullptr)},
               {"forest", stats}};
+  // An arm move (look-again, return, leave-contact) that found no path: why the arm stayed.
+  if (!c.transit && !c.transit_stopped.empty()) out["no_path"] = c.transit_stopped;
   if (c.transit) {
     const ExecutionReport& t = c.transit_report;
     out["transit_motion"] = {{"duration_s", t.duration_s},

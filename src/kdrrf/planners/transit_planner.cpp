@@ -179,15 +179,26 @@ std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
   return std::nullopt;
 }
 
-std::optional<JointPath> TransitPlanner::liftStraightUp(const panda::Joints& from) {
+std::optional<JointPath> TransitPlanner::toolLineUp(const panda::Joints& from, double height) {
   setArm(world_, data_.get(), from);
   const TcpPose tcp = tcpPose(world_, data_.get());
   JointPath path{from};
-  const int steps = std::max(1, static_cast<int>(std::ceil(params_.retreat_height / params_.backoff_step)));
-  if (!appendToolLine(path, {tcp.position.x(), tcp.position.y(), tcp.yaw()},
-                      tcp.position.z() + params_.retreat_height, steps))
+  const int steps = std::max(1, static_cast<int>(std::ceil(height / params_.backoff_step)));
+  if (!appendToolLine(path, {tcp.position.x(), tcp.position.y(), tcp.yaw()}, tcp.position.z() + height, steps))
     return std::nullopt;
-  if (!isFree(path.back())) return std::nullopt;
+  return path;
+}
+
+std::optional<panda::Joints> TransitPlanner::raisedFree(const panda::Joints& at, double height) {
+  const std::optional<JointPath> line = toolLineUp(at, height);
+  if (!line || !isFree(line->back())) return std::nullopt;
+  return line->back();
+}
+
+std::optional<JointPath> TransitPlanner::liftStraightUp(const panda::Joints& from) {
+  std::optional<JointPath> lifted = toolLineUp(from, params_.retreat_height);
+  if (!lifted || !isFree(lifted->back())) return std::nullopt;
+  JointPath& path = *lifted;
   // Touching objects is allowed on the way up; the table, obstacles and the arm itself are not.
   for (size_t k = 1; k < path.size(); ++k) {
     const bool valid = holdsAlong(path[k - 1], path[k], params_.final_check_resolution,

@@ -150,6 +150,10 @@ class TransitPlanner {
   // executor's transit tolerance watches them). {from} when the arm touches no static geom;
   // nullopt when it touches itself or no line frees it.
   std::optional<JointPath> leaveStaticContact(const panda::Joints& from, bool keep_height);
+  // The arm with its tool `height` straight above where it is at `at` (IK along the tool's line,
+  // seeded at `at`), when that configuration is free; nullopt when IK fails or it touches
+  // something. camera+confirm looks from there when a box now lies where the run started.
+  std::optional<panda::Joints> raisedFree(const panda::Joints& at, double height);
   // Takes `other`'s cached start (from the same obstacles), so that planners on other threads
   // answer queries from the same start without computing it again.
   void adoptStart(const TransitPlanner& other);
@@ -172,6 +176,9 @@ class TransitPlanner {
   // retreat's straight lift: the tool's line retreat_height up, which may slide along objects but
   // must not meet the table, an obstacle or the arm itself, to a free end; nullopt otherwise.
   std::optional<JointPath> liftStraightUp(const panda::Joints& from);
+  // The tool's straight line `height` up from `from` in backoff_step steps (IK seeded along it),
+  // unchecked; nullopt when IK fails or jumps branch.
+  std::optional<JointPath> toolLineUp(const panda::Joints& from, double height);
   // Whether the arm at q touches nothing, or only objects in `touched` (ascending) and nothing else
   // (no table, obstacle or itself): where a move out of contacts may pass.
   bool touchesOnly(const panda::Joints& q, const std::vector<int>& touched);
