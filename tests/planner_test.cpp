@@ -240,7 +240,8 @@ TEST(Transit, TheLookoutIsTheStartOrAboveItWhereABoxNowLies) {
   const auto task = makeTask(scene);
   World world(scene);
   MjDataPtr d = world.makeData();
-  ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 1);
+  const ParamSet params = plannerParams("kdrrf", "relocating");
+  ForestPlanner planner(world, *task, params, 1);
   const panda::Joints start = testing::armAt(world, d.get(), {0.4, -0.25, 0.3});
   State state = world.initialState();
   state.setRobot(testing::armAt(world, d.get(), {0.65, 0.25, 1.0}));
@@ -264,7 +265,7 @@ TEST(Transit, TheLookoutIsTheStartOrAboveItWhereABoxNowLies) {
   const Eigen::Vector3d below = toolAt(world, d.get(), start), above = toolAt(world, d.get(), lookout);
   EXPECT_NEAR(above.x(), below.x(), 1e-3);
   EXPECT_NEAR(above.y(), below.y(), 1e-3);
-  const double lift = TransitParams{}.lift_height;
+  const double lift = params.real("transit_lift");  // the planner's lift, not TransitParams' default
   EXPECT_TRUE(std::abs(above.z() - below.z() - lift) < 1e-3 || std::abs(above.z() - below.z() - 2 * lift) < 1e-3)
       << "raised by " << above.z() - below.z() << " m";
   // To the start itself there is no path, and the planner says why; to the lookout there is one.
