@@ -122,8 +122,16 @@ TEST_F(Cli, ParamsListsEveryParameterAndItsSource) {
   const json all = forestPlannerParams().toJson();
   for (const auto& [name, value] : all.items())
     EXPECT_NE(r.output.find("  " + name + " "), std::string::npos) << name;
-  EXPECT_NE(r.output.find("preset dhrrt on grasping"), std::string::npos);
-  EXPECT_TRUE(std::regex_search(r.output, std::regex("\\n  trees +1 +dhRRT paper")));
+  EXPECT_EQ(r.output.rfind("dhrrt on grasping: ", 0), 0u) << r.output;
+  EXPECT_TRUE(std::regex_search(r.output, std::regex("\\n  trees +1 +in \\[1, 1000\\][^\\n]*\\n +dhRRT paper: one tree")));
+  EXPECT_TRUE(std::regex_search(r.output, std::regex("\\n  max_linear_speed +0.2 m/s [^\\n]*\\n +paper: Sec. VI: ")));
+  // Every parameter's line is followed by its source's.
+  const std::regex source_line("\\n {20,}(paper|dhRRT paper|ours|engine): ");
+  EXPECT_EQ(static_cast<size_t>(std::distance(std::sregex_iterator(r.output.begin(), r.output.end(), source_line),
+                                              std::sregex_iterator())),
+            all.size());
+  // --markdown prints docs/parameters.md.
+  EXPECT_EQ(kdrrf("params --markdown", dir_).output, readText(KDRRF_SOURCE_DIR "/docs/parameters.md"));
   EXPECT_NE(kdrrf("params --planner rrt-star --task grasping", dir_).exit_code, 0);
 }
 

@@ -28,6 +28,19 @@ using testing::relocatingScene;
 using testing::sortingGoalsScene;
 using testing::sortingScene;
 
+// The transit planner with every addition of ours off: free as the paper's Q^R_free, nothing more.
+// The transit tests switch on the one they test, against this.
+TransitParams plainTransit() {
+  TransitParams t;
+  t.transit_clearance = 0;
+  t.transit_separation = 0;
+  t.transit_separation_axis = SeparationAxis::Sum;
+  t.transit_contact_margin = 0;
+  t.transit_line_refinement = 0;
+  t.transit_upright_recovery = false;
+  return t;
+}
+
 struct PlannedRun {
   RunResult result;
   std::unique_ptr<World> world;  // the planner's model, for re-checking what the run did
@@ -104,7 +117,7 @@ TEST_P(ExecutionStaysValid, AndOnTheManifold) {
   }
   EXPECT_GT(rearranging, 0);
 
-  TransitPlanner checker(world, {}, 1);
+  TransitPlanner checker(world, plainTransit(), 1);
   State q = world.initialState();
   int checked = 0, segments = 0, retreats = 0;
   for (const CycleRecord& c : run.result.cycles) {
@@ -178,13 +191,13 @@ TEST(Transit, NaturalPathLiftsMovesAcrossAndDescends) {
   MjDataPtr d = world.makeData();
   const panda::Joints from = testing::armAt(world, d.get(), {0.42, -0.12, 0.3});
   const panda::Joints to = testing::armAt(world, d.get(), {0.62, 0.1, 2.0});
-  TransitPlanner transit(world, {}, 1);
+  TransitPlanner transit(world, {}, 1);  // the planner's defaults
   transit.setObstacles(world.initialState());
   ASSERT_TRUE(transit.isFree(from) && transit.isFree(to));
   double lift = -1;
   const auto path = transit.executedPath(from, to, {}, &lift);
   ASSERT_TRUE(path.has_value());
-  EXPECT_EQ(lift, transit.params().lift_height);
+  EXPECT_EQ(lift, transit.params().transit_lift);
   EXPECT_EQ(path->front(), from);
   EXPECT_EQ(path->back(), to);
   for (size_t k = 1; k < path->size(); ++k) EXPECT_TRUE(transit.segmentFree((*path)[k - 1], (*path)[k], 0.0005)) << k;
@@ -202,7 +215,7 @@ TEST(Transit, NaturalPathLiftsMovesAcrossAndDescends) {
 }
 
 // By the base the arm is folded, and a 2 cm step of the tool straight up turns its joints by more
-// than the jump that counts as another IK branch: without line_refinement the lift fails and the
+// than the jump that counts as another IK branch: without transit_line_refinement the lift fails and the
 // transit falls back to RRT-Connect; halving such steps (up to 4 times) lifts, moves across and
 // descends, every segment free, within 15 % of the natural bound.
 TEST(Transit, LineRefinementLiftsByTheFoldedBase) {
@@ -214,8 +227,8 @@ TEST(Transit, LineRefinementLiftsByTheFoldedBase) {
   std::vector<double> lifts;
   for (const int refinement : {0, 4}) {
     SCOPED_TRACE(refinement);
-    TransitParams params;
-    params.line_refinement = refinement;
+    TransitParams params = plainTransit();
+    params.transit_line_refinement = refinement;
     TransitPlanner transit(world, params, 1);
     transit.setObstacles(world.initialState());
     double lift = -1;
@@ -229,7 +242,7 @@ TEST(Transit, LineRefinementLiftsByTheFoldedBase) {
     EXPECT_LE(length, 1.15 * bound) << "tool path " << length << " m against " << bound << " m";
   }
   EXPECT_EQ(lifts[0], 0.0) << "without refinement: not lift-move-descend";
-  EXPECT_EQ(lifts[1], TransitParams{}.lift_height);
+  EXPECT_EQ(lifts[1], TransitParams{}.transit_lift);
 }
 
 // camera+confirm's look-again goes back to the configuration the run started in; where a push has
@@ -249,7 +262,7 @@ TEST(Transit, TheLookoutIsTheStartOrAboveItWhereABoxNowLies) {
   // The cube at (0.45, 0.2) pushed against the hand's start: the first of a few spots around the
   // tool (a box between the open fingers would not touch them) where the hand there touches it.
   State pushed = state;
-  TransitPlanner check(world, {}, 1);
+  TransitPlanner check(world, plainTransit(), 1);
   bool blocked = false;
   for (const double dx : {0.0, 0.03, -0.03})
     for (const double dy : {0.0, 0.03, -0.03}) {
@@ -292,12 +305,12 @@ double firstTouchX(const World& world, mjData* d, TransitPlanner& transit, doubl
   return 0;
 }
 
-// The transit parameters of separation_widest's tests: the presets' clearance, a 2 mm separation.
+// The transit parameters of the widest separation's tests: the presets' clearance, a 2 mm separation.
 TransitParams widestSeparation() {
-  TransitParams params;
-  params.backoff_clearance = 0.008;
-  params.backoff_separation = 0.002;
-  params.separation_widest = true;
+  TransitParams params = plainTransit();
+  params.transit_clearance = 0.008;
+  params.transit_separation = 0.002;
+  params.transit_separation_axis = SeparationAxis::Widest;
   return params;
 }
 
@@ -308,7 +321,7 @@ TEST(Transit, BacksOffATouchedObjectWithoutMovingIt) {
   const Scene scene = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("b", 0.65, 0.25)});
   World world(scene);
   MjDataPtr d = world.makeData();
-  TransitPlanner transit(world, {}, 1);
+  TransitPlanner transit(world, plainTransit(), 1);
   transit.setObstacles(world.initialState());
   // Approach the cube's face along x, fingers side by side along x, until the front one touches it.
   const double touch_x = firstTouchX(world, d.get(), transit, 0.001);
@@ -343,15 +356,15 @@ TEST(Transit, BacksOffATouchedObjectWithoutMovingIt) {
 TEST(Transit, BacksOffANearObjectWithAClearance) {
   CubeBeforeTheHand cube_scene;
   auto& [scene, world, d] = cube_scene;
-  TransitParams params;
-  params.backoff_clearance = 0.008;
-  TransitPlanner cleared(world, params, 1), plain(world, {}, 1);
+  TransitParams params = plainTransit();
+  params.transit_clearance = 0.008;
+  TransitPlanner cleared(world, params, 1), plain(world, plainTransit(), 1);
   // Near points within the clearance beside the hand.
   const auto near_beside = [&](const panda::Joints& q) {
     world.loadState(world.initialState(), d.get());
     setArm(world, d.get(), q);
     int n = 0;
-    for (const World::NearPoint& p : world.robotObjectsWithin(d.get(), params.backoff_clearance))
+    for (const World::NearPoint& p : world.robotObjectsWithin(d.get(), params.transit_clearance))
       n += std::abs(p.away[2]) < 0.7 ? 1 : 0;
     return n;
   };
@@ -379,7 +392,7 @@ TEST(Transit, BacksOffANearObjectWithAClearance) {
   EXPECT_EQ(near_beside(start.back()), 0);
   world.loadState(world.initialState(), d.get());
   setArm(world, d.get(), start.back());
-  for (const World::NearPoint& p : world.robotObjectsWithin(d.get(), params.backoff_clearance))
+  for (const World::NearPoint& p : world.robotObjectsWithin(d.get(), params.transit_clearance))
     EXPECT_LT(p.away[2], 0.7) << "still under the palm";
   EXPECT_TRUE(cleared.isClear(start.back()));
   // The same from a start that touches the cube: free first, then on to the clearance.
@@ -400,10 +413,10 @@ TEST(Transit, BacksOffANearObjectWithAClearance) {
 TEST(Transit, SeparatesFromATouchedFaceBeforeBackingOff) {
   CubeBeforeTheHand cube_scene;
   auto& [scene, world, d] = cube_scene;
-  TransitParams params;
-  params.backoff_clearance = 0.008;
+  TransitParams params = plainTransit();
+  params.transit_clearance = 0.008;
   TransitParams separating = params;
-  separating.backoff_separation = 0.002;
+  separating.transit_separation = 0.002;
   TransitPlanner plain(world, params, 1), separated(world, separating, 1);
   plain.setObstacles(world.initialState());
   separated.setObstacles(world.initialState());
@@ -419,9 +432,9 @@ TEST(Transit, SeparatesFromATouchedFaceBeforeBackingOff) {
   const Eigen::Vector3d a0 = tool(a[0]), a1 = tool(a[1]);
   EXPECT_GT((a1 - a0).norm(), 0.004);
   const Eigen::Vector3d b0 = tool(b[0]), b1 = tool(b[1]);
-  EXPECT_NEAR((b1 - b0).norm(), separating.backoff_separation, 2e-4);
-  EXPECT_NEAR(b1.x() - b0.x(), -separating.backoff_separation * M_SQRT1_2, 2e-4);
-  EXPECT_NEAR(b1.z() - b0.z(), separating.backoff_separation * M_SQRT1_2, 2e-4);
+  EXPECT_NEAR((b1 - b0).norm(), separating.transit_separation, 2e-4);
+  EXPECT_NEAR(b1.x() - b0.x(), -separating.transit_separation * M_SQRT1_2, 2e-4);
+  EXPECT_NEAR(b1.z() - b0.z(), separating.transit_separation * M_SQRT1_2, 2e-4);
   EXPECT_NEAR(b1.y(), b0.y(), 2e-4);
   EXPECT_TRUE(separated.isFree(b[1]));
   EXPECT_TRUE(separated.isClear(b.back()));
@@ -470,7 +483,7 @@ TEST(Transit, WidestOpeningIsTheAxisOfTheSmallestConeAroundTheNormals) {
   EXPECT_NEAR(widest.second, std::cos(42.5 * kPi / 180), 1e-12);
 }
 
-// With separation_widest the separation opens the fingers' contact on the cube's face, and, where
+// With the widest separation the separation opens the fingers' contact on the cube's face, and, where
 // the palm is within the clearance over the cube's top (5 mm, within the presets' 8 mm), that too:
 // the widest axis of the face's normal and straight up, 45 degrees up and back (the executor's box
 // may be taller than the model's). With a clearance of 4 mm the palm does not count, and the
@@ -481,7 +494,7 @@ TEST(Transit, WidestSeparationOpensTheTouchedFaceAndThePalmsClearance) {
   for (const double clearance : {0.008, 0.004}) {
     SCOPED_TRACE(clearance);
     TransitParams params = widestSeparation();
-    params.backoff_clearance = clearance;
+    params.transit_clearance = clearance;
     TransitPlanner transit(world, params, 1);
     transit.setObstacles(world.initialState());
     const double touch_x = firstTouchX(world, d.get(), transit, 0.0005);
@@ -491,9 +504,9 @@ TEST(Transit, WidestSeparationOpensTheTouchedFaceAndThePalmsClearance) {
     ASSERT_GE(path.size(), 2u);
     const Eigen::Vector3d move = toolAt(world, d.get(), path[1]) - toolAt(world, d.get(), path[0]);
     const double up = clearance > 0.005 ? M_SQRT1_2 : 0.0, back = clearance > 0.005 ? M_SQRT1_2 : 1.0;
-    EXPECT_NEAR(move.x(), -back * params.backoff_separation, 2e-4);
+    EXPECT_NEAR(move.x(), -back * params.transit_separation, 2e-4);
     EXPECT_NEAR(move.y(), 0.0, 2e-4);
-    EXPECT_NEAR(move.z(), up * params.backoff_separation, 2e-4);
+    EXPECT_NEAR(move.z(), up * params.transit_separation, 2e-4);
     EXPECT_TRUE(transit.isFree(path[1]));
     State start = world.initialState();
     start.setRobot(touching);
@@ -508,7 +521,7 @@ TEST(Transit, WidestSeparationOpensTheTouchedFaceAndThePalmsClearance) {
 // After a push the fingers often rest in a gap between boxes: here the leading finger touches the
 // cube and a second cube lies 1 mm behind the hand. Straight out of the touched face for the
 // separation's 2 mm would run into it (the sum's separation, 45 degrees up and back, too);
-// separation_widest opens the face by a shorter move that comes no nearer the second cube than
+// The widest separation opens the face by a shorter move that comes no nearer the second cube than
 // half its gap, and touches neither on the way; executed, neither moves.
 TEST(Transit, WidestSeparationFitsTheGapBehindTheFingers) {
   // How far the trailing finger is from the second cube (object 1).
@@ -527,7 +540,7 @@ TEST(Transit, WidestSeparationFitsTheGapBehindTheFingers) {
     const Scene far = smallScene("sorting-goals", {cube("a", 0.5, 0.0), cube("c", 0.3, 0.0)});
     World world(far);
     MjDataPtr d = world.makeData();
-    TransitPlanner transit(world, {}, 1);
+    TransitPlanner transit(world, plainTransit(), 1);
     transit.setObstacles(world.initialState());
     touch_x = firstTouchX(world, d.get(), transit, 0.0005);
     ASSERT_GT(touch_x, 0.0);
@@ -554,14 +567,14 @@ TEST(Transit, WidestSeparationFitsTheGapBehindTheFingers) {
   // Out of the face and up from the palm over the second cube (45 degrees), a quarter of the
   // separation's length: the longest that keeps within half the gap behind (a steeper 2 mm move
   // that opened the face at a quarter of its speed dragged the cube 1 mm).
-  EXPECT_NEAR(move.x(), -M_SQRT1_2 * params.backoff_separation / 4, 5e-5);
+  EXPECT_NEAR(move.x(), -M_SQRT1_2 * params.transit_separation / 4, 5e-5);
   EXPECT_NEAR(move.y(), 0.0, 5e-5);
-  EXPECT_NEAR(move.z(), M_SQRT1_2 * params.backoff_separation / 4, 5e-5);
+  EXPECT_NEAR(move.z(), M_SQRT1_2 * params.transit_separation / 4, 5e-5);
   EXPECT_TRUE(transit.isFree(path[1]));
   EXPECT_GT(gapTo(world, d.get(), path[1]), 0.0004);
   // The sum's separation would have touched the second cube: its start does not separate.
   TransitParams sum = params;
-  sum.separation_widest = false;
+  sum.transit_separation_axis = SeparationAxis::Sum;
   TransitPlanner summed(world, sum, 1);
   summed.setObstacles(world.initialState());
   const JointPath plain = summed.startOf(touching);
@@ -589,7 +602,7 @@ PalmExtent palmExtent(const World& world, const mjData* d) {
           d->geom_xpos[3 * palm + 1] + boxHalfExtentAlong(mat, half, side), d->geom_xpos[3 * palm]};
 }
 
-// With contact_margin, a free start whose palm is just past a box's top edge in the model (0.5 mm
+// With transit_contact_margin, a free start whose palm is just past a box's top edge in the model (0.5 mm
 // above its top, 2 mm beside it: a sideways separating axis, so not under the palm) counts the box
 // as under it and rises at 45 degrees as it moves away; without the margin it backs off level.
 // The executor's box is 2.5 mm nearer and 0.6 mm taller (the real suite's observation noise and
@@ -632,7 +645,7 @@ TEST(Transit, ContactMarginRisesFromABoxThePalmMayRestOn) {
   for (const double margin : {0.0, 0.003}) {
     SCOPED_TRACE(margin);
     TransitParams params = widestSeparation();
-    params.contact_margin = margin;
+    params.transit_contact_margin = margin;
     TransitPlanner transit(world, params, 1);
     transit.setObstacles(world.initialState());
     ASSERT_TRUE(transit.isFree(from));
@@ -658,7 +671,7 @@ TEST(Transit, ContactMarginRisesFromABoxThePalmMayRestOn) {
               1000 * reports[1].max_displacement_m);
 }
 
-// With contact_margin, a start that the model sees clear, nothing beside the hand and the palm
+// With transit_contact_margin, a start that the model sees clear, nothing beside the hand and the palm
 // 2.4 mm over a box's top (within the margin: the executor's box may be that much taller), first
 // lifts the palm off it; without the margin the path leaves from the start as it is. Where the
 // path is a straight joint-space line (no lift-move-descend: its IK failed, as it does at the
@@ -668,7 +681,7 @@ TEST(Transit, ContactMarginLiftsThePalmOffABoxTopFirst) {
   double palm_low = 0, touch_x = 0;
   {
     auto& [scene, world, d] = cube_scene;
-    TransitPlanner transit(world, {}, 1);
+    TransitPlanner transit(world, plainTransit(), 1);
     transit.setObstacles(world.initialState());
     touch_x = firstTouchX(world, d.get(), transit, 0.0005);
     ASSERT_GT(touch_x, 0.0);
@@ -691,7 +704,7 @@ TEST(Transit, ContactMarginLiftsThePalmOffABoxTopFirst) {
   for (const double margin : {0.0, 0.003}) {
     SCOPED_TRACE(margin);
     TransitParams params = widestSeparation();
-    params.contact_margin = margin;
+    params.transit_contact_margin = margin;
     params.lift_move_descend = false;
     TransitPlanner transit(world, params, 1);
     transit.setObstacles(world.initialState());
@@ -702,7 +715,7 @@ TEST(Transit, ContactMarginLiftsThePalmOffABoxTopFirst) {
     } else {
       ASSERT_GE(start.size(), 2u);
       const Eigen::Vector3d move = toolAt(world, d.get(), start[1]) - toolAt(world, d.get(), start[0]);
-      EXPECT_NEAR(move.z(), params.backoff_separation, 2e-4) << "straight up";
+      EXPECT_NEAR(move.z(), params.transit_separation, 2e-4) << "straight up";
       EXPECT_NEAR(std::hypot(move.x(), move.y()), 0.0, 2e-4);
     }
     const auto path = transit.executedPath(from, to, {});
@@ -722,7 +735,7 @@ TEST(Transit, ContactMarginLiftsThePalmOffABoxTopFirst) {
 // other joints went on (sim sorting with goals, seed 18, build 6b10f67): the tool 6.3 mm up, tilted
 // 0.068 rad, the palm in the box it pushed. The seeded IK cannot put the tool upright above that
 // point within the limits, so neither the back-off nor the straight lift starts from there, and
-// without upright_recovery every transit (every root of every later cycle) fails. With it, one
+// without transit_upright_recovery every transit (every root of every later cycle) fails. With it, one
 // joint-space line to the upright tool, higher and nearer the base, free at its end and well
 // inside every limit, touching nothing but that box on the way.
 TEST(Transit, UprightRecoveryLeavesAHandTiltedAtAJointLimit) {
@@ -743,9 +756,9 @@ TEST(Transit, UprightRecoveryLeavesAHandTiltedAtAJointLimit) {
   for (const bool recovery : {false, true}) {
     SCOPED_TRACE(recovery);
     TransitParams params = widestSeparation();
-    params.contact_margin = 0.008;
-    params.line_refinement = 4;
-    params.upright_recovery = recovery;
+    params.transit_contact_margin = 0.008;
+    params.transit_line_refinement = 4;
+    params.transit_upright_recovery = recovery;
     TransitPlanner transit(world, params, 1);
     transit.setObstacles(start);
     ASSERT_FALSE(transit.isFree(tilted));
@@ -783,10 +796,10 @@ TEST(Transit, WitnessIsCheckedCoarselyAndRefinedDensely) {
   World world(generateScene("relocating", 1, options));
   MjDataPtr d = world.makeData();
   const State start = world.initialState();
-  TransitPlanner transit(world, {}, 3);
+  TransitPlanner transit(world, plainTransit(), 3);
   transit.setObstacles(start);
   ASSERT_TRUE(transit.isFree(start.robot()));
-  const TransitParams params;
+  const TransitParams params = plainTransit();
   Rng rng(7);
   int straight = 0, searched = 0;
   for (int attempt = 0; attempt < 400 && (straight < 3 || searched < 3); ++attempt) {
@@ -1129,10 +1142,11 @@ TEST(RootSampling, TaskOrientedFrequenciesMatchTheDistribution) {
   World world(scene);
   State q = world.initialState();
   q.setObject(0, {0.45, 0.1, 0.0});
-  for (const char* stretch : {"exp", "power"}) {
+  for (const Stretch stretch : {Stretch::Exp, Stretch::Power}) {
     RootSamplingParams params;
     params.stretch = stretch;
-    const std::vector<double> p = objectSelectionProbabilities(task->objectGradients(q, {0.3, 0.0, 0.0}), params);
+    const std::vector<double> p =
+        objectSelectionProbabilities(task->objectGradients(q, {0.3, 0.0, 0.0}), ObjectSelection::Task, params);
     ASSERT_EQ(p.size(), 2u);
     EXPECT_NE(p[0], p[1]);
     Rng rng(77);
@@ -1141,7 +1155,7 @@ TEST(RootSampling, TaskOrientedFrequenciesMatchTheDistribution) {
     for (int k = 0; k < draws; ++k) counts[sampleIndex(p, rng)]++;
     double chi2 = 0;
     for (size_t i = 0; i < p.size(); ++i) chi2 += std::pow(counts[i] - draws * p[i], 2) / (draws * p[i]);
-    EXPECT_LT(chi2, 10.83) << stretch;  // 1 degree of freedom, p = 0.001
+    EXPECT_LT(chi2, 10.83) << static_cast<int>(stretch);  // 1 degree of freedom, p = 0.001
   }
 }
 
@@ -1150,16 +1164,14 @@ TEST(RootSampling, TaskOrientedFrequenciesMatchTheDistribution) {
 TEST(RootSampling, ZeroGradientsAndUniformSelection) {
   const std::vector<Eigen::Vector3d> zero(5, Eigen::Vector3d::Zero());
   RootSamplingParams power;
-  power.stretch = "power";
-  for (double p : objectSelectionProbabilities(zero, power)) EXPECT_DOUBLE_EQ(p, 0.2);
+  power.stretch = Stretch::Power;
+  for (double p : objectSelectionProbabilities(zero, ObjectSelection::Task, power)) EXPECT_DOUBLE_EQ(p, 0.2);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<Eigen::Vector3d> poisoned(5, Eigen::Vector3d(nan, 0, 0));
-  for (double p : objectSelectionProbabilities(poisoned, power)) EXPECT_DOUBLE_EQ(p, 0.2);
-  RootSamplingParams uniform_choice;
-  uniform_choice.selection = "uniform";
+  for (double p : objectSelectionProbabilities(poisoned, ObjectSelection::Task, power)) EXPECT_DOUBLE_EQ(p, 0.2);
   std::vector<Eigen::Vector3d> skewed = zero;
   skewed[3] = {5, 0, 0};
-  const std::vector<double> p = objectSelectionProbabilities(skewed, uniform_choice);
+  const std::vector<double> p = objectSelectionProbabilities(skewed, ObjectSelection::Uniform, RootSamplingParams{});
   for (double pi : p) EXPECT_DOUBLE_EQ(pi, 0.2);
   Rng rng(3);
   const int draws = 50000;

@@ -3,12 +3,15 @@
 // difference between a planner and its guided twin, and the planning budget only cuts a run.
 #include <atomic>
 #include <cmath>
+#include <regex>
 #include <limits>
 #include <set>
 #include <thread>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "command_line.h"
 #include "fixtures.h"
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
@@ -95,18 +98,18 @@ TEST(PresetFidelity, KdrrfRootsFollowThePaperStretchRule) {
   const double e = std::exp(1.0);
   for (const std::string& task : taskTypes()) {
     const ForestSettings kd = ForestSettings::from(plannerParams("kdrrf", task));
-    EXPECT_EQ(kd.roots.selection, "task");
-    const std::vector<double> p = objectSelectionProbabilities(grad, kd.roots);
+    EXPECT_EQ(kd.roots.root_selection, ObjectSelection::Task);
+    const std::vector<double> p = objectSelectionProbabilities(grad, kd.roots.root_selection, kd.roots);
     const bool single_target = task == "grasping" || task == "relocating";
     // e^x: e / (e + 3) on the object with the gradient; x^2: all of it.
     EXPECT_NEAR(p[0], single_target ? e / (e + 3) : 1.0, 1e-12) << task;
     EXPECT_NEAR(p[1], single_target ? 1 / (e + 3) : 0.0, 1e-12) << task;
     // Ours is the reverse, in kdrrf-guided only.
     const ForestSettings guided = ForestSettings::from(plannerParams("kdrrf-guided", task));
-    EXPECT_NEAR(objectSelectionProbabilities(grad, guided.roots)[0], single_target ? 1.0 : e / (e + 3), 1e-12) << task;
+    EXPECT_NEAR(objectSelectionProbabilities(grad, guided.roots.root_selection, guided.roots)[0], single_target ? 1.0 : e / (e + 3), 1e-12) << task;
     // kdrrf-uniform picks every object alike.
     const ForestSettings uniform = ForestSettings::from(plannerParams("kdrrf-uniform", task));
-    for (double pi : objectSelectionProbabilities(grad, uniform.roots)) EXPECT_DOUBLE_EQ(pi, 0.25);
+    for (double pi : objectSelectionProbabilities(grad, uniform.roots.root_selection, uniform.roots)) EXPECT_DOUBLE_EQ(pi, 0.25);
   }
 }
 
@@ -118,10 +121,10 @@ TEST(PresetFidelity, GuidedPresetsDifferInOurAdditionsOnly) {
   for (const std::string& task : taskTypes()) {
     for (const std::string planner : {"kdrrf", "kdrrf-uniform", "dhrrt", "kdrrt", "r-kdrrt"}) {
       const ForestSettings s = ForestSettings::from(plannerParams(planner, task));
-      EXPECT_FALSE(s.guided_rand_object) << planner << " on " << task;
+      EXPECT_EQ(s.rand_object_selection, ObjectSelection::Uniform) << planner << " on " << task;
       EXPECT_EQ(s.descent_bias, 0.0) << planner << " on " << task;
       EXPECT_EQ(s.steered_controls, 0) << planner << " on " << task;
-      EXPECT_FALSE(s.roots.behind) << planner << " on " << task;
+      EXPECT_EQ(s.roots.root_bearing, RootBearing::Uniform) << planner << " on " << task;
     }
     for (const auto& [faithful, guided] : {std::pair{"kdrrf", "kdrrf-guided"}, std::pair{"dhrrt", "dhrrt-guided"}}) {
       const nlohmann::json a = plannerParams(faithful, task).toJson(), b = plannerParams(guided, task).toJson();
@@ -138,22 +141,87 @@ TEST(PresetFidelity, GuidedPresetsDifferInOurAdditionsOnly) {
   }
 }
 
-// Every choice of every preset says where it comes from, and the preset is what the engine gets.
-TEST(PresetFidelity, EveryChoiceNamesItsSource) {
+// Every parameter of every preset says where it comes from, and the preset is what the engine gets.
+TEST(PresetFidelity, EveryParameterOfEveryPresetNamesItsSource) {
+  const nlohmann::json declared = forestPlannerParams().toJson();
+  ASSERT_EQ(plannerParameters().size(), declared.size());
   for (const std::string& task : taskTypes())
     for (const std::string& planner : plannerNames()) {
       const PlannerPreset preset = plannerPreset(planner, task);
       const ParamSet params = toParams(preset);
-      int choices = 0;
-      forEachChoice(preset, [&](const std::string& name, const std::string& value, const std::string& source) {
-        ++choices;
-        EXPECT_FALSE(source.empty()) << planner << " on " << task << ": " << name;
-        EXPECT_EQ(params.text(name), value) << planner << " on " << task << ": " << name;
-      });
-      EXPECT_GE(choices, 14);
+      ASSERT_EQ(preset.choices.size(), declared.size()) << planner << " on " << task;
+      for (const PresetChoice& c : preset.choices) {
+        EXPECT_TRUE(declared.contains(c.name)) << c.name;
+        EXPECT_FALSE(c.source.where.empty()) << planner << " on " << task << ": " << c.name;
+        EXPECT_EQ(params.text(c.name), c.value) << planner << " on " << task << ": " << c.name;
+      }
+      // The run file's record of them: the preset's sources, and "set" where the run changed one.
+      ParamSet used = params;
+      used.set("controls", "7");
+      const nlohmann::json sources = parameterSources(planner, task, used);
+      EXPECT_EQ(sources.size(), declared.size());
+      EXPECT_EQ(sources.at("controls"), "set: by the run");
+      EXPECT_EQ(sources.at("trees"), preset.choice("trees").source.text());
     }
   EXPECT_THROW(plannerPreset("kdrrf", "stacking"), ParamError);
   EXPECT_THROW(plannerPreset("rrt-star", "relocating"), ParamError);
+}
+
+// Each parameter sets a member of its own: set alone to a value other than its default, it reads
+// back from the settings as that value and leaves every other parameter at its default (two
+// parameters bound to one member, or one bound to none, would fail).
+TEST(PlannerParameters, EachSetsAMemberOfItsOwn) {
+  const ParamSet defaults = forestPlannerParams();
+  const nlohmann::json declarations = defaults.declarations();
+  for (const PlannerParameter& info : plannerParameters()) {
+    SCOPED_TRACE(info.name);
+    const nlohmann::json& d = declarations.at(info.name);
+    ParamSet changed = defaults;
+    const std::string type = d.at("type");
+    if (type == "bool") {
+      changed.set(info.name, d.at("value").get<bool>() ? "false" : "true");
+    } else if (type == "choice") {
+      for (const std::string& word : d.at("choices"))
+        if (word != d.at("value").get<std::string>()) changed.set(info.name, word);
+    } else {
+      // A value inside the range that differs from the default and keeps the cross-checks
+      // (root_min_distance <= root_max_distance, max_forest_size > trees) true.
+      const double lo = d.at("min"), hi = d.at("max"), value = d.at("value");
+      double other = value > lo ? lo + (value - lo) / 2 : std::min(hi, value + 1);
+      if (type == "int") other = value > lo ? lo : value + 1;
+      if (info.name == "trees") other = 2;
+      if (info.name == "root_max_distance") other = 0.2;
+      if (info.name == "max_forest_size") other = 300;
+      changed.set(info.name, fmt::format("{}", other));
+    }
+    ASSERT_NE(changed.text(info.name), defaults.text(info.name));
+    EXPECT_EQ(paramsOf(ForestSettings::from(changed)).toJson(), changed.toJson());
+  }
+  EXPECT_EQ(paramsOf(ForestSettings{}).toJson(), defaults.toJson());
+}
+
+// docs/parameters.md is what `kdrrf params --markdown` prints from the table, and every default that
+// docs/planners.md states as "`name` = value [unit]" is the code's.
+TEST(PlannerParameters, TheDocsStateTheCodesDefaults) {
+  const std::string page = testing::readText(KDRRF_SOURCE_DIR "/docs/parameters.md");
+  EXPECT_EQ(page, parametersMarkdown()) << "regenerate it: kdrrf params --markdown > docs/parameters.md";
+  const ParamSet defaults = forestPlannerParams();
+  const std::string planners = testing::readText(KDRRF_SOURCE_DIR "/docs/planners.md");
+  ASSERT_FALSE(planners.empty());
+  const std::regex stated("`([a-z_]+)` = ([0-9.]+) ?(mm|cm|m|rad|s)?\\b");
+  int checked = 0;
+  for (std::sregex_iterator it(planners.begin(), planners.end(), stated), end; it != end; ++it) {
+    const std::string name = (*it)[1];
+    if (!defaults.has(name)) continue;
+    const std::string unit = (*it)[3];
+    const double scale = unit == "mm" ? 1e-3 : unit == "cm" ? 1e-2 : 1.0;
+    const double value = std::stod((*it)[2]) * scale;
+    const nlohmann::json d = defaults.toJson().at(name);
+    ASSERT_TRUE(d.is_number()) << name;
+    EXPECT_NEAR(value, d.get<double>(), 1e-12) << "docs/planners.md states " << it->str();
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
 }
 
 // Runs are deterministic and the budget only cuts them: a run that succeeded after T seconds of

@@ -127,6 +127,7 @@ py::dict plan(const Scene& given, const std::string& planner, std::uint64_t seed
   }
   result.planner = planner;
   result.seed = seed;
+  result.param_sources = parameterSources(planner, scene.task.type, set);
 
   // Python's part of the outcome: an executor's exception fails the run, an interrupt cancels it,
   // any other exception (from the progress callback) is raised again now that the run is over.

@@ -8,6 +8,7 @@
 
 #include "kdrrf/execution/run_json.h"
 #include "kdrrf/execution/simulated_run.h"
+#include "kdrrf/planners/planner_registry.h"
 
 namespace kdrrf::bench {
 namespace {
@@ -58,6 +59,7 @@ TrialRun runTrial(const Trial& trial, const TrialRunOptions& options) {
     result.seed = trial.scene_seed;
     out.line = resultLine(trial, scene, result, meter.cost(), options.where);
     if (options.keep_run) {
+      result.param_sources = parameterSources(trial.planner, trial.task, trial.params);
       nlohmann::json run_json = toJson(result);
       run_json["bench"] = {{"key", trial.key()}, {"settings", trial.settings()}};
       out.run = std::move(run_json);

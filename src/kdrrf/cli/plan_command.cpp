@@ -23,14 +23,18 @@ namespace kdrrf::cli {
 void registerPlanCommand(CLI::App& app) {
   auto planner = std::make_shared<std::string>("kdrrf");
   auto task = std::make_shared<std::string>("relocating");
-  CLI::App* list = app.add_subcommand("params", "List a planner's parameters with defaults, ranges and meaning");
+  CLI::App* list = app.add_subcommand("params", "List a planner's parameters: value, range, meaning and source");
   list->add_option("--planner", *planner, "planner name")->check(CLI::IsMember(plannerNames()))->capture_default_str();
   list->add_option("--task", *task, "task type (some defaults depend on it)")
       ->check(CLI::IsMember(taskTypes()))
       ->capture_default_str();
-  list->callback([planner, task] {
-    const PlannerPreset preset = plannerPreset(*planner, *task);
-    fmt::print("{} on {}:\n{}\n{}", *planner, *task, toParams(preset).describe(), describePreset(preset));
+  auto markdown = std::make_shared<bool>(false);
+  list->add_flag("--markdown", *markdown, "print docs/parameters.md: every parameter and every preset's choices");
+  list->callback([planner, task, markdown] {
+    if (*markdown)
+      fmt::print("{}", parametersMarkdown());
+    else
+      fmt::print("{}", describePreset(plannerPreset(*planner, *task)));
   });
 
   auto opts = std::make_shared<PlanOptions>();

@@ -71,6 +71,7 @@ RunResult runPlanner(const Scene& scene, const PlanOptions& opts, bool progress)
   if (progress) std::fprintf(stderr, "\n");
   result.planner = opts.planner;
   result.seed = opts.seed;
+  result.param_sources = parameterSources(opts.planner, scene.task.type, params);
   return result;
 }
 

@@ -66,6 +66,9 @@ struct RunResult {
   std::string executor = "simple";     // the executor's kind (Executor::kind)
   std::uint64_t seed = 0;
   nlohmann::json params;
+  // {name: source} of every parameter (planners/planner_registry.h parameterSources); empty when
+  // the run was not made from a named planner.
+  nlohmann::json param_sources = nlohmann::json::object();
   // The outcome is Goal: the goal holds on the last observed state (the loop stops on what it
   // sees), every object of that state is on the table, and no execution failed.
   bool success = false;

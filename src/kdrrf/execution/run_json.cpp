@@ -208,6 +208,7 @@ json toJson(const RunResult& r) {
           {"final_state", toJson(r.final_state)},
           {"cycles", cycles},
           {"trajectory", frames}};
+  if (!r.param_sources.empty()) out["param_sources"] = r.param_sources;
   if (r.perception) out["perception"] = toJson(*r.perception);
   return out;
 }

@@ -1,6 +1,6 @@
 // The perception camera of a scene (the scene file's optional `camera:` block, docs/scene-format.md):
 // a fixed pinhole camera looking at the table, as the paper's robot tracked AprilTags with
-// (Sec. V-B). MuJoCo 2.2.2 cameras have square pixels and the principal point at the image centre,
+// (Sec. VI-B). MuJoCo 2.2.2 cameras have square pixels and the principal point at the image centre,
 // so the intrinsics are one vertical field of view and the image size.
 #pragma once
 

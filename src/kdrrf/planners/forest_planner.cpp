@@ -21,138 +21,6 @@ const char* toString(SegmentReason r) {
   return "unknown";
 }
 
-ParamSet forestPlannerParams() {
-  ParamSet p;
-  p.declareInt("trees", 5, 1, 1000, "N_tree: trees in the forest, the current state's included");
-  p.declareBool("transit", true, "spawn roots away from the current state, reached by transit motions");
-  p.declareChoice("horizon", "dynamic", {"dynamic", "goal"},
-                  "dynamic: stop at progress p or S_max nodes (dhRRT/kdRRF); goal: grow until the goal (kdRRT)");
-  p.declareReal("progress", 0.05, 0.0, 1e6, "p: heuristic decrease that ends a cycle");
-  p.declareReal("no_transit_progress", 1.0, 0.01, 1.0,
-                "share of p that ends a cycle at a node of the tree that needs no transit (the current state's), "
-                "so that a push from where the hand is wins over a transit's for a little less progress; ours, "
-                "1 = the paper's single p");
-  p.declareInt("max_forest_size", 200, 2, 10000000, "S_max: forest size that ends a cycle (dynamic horizon)");
-  p.declareBool("replan", true, "observe and replan after executing (false: open loop)");
-  p.declareInt("controls", 5, 1, 1000, "C: controls sampled per expansion");
-  p.declareInt("steered_controls", 0, 0, 1000,
-               "of the C controls, how many steer the tool straight at q_rand's tool (the rest are uniform)");
-  p.declareReal("control_duration", 0.2, 1e-3, 10.0, "s, duration of one control (a multiple of the timestep)");
-  p.declareReal("max_linear_speed", 0.2, 1e-3, 1.0, "m/s, bound on |vx| and |vy|");
-  p.declareReal("max_angular_speed", 1.0, 1e-3, 10.0, "rad/s, bound on |omega|");
-  p.declareReal("min_manipulability", 0.01, 0.0, 1.0, "Jacobian projection fails below sqrt(det(J J^T))");
-  p.declareReal("joint_limit_margin", 0.05, 0.0, 0.2,
-                "rad, a push that brings a joint this near its limit is outside Q_valid (a start nearer may move "
-                "that joint away); the full executor's servo stops 0.02 rad short of each limit, and a push "
-                "carried to the limit tilted the hand into the table; ours, 0 = off");
-  p.declareChoice("root_selection", "task", {"uniform", "task"},
-                  "which object a root is sampled near: uniform P(i) = 1/N or task-oriented (Sec. IV-A)");
-  p.declareChoice("stretch", "exp", {"exp", "power"}, "f of task-oriented selection: e^x or x^k");
-  p.declareReal("stretch_power", 2.0, 0.0, 100.0, "k of the power stretch");
-  p.declareReal("root_min_distance", 0.05, 0.0, 1.0, "m, nearest a sampled root's tool is to its object");
-  p.declareReal("root_max_distance", 0.12, 0.0, 1.0, "m, farthest a sampled root's tool is from its object");
-  p.declareChoice("root_bearing", "uniform", {"uniform", "behind"},
-                  "where around its object a root's tool is: uniform bearing and yaw, or behind the object along "
-                  "+grad h, fingers in line with the push (ours)");
-  p.declareChoice("root_yaw", "wrist", {"tool", "wrist"},
-                  "which of a root's two equivalent yaws (the hand is symmetric under a half turn): the one "
-                  "nearest the tool's yaw, or also the other where that one's IK turns the wrist more than a "
-                  "quarter turn, keeping the smaller wrist turn (ours)");
-  p.declareInt("root_attempts", 20, 1, 100000, "samples tried per root before giving up on it");
-  p.declareInt("ik_restarts", 3, 0, 1000, "random restarts of the IK solver per root sample");
-  p.declareReal("root_joint_margin", 1e-3, 1e-3, 1.0,
-                "rad, how far inside every joint limit a sampled root's arm must be (ours; 0.001 is the IK "
-                "solver's own margin, no more)");
-  p.declareInt("transit_iterations", 2000, 1, 10000000, "RRT-Connect iterations per ExistsPath query");
-  p.declareChoice("transit_execution", "natural", {"natural", "planned"},
-                  "the chosen tree's executed transit: natural (lift, move across, descend; else a thoroughly "
-                  "shortcut RRT-Connect path) or planned (the ExistsPath path as found)");
-  p.declareReal("transit_lift", 0.08, 0.0, 1.0, "m, how high above the push height a natural transit moves across");
-  p.declareReal("transit_clearance", 0.008, 0.0, 0.03,
-                "m, how clear of objects beside the arm a transit starts (it backs off, up to 3 cm, until none is "
-                "this near; rising at 45 degrees where one is this near under the palm) and ends (a root nearer "
-                "one is rejected); ours, 0 = only free as the paper's Q^R_free");
-  p.declareReal("transit_separation", 0.002, 0.0, 0.01,
-                "m, how far a transit that starts touching objects first moves straight out of every contact "
-                "(within 45 degrees of each normal) before it backs off; ours, 0 = off");
-  p.declareChoice("transit_separation_axis", "widest", {"sum", "widest"},
-                  "which way transit_separation moves: the unit sum of the contact normals (and up where an "
-                  "object is near under the palm), or the direction that opens the least-opened of those "
-                  "contacts fastest without closing on a near object, shorter where the gap asks (ours)");
-  p.declareReal("transit_contact_margin", 0.008, 0.0, 0.01,
-                "m, how far the executor's objects may be from the model's: a transit start this near an object "
-                "separates from it as from a contact (with transit_separation), and one this near below the palm "
-                "counts as under it; ours, 0 = off");
-  p.declareInt("transit_line_refinement", 4, 0, 8,
-               "times a transit's straight tool line may halve a step whose IK jumps too far (by the base, "
-               "where the arm is folded, lifts and descents failed and fell back to RRT-Connect); ours, 0 = off");
-  p.declareBool("transit_upright_recovery", true,
-                "where a transit start touching objects can neither back off nor lift straight up (a hand left "
-                "tilted by a push stopped at a joint limit), one joint-space line to the tool upright, 1-8 cm "
-                "higher and up to 6 cm nearer the base, touching nothing new; ours, false = off");
-  p.declareReal("object_sample_radius", 0.15, 0.0, 2.0, "m, how far q_rand moves its chosen object");
-  p.declareChoice("rand_object_selection", "uniform", {"uniform", "task"},
-                  "which object q_rand moves: uniform, or by the roots' task-oriented P(i) (ours)");
-  p.declareReal("descent_bias", 0.0, 0.0, 1.0, "probability that q_rand moves its object along -grad h (ours)");
-  p.declareReal("tool_near_object", 0.8, 0.0, 1.0, "probability that q_rand's tool is near its object");
-  p.declareReal("yaw_weight", 0.05, 0.0, 10.0, "m/rad, weight of the tool yaw in the state distance");
-  p.declareReal("object_weight", 1.0, 0.0, 100.0, "weight of object positions in the state distance");
-  p.declareReal("contact_penalty", 0.0, 0.0, 1000.0,
-                "contact-aware edges: metric units added per concurrent object contact pair when an expansion "
-                "picks its rollout (the paper's Sec. VI future work; ours, 0 = off)");
-  p.declareReal("max_penetration", 0.0, 0.0, 0.1,
-                "m, a step whose contact involving an object penetrates deeper is outside Q_valid, so the "
-                "planner avoids squeezing (ours, 0 = off)");
-  p.declareChoice("forest_limit_node", "leaf", {"leaf", "best"},
-                  "at S_max without progress p, the executed branch ends at the leaf with the best heuristic "
-                  "(Alg. 4) or at the best node, leaf or not, a prefix where the branch got worse (ours)");
-  p.declareBool("record_forest", false, "keep a per-cycle forest snapshot (node positions, edges) for pictures");
-  return p;
-}
-
-ForestSettings ForestSettings::from(const ParamSet& p) {
-  ForestSettings s;
-  s.trees = static_cast<int>(p.integer("trees"));
-  s.transit = p.boolean("transit");
-  s.goal_horizon = p.choice("horizon") == "goal";
-  s.replan = p.boolean("replan");
-  s.progress = p.real("progress");
-  s.no_transit_progress = p.real("no_transit_progress");
-  s.max_forest_size = p.integer("max_forest_size");
-  s.controls = p.integer("controls");
-  s.steered_controls = std::min(p.integer("steered_controls"), s.controls);
-  s.control_duration = p.real("control_duration");
-  s.max_linear_speed = p.real("max_linear_speed");
-  s.max_angular_speed = p.real("max_angular_speed");
-  s.roots.selection = p.choice("root_selection");
-  s.roots.stretch = p.choice("stretch");
-  s.roots.power = p.real("stretch_power");
-  s.roots.min_distance = p.real("root_min_distance");
-  s.roots.max_distance = p.real("root_max_distance");
-  s.roots.behind = p.choice("root_bearing") == "behind";
-  s.roots.least_wrist_turn = p.choice("root_yaw") == "wrist";
-  s.root_attempts = p.integer("root_attempts");
-  s.ik_restarts = static_cast<int>(p.integer("ik_restarts"));
-  s.root_joint_margin = p.real("root_joint_margin");
-  s.guided_rand_object = p.choice("rand_object_selection") == "task";
-  s.object_sample_radius = p.real("object_sample_radius");
-  s.descent_bias = p.real("descent_bias");
-  s.tool_near_object = p.real("tool_near_object");
-  s.record_forest = p.boolean("record_forest");
-  s.natural_transit = p.choice("transit_execution") == "natural";
-  s.contact_penalty = p.real("contact_penalty");
-  s.forest_limit_best_node = p.choice("forest_limit_node") == "best";
-  if (s.roots.min_distance > s.roots.max_distance)
-    throw ParamError("parameter 'root_min_distance' must not exceed 'root_max_distance'");
-  if (!s.goal_horizon && s.max_forest_size <= s.trees) throw ParamError("parameter 'max_forest_size' must exceed 'trees'");
-  return s;
-}
-
-bool ForestSettings::readsGradient() const {
-  const bool roots_read = transit && trees > 1 && (roots.selection == "task" || roots.behind);
-  return roots_read || guided_rand_object || descent_bias > 0;
-}
-
 namespace {
 
 // Adds the wall time of its scope to a phase's total.
@@ -168,41 +36,9 @@ class PhaseTimer {
   std::chrono::steady_clock::time_point start_;
 };
 
-TransitParams transitParams(const ParamSet& p) {
-  TransitParams t;
-  t.max_iterations = p.integer("transit_iterations");
-  t.lift_height = p.real("transit_lift");
-  t.backoff_clearance = p.real("transit_clearance");
-  t.backoff_separation = p.real("transit_separation");
-  t.separation_widest = p.choice("transit_separation_axis") == "widest";
-  t.contact_margin = p.real("transit_contact_margin");
-  t.line_refinement = p.integer("transit_line_refinement");
-  t.upright_recovery = p.boolean("transit_upright_recovery");
-  return t;
-}
-
-StateMetric metricParams(const ParamSet& p) {
-  StateMetric m;
-  m.yaw_weight = p.real("yaw_weight");
-  m.object_weight = p.real("object_weight");
-  return m;
-}
-
 }  // namespace
 
-namespace {
-TransitionParams transitionParams(const ForestSettings& s, const ParamSet& p) {
-  TransitionParams t;
-  t.max_linear_speed = s.max_linear_speed;
-  t.max_angular_speed = s.max_angular_speed;
-  t.min_manipulability = p.real("min_manipulability");
-  t.max_penetration = p.real("max_penetration");
-  t.joint_limit_margin = p.real("joint_limit_margin");
-  return t;
-}
-}  // namespace
-
-TransitionParams transitionParams(const ParamSet& p) { return transitionParams(ForestSettings::from(p), p); }
+TransitionParams transitionParams(const ParamSet& p) { return ForestSettings::from(p).gamma; }
 
 ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet params, std::uint64_t seed, int threads)
     : world_(world),
@@ -211,12 +47,12 @@ ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet para
       settings_(ForestSettings::from(params_)),
       rng_(seed),
       data_(world.makeData()),
-      gamma_(world, transitionParams(settings_, params_)),
-      transit_(world, transitParams(params_), deriveSeed(seed, 1)),
+      gamma_(world, settings_.gamma),
+      transit_(world, settings_.transit_paths, deriveSeed(seed, 1)),
       pool_(world, threads),
-      forest_(metricParams(params_)) {
+      forest_(settings_.metric) {
   for (int w = 0; w < pool_.threads(); ++w)
-    root_transits_.push_back(std::make_unique<TransitPlanner>(world, transitParams(params_), 0));
+    root_transits_.push_back(std::make_unique<TransitPlanner>(world, settings_.transit_paths, 0));
   gamma_.stepsFor(controlDuration());  // throws if the duration is not a multiple of the timestep
 }
 
@@ -239,7 +75,7 @@ bool ForestPlanner::executableTransit(const State& current, MotionSegment& segme
   const PhaseTimer timer(stats_.phases.transit_s);
   double lift = 0;
   std::optional<JointPath> path;
-  if (settings_.natural_transit) path = transit_.executedPath(current.robot(), segment.transit.back(), ptc, &lift);
+  if (settings_.transit_execution == TransitExecution::Natural) path = transit_.executedPath(current.robot(), segment.transit.back(), ptc, &lift);
   if (!path) path = transit_.refine(current.robot(), segment.transit, ptc);
   if (!path) return false;
   segment.transit = std::move(*path);
@@ -253,7 +89,7 @@ std::optional<JointPath> ForestPlanner::transitTo(const State& current, const pa
   if (lift_m) *lift_m = 0;
   transit_.setObstacles(current);
   std::optional<JointPath> path;
-  if (settings_.natural_transit) path = transit_.executedPath(current.robot(), to, ptc, lift_m);
+  if (settings_.transit_execution == TransitExecution::Natural) path = transit_.executedPath(current.robot(), to, ptc, lift_m);
   if (path) return path;
   if (lift_m) *lift_m = 0;
   if (const std::optional<JointPath> witness = transit_.plan(current.robot(), to, ptc))
@@ -274,7 +110,7 @@ std::optional<JointPath> ForestPlanner::transitTo(const State& current, const pa
 panda::Joints ForestPlanner::lookoutFor(const State& current, const panda::Joints& start) {
   transit_.setObstacles(current);
   if (transit_.isFree(start)) return start;
-  const double lift = transit_.params().lift_height;
+  const double lift = transit_.params().transit_lift;
   for (const double height : {lift, 2 * lift})
     if (const std::optional<panda::Joints> raised = transit_.raisedFree(start, height)) return *raised;
   return start;
@@ -304,10 +140,8 @@ std::optional<MotionSegment> ForestPlanner::growAndChoose(const State& current, 
   const int n = current.numObjects();
   gradients_.assign(n, Eigen::Vector3d::Zero());
   if (settings_.readsGradient()) gradients_ = task_.objectGradients(current, tcp);
-  root_probabilities_ = objectSelectionProbabilities(gradients_, settings_.roots);
-  RootSamplingParams rand_choice = settings_.roots;
-  rand_choice.selection = settings_.guided_rand_object ? "task" : "uniform";
-  rand_probabilities_ = objectSelectionProbabilities(gradients_, rand_choice);
+  root_probabilities_ = objectSelectionProbabilities(gradients_, settings_.roots.root_selection, settings_.roots);
+  rand_probabilities_ = objectSelectionProbabilities(gradients_, settings_.rand_object_selection, settings_.roots);
 
   spawnForest(current, tcp, ptc);
   std::optional<MotionSegment> segment;
@@ -439,7 +273,7 @@ ForestPlanner::RootAttempt ForestPlanner::attemptRoot(const State& current, cons
     // solution winds the wrist most of a turn the other way, which the transit must then do too
     // (4-5 s at half speed). The other yaw is the same hand, half a turn apart.
     const auto wrist_turn = [&](const panda::Joints& q) { return std::abs(q[6] - current.robot()[6]); };
-    if (settings_.roots.least_wrist_turn && (!joints || wrist_turn(*joints) > kPi / 2)) {
+    if (settings_.roots.root_yaw == RootYaw::Wrist && (!joints || wrist_turn(*joints) > kPi / 2)) {
       const Pose2 flipped{pose.x, pose.y, wrapAngle(pose.yaw + kPi)};
       const auto other = solvePlanarIk(world_, d, flipped, height, current.robot(), rng, ik);
       if (other && (!joints || wrist_turn(*other) < wrist_turn(*joints))) joints = other;
@@ -510,7 +344,7 @@ bool ForestPlanner::expandForest() {
     near = forest_.nearest(rand_state_, rand_tcp_);
   }
   const StateMetric& metric = forest_.metric();
-  const double vmax = settings_.max_linear_speed, wmax = settings_.max_angular_speed;
+  const double vmax = settings_.gamma.max_linear_speed, wmax = settings_.gamma.max_angular_speed;
 
   // The C twists first, on the one stream (steered ones draw for their spread too), then their
   // rollouts, on as many threads as there are, then the choice in the order they were drawn.
@@ -558,7 +392,7 @@ bool ForestPlanner::expandForest() {
 // little random spread so that they are not all the same rollout.
 Twist2 ForestPlanner::steerTowards(const Pose2& from, const Pose2& to, bool spread) {
   const double duration = settings_.control_duration;
-  const double vmax = settings_.max_linear_speed, wmax = settings_.max_angular_speed;
+  const double vmax = settings_.gamma.max_linear_speed, wmax = settings_.gamma.max_angular_speed;
   Twist2 v{(to.x - from.x) / duration, (to.y - from.y) / duration, wrapAngle(to.yaw - from.yaw) / duration};
   if (spread) {
     v.vx += uniform(rng_, -vmax, vmax) * 0.3, v.vy += uniform(rng_, -vmax, vmax) * 0.3;
@@ -577,13 +411,13 @@ std::optional<MotionSegment> ForestPlanner::evaluateProgress(int node) {
   SegmentReason reason = SegmentReason::Progress;
   if (task_.goal(n.state, n.tcp)) {
     chosen = node, reason = SegmentReason::Goal;
-  } else if (!settings_.goal_horizon) {
+  } else if (settings_.horizon == Horizon::Dynamic) {
     const double p = forest_.transit(n.tree).size() < 2 ? settings_.no_transit_progress * settings_.progress
                                                        : settings_.progress;
     if (current_h_ - n.heuristic > p)
       chosen = node, reason = SegmentReason::Progress;
     else if (forest_.size() >= settings_.max_forest_size)
-      chosen = settings_.forest_limit_best_node ? forest_.bestNode() : forest_.bestLeaf(),
+      chosen = settings_.forest_limit_node == ForestLimitNode::Best ? forest_.bestNode() : forest_.bestLeaf(),
       reason = SegmentReason::ForestLimit;
   }
   if (chosen < 0) return std::nullopt;

@@ -16,6 +16,7 @@
 #include "kdrrf/planners/forest.h"
 #include "kdrrf/planners/motion_segment.h"
 #include "kdrrf/planners/params.h"
+#include "kdrrf/planners/planner_parameters.h"
 #include "kdrrf/planners/root_sampler.h"
 #include "kdrrf/planners/termination.h"
 #include "kdrrf/planners/transit_planner.h"
@@ -24,49 +25,6 @@
 #include "kdrrf/world/transition.h"
 
 namespace kdrrf {
-
-// Every parameter of the engine, with its default and range. See docs/planners.md.
-ParamSet forestPlannerParams();
-
-// The engine's parameters, read once from its ParamSet so that no loop looks a name up.
-struct ForestSettings {
-  int trees = 5;
-  bool transit = true;
-  bool goal_horizon = false;  // horizon "goal" (kdRRT) rather than "dynamic"
-  bool replan = true;
-  double progress = 0.05;
-  // The share of p that ends a cycle at a node of a tree that needs no transit (the current
-  // state's): below 1 a push that goes on from where the hand is wins over one behind a transit
-  // that made a little more progress. Ours; 1, the paper's single p, in every preset.
-  double no_transit_progress = 1.0;
-  long max_forest_size = 200;
-  long controls = 5, steered_controls = 0;
-  double control_duration = 0.2, max_linear_speed = 0.2, max_angular_speed = 1.0;
-  RootSamplingParams roots;
-  long root_attempts = 20;
-  int ik_restarts = 3;
-  // Roots' IK solutions stay this far inside every joint limit (rad). A root at a limit cannot
-  // follow a push that needs that joint to go on (sim sorting with goals, seed 15 on the full
-  // executor). Ours; the default is the solver's own margin, as the paper leaves IK open.
-  double root_joint_margin = 1e-3;
-  bool guided_rand_object = false;  // q_rand's object by the roots' task-oriented P(i)
-  double object_sample_radius = 0.15, descent_bias = 0, tool_near_object = 0.8;
-  bool record_forest = false;
-  bool natural_transit = true;  // transit_execution = natural
-  // Contact-aware edges (the paper's future work, Sec. VI; ours, issue #13): the expansion keeps the
-  // rollout nearest q_rand after adding this many metric units per concurrent object contact pair
-  // of its edge (TransitionResult::max_object_contact_pairs). 0: off, the paper's choice.
-  double contact_penalty = 0;
-  // At S_max without progress, end the executed branch at the forest's best node rather than its
-  // best leaf (Alg. 4, line 8): the controls after a branch's best state only made it worse.
-  // Ours, off in every preset (forest_limit_node = best).
-  bool forest_limit_best_node = false;
-
-  // Throws ParamError for combinations that no single range can refuse.
-  static ForestSettings from(const ParamSet& params);
-  // Whether any choice reads the task's gradient (task-oriented roots or a guided q_rand).
-  bool readsGradient() const;
-};
 
 // Wall time of one planning cycle by phase, in seconds: transit queries (Q^R_free checks and
 // ExistsPath), IK of sampled roots, rollouts of Gamma, nearest-neighbour search and insertion, and

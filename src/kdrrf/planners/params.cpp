@@ -21,12 +21,15 @@ void ParamSet::declare(const std::string& name, Param p) {
   params_[name] = std::move(p);
 }
 
-void ParamSet::declareReal(const std::string& name, double value, double lo, double hi, const std::string& help) {
-  declare(name, {Kind::Real, value, lo, hi, "", {}, help});
+void ParamSet::declareReal(const std::string& name, double value, double lo, double hi, const std::string& help,
+                           const std::string& unit) {
+  declare(name, {Kind::Real, value, lo, hi, "", {}, help, unit});
 }
 
-void ParamSet::declareInt(const std::string& name, long value, long lo, long hi, const std::string& help) {
-  declare(name, {Kind::Int, static_cast<double>(value), static_cast<double>(lo), static_cast<double>(hi), "", {}, help});
+void ParamSet::declareInt(const std::string& name, long value, long lo, long hi, const std::string& help,
+                          const std::string& unit) {
+  declare(name,
+          {Kind::Int, static_cast<double>(value), static_cast<double>(lo), static_cast<double>(hi), "", {}, help, unit});
 }
 
 void ParamSet::declareBool(const std::string& name, bool value, const std::string& help) {
@@ -123,8 +126,10 @@ nlohmann::json ParamSet::declarations() const {
   for (const auto& [name, p] : params_) {
     nlohmann::json d = {{"value", values[name]}, {"help", p.help}};
     switch (p.kind) {
-      case Kind::Real: d["type"] = "real", d["min"] = p.lo, d["max"] = p.hi; break;
-      case Kind::Int: d["type"] = "int", d["min"] = static_cast<long>(p.lo), d["max"] = static_cast<long>(p.hi); break;
+      case Kind::Real: d["type"] = "real", d["min"] = p.lo, d["max"] = p.hi, d["unit"] = p.unit; break;
+      case Kind::Int:
+        d["type"] = "int", d["min"] = static_cast<long>(p.lo), d["max"] = static_cast<long>(p.hi), d["unit"] = p.unit;
+        break;
       case Kind::Bool: d["type"] = "bool"; break;
       case Kind::Choice: d["type"] = "choice", d["choices"] = p.choices; break;
     }
@@ -133,18 +138,26 @@ nlohmann::json ParamSet::declarations() const {
   return j;
 }
 
+std::string ParamSet::valueWithUnit(const std::string& name) const {
+  const Param& p = params_.at(name);
+  return p.unit.empty() ? text(name) : text(name) + " " + p.unit;
+}
+
+std::string ParamSet::range(const std::string& name) const {
+  const Param& p = params_.at(name);
+  switch (p.kind) {
+    case Kind::Real:
+    case Kind::Int: return fmt::format("in [{}, {}]", p.lo, p.hi);
+    case Kind::Bool: return "true|false";
+    case Kind::Choice: return fmt::format("{}", fmt::join(p.choices, "|"));
+  }
+  return "";
+}
+
 std::string ParamSet::describe() const {
   std::string out;
-  for (const auto& [name, p] : params_) {
-    std::string range;
-    switch (p.kind) {
-      case Kind::Real: range = fmt::format("{} in [{}, {}]", p.value, p.lo, p.hi); break;
-      case Kind::Int: range = fmt::format("{} in [{}, {}]", static_cast<long>(p.value), p.lo, p.hi); break;
-      case Kind::Bool: range = p.value != 0 ? "true" : "false"; break;
-      case Kind::Choice: range = fmt::format("{} of {}", p.word, fmt::join(p.choices, "|")); break;
-    }
-    out += fmt::format("  {:<28} {:<28} {}\n", name, range, p.help);
-  }
+  for (const auto& [name, p] : params_)
+    out += fmt::format("  {:<28} {:<14} {:<20} {}\n", name, valueWithUnit(name), range(name), p.help);
   return out;
 }
 

@@ -19,10 +19,12 @@ class ParamError : public std::invalid_argument {
 
 class ParamSet {
  public:
-  // A real number in [lo, hi].
-  void declareReal(const std::string& name, double value, double lo, double hi, const std::string& help);
+  // A real number in [lo, hi], in `unit` ("" for none).
+  void declareReal(const std::string& name, double value, double lo, double hi, const std::string& help,
+                   const std::string& unit = "");
   // An integer in [lo, hi].
-  void declareInt(const std::string& name, long value, long lo, long hi, const std::string& help);
+  void declareInt(const std::string& name, long value, long lo, long hi, const std::string& help,
+                  const std::string& unit = "");
   void declareBool(const std::string& name, bool value, const std::string& help);
   // One of a fixed set of words.
   void declareChoice(const std::string& name, const std::string& value, std::vector<std::string> choices,
@@ -43,10 +45,13 @@ class ParamSet {
 
   // All parameters with their current values (numbers as numbers, words as strings).
   nlohmann::json toJson() const;
-  // Every parameter's declaration: {name: {type, value, min, max (numbers) or choices, help}}.
+  // Every parameter's declaration: {name: {type, value, min, max and unit (numbers) or choices, help}}.
   nlohmann::json declarations() const;
   // One line per parameter: name, value, range, help.
   std::string describe() const;
+  // The value with its unit, and its range: "0.2 m/s", "in [0.001, 1]" (numbers); "" for the rest.
+  std::string valueWithUnit(const std::string& name) const;
+  std::string range(const std::string& name) const;
 
  private:
   enum class Kind { Real, Int, Bool, Choice };
@@ -56,6 +61,7 @@ class ParamSet {
     std::string word;
     std::vector<std::string> choices;
     std::string help;
+    std::string unit;
   };
   const Param& get(const std::string& name, Kind kind) const;
   void declare(const std::string& name, Param p);

@@ -10,62 +10,48 @@ namespace kdrrf {
 namespace {
 
 // Sources, cited by every preset that makes the choice.
-const char* const kKdrrfAlg = "kdRRF paper (ICRA 2023), Alg. 1-4";
-const char* const kKdrrfRoots = "kdRRF paper, Sec. IV-A: task-oriented root sampling";
-const char* const kKdrrfUniform = "kdRRF paper, Sec. IV-A: P(i) = 1/N by default";
-const char* const kKdrrfExp = "kdRRF paper, Sec. IV-A: f = e^x where most gradients vanish (one target)";
-const char* const kKdrrfPower = "kdRRF paper, Sec. IV-A: f = x^k where every gradient is non-zero";
-const char* const kDhrrt = "dhRRT paper (IROS 2022): one tree in the task manifold, no transit";
-const char* const kKdrrt = "kdRRT (King et al. 2015): one tree grown until the goal";
-const char* const kSpeeds = "kdRRF paper, Sec. V: |v| <= 0.2 m/s, |omega| <= 1 rad/s in simulation";
-const char* const kUniformControls = "kdRRF paper, Alg. 3: the C controls are sampled";
-const char* const kPlainSampleState =
-    "plain kinodynamic RRT: the papers leave SampleState open; no heuristic in q_rand";
-const char* const kDuration = "dhRRT paper (IROS 2022): 0.2 s pushes, 0.4 s for sorting";
+const char* const kDhrrt = "one tree in the task manifold, no transit";
+const char* const kKdrrt = "kdRRT, its baseline (King et al. 2015): one tree grown until the goal";
+const char* const kNoRoots = "unused: one tree at the current state, no roots to sample";
 
 // Our additions, each with the measurement that made it part of the guided presets.
 const char* const kOursSquare =
-    "ours: x^2 puts every root at the target; relocating N = 36: median 12.4 s vs 36.5 s with e^x "
-    "(sim seeds 9001-9006)";
+    "x^2 puts every root at the target; relocating N = 36: median 12.4 s vs 36.5 s with e^x "
+    "(sim seeds 9001-9006; docs/planners.md, Our additions)";
 const char* const kOursSortExp =
-    "ours: e^x keeps some mass on objects already near their goal (the ablation suite measures it)";
+    "e^x keeps some mass on objects already near their goal (the ablation suite measures it)";
 const char* const kOursGuided =
-    "ours: gradient-guided q_rand; dhRRT relocating median 8.4 s / 43.5 actions vs 25.3 s / 70.5 "
-    "without (sim seeds 9001-9006)";
+    "gradient-guided q_rand; dhRRT relocating median 8.4 s / 43.5 actions vs 25.3 s / 70.5 "
+    "without (sim seeds 9001-9006; docs/planners.md, Our additions)";
 const char* const kOursBehind =
-    "ours: kdrrf-guided, sim suite, 20 trials a task: grasping median 6.4 -> 2.1 s, sorting 14.5 -> "
-    "11.0 s and 54.2 -> 48.6 actions, sorting with goals 131.1 -> 110.6 actions; relocating worse "
-    "(5.2 -> 7.1 s), so uniform there";
+    "roots behind their object: kdrrf-guided, sim suite, 20 trials a task, faster on grasping and "
+    "sorting, slower on relocating, so uniform there (docs/planners.md, Our additions)";
 const char* const kOursSteered =
-    "ours: sorting with goals, sim seeds 1-6: kdRRF 154 -> 119 actions, 29 -> 19 s; dhRRT 299 -> 209 "
-    "actions; no gain on the other tasks";
+    "one steered control: sorting with goals, sim seeds 1-6, kdRRF 154 -> 119 actions, dhRRT 299 -> 209 "
+    "(docs/planners.md, Our additions)";
+
+// The parameters that only sampled roots read.
+const char* const kRootParameters[] = {"root_selection",    "stretch",       "stretch_power",
+                                       "root_min_distance", "root_max_distance", "root_bearing",
+                                       "root_yaw",          "root_attempts", "ik_restarts",
+                                       "root_joint_margin"};
 
 bool singleTarget(const std::string& task) { return task == "grasping" || task == "relocating"; }
 
-// The faithful kdRRF on `task`: the paper wherever it speaks, the plain RRT choice elsewhere.
+// The faithful kdRRF on `task`: the paper wherever it speaks (the declarations' sources), our
+// values where it leaves one open.
 PlannerPreset kdrrfPreset(const std::string& task) {
-  PlannerPreset p;
+  PlannerPreset p = PlannerPreset::defaults();
   p.task = task;
-  p.trees = {5, "ours: the paper gives no N_tree"};
-  p.transit = {true, kKdrrfAlg};
-  p.horizon = {"dynamic", "kdRRF paper, Sec. IV-B, Alg. 4: progress p or S_max"};
-  p.replan = {true, kKdrrfAlg};
   // p is in the heuristic's units: metres (grasping, relocating), squared metres summed over the
   // objects (sorting with goals), the hull terms (sorting).
   const double progress = task == "grasping" ? 0.03 : task == "relocating" ? 0.04 : 0.01;
-  p.progress = {progress, "ours: the paper gives no p; scaled to the heuristic's units"};
-  p.max_forest_size = {200, "ours: the paper gives no S_max"};
-  p.controls = {5, "ours: the paper gives no C"};
-  p.control_duration = {task.rfind("sorting", 0) == 0 ? 0.4 : 0.2, kDuration};
-  p.steered_controls = {0, kUniformControls};
-  p.max_linear_speed = {0.2, kSpeeds};
-  p.max_angular_speed = {1.0, kSpeeds};
-  p.root_selection = {"task", kKdrrfRoots};
-  p.stretch = singleTarget(task) ? Sourced<std::string>{"exp", kKdrrfExp} : Sourced<std::string>{"power", kKdrrfPower};
-  p.stretch_power = {2.0, "ours: the paper gives no k"};
-  p.root_bearing = {"uniform", "kdRRF paper, Sec. IV-A: the pose is sampled near the object, no bearing given"};
-  p.rand_object_selection = {"uniform", kPlainSampleState};
-  p.descent_bias = {0.0, kPlainSampleState};
+  p.choose("progress", progress, ours("the paper gives no p; scaled to the heuristic's units"));
+  if (task.rfind("sorting", 0) == 0) p.choose("control_duration", 0.4, fromDhrrtPaper("0.4 s pushes for sorting"));
+  if (singleTarget(task))
+    p.choose("stretch", "exp", fromPaper("Sec. IV-A: f = e^x avoids zero probability (one target: most gradients vanish)"));
+  else
+    p.choose("stretch", "power", fromPaper("Sec. IV-A: f = x^k stretches where every gradient is non-zero"));
   return p;
 }
 
@@ -73,23 +59,26 @@ PlannerPreset kdrrfPreset(const std::string& task) {
 // every transit empty the formulation reduces to dhRRT's).
 PlannerPreset dhrrtPreset(const std::string& task) {
   PlannerPreset p = kdrrfPreset(task);
-  p.trees = {1, kDhrrt};
-  p.transit = {false, kDhrrt};
-  p.horizon = {"dynamic", "dhRRT paper: dynamic horizon"};
-  p.replan = {true, "dhRRT paper: observe and replan"};
-  p.root_selection = {"task", "unused: no roots besides the current state"};
+  p.choose("trees", 1, fromDhrrtPaper(kDhrrt));
+  p.choose("transit", false, fromDhrrtPaper(kDhrrt));
+  p.choose("horizon", "dynamic", fromDhrrtPaper("dynamic horizon"));
+  p.choose("replan", true, fromDhrrtPaper("observe and replan"));
+  for (const char* name : kRootParameters) p.choose(name, p.choice(name).value, fromDhrrtPaper(kNoRoots));
   return p;
 }
 
 // Our additions on top of a faithful preset: the reversed stretch rule, gradient-guided q_rand and,
-// for sorting with goals, one steered control. They are what the planners did before the presets
-// followed the papers (results/sim-2026-12-13.jsonl measured them as "kdrrf" and "dhrrt").
+// for sorting with goals, one steered control.
 void addGuidance(PlannerPreset& p) {
-  p.stretch = singleTarget(p.task) ? Sourced<std::string>{"power", kOursSquare}
-                                   : Sourced<std::string>{"exp", kOursSortExp};
-  p.rand_object_selection = {"task", kOursGuided};
-  p.descent_bias = {0.5, kOursGuided};
-  if (p.task == "sorting-goals") p.steered_controls = {1, kOursSteered};
+  if (singleTarget(p.task)) {
+    p.choose("stretch", "power", ours(kOursSquare));
+    p.choose("stretch_power", 2.0, ours("the paper gives no k"));
+  } else {
+    p.choose("stretch", "exp", ours(kOursSortExp));
+  }
+  p.choose("rand_object_selection", "task", ours(kOursGuided));
+  p.choose("descent_bias", 0.5, ours(kOursGuided));
+  if (p.task == "sorting-goals") p.choose("steered_controls", 1, ours(kOursSteered));
 }
 
 }  // namespace
@@ -107,19 +96,21 @@ PlannerPreset plannerPreset(const std::string& planner, const std::string& task_
   PlannerPreset p;
   if (planner == "kdrrf") {
     p = kdrrfPreset(task_type);
-    p.summary = "kdRRF as its paper describes it: 5 trees, transit motions, task-oriented roots";
+    p.summary = "kdRRF: 5 trees, transit motions, task-oriented roots (each choice's source below)";
   } else if (planner == "kdrrf-uniform") {
     p = kdrrfPreset(task_type);
-    p.root_selection = {"uniform", kKdrrfUniform};
-    p.summary = "kdRRF with uniform root selection (the paper's comparison in Sec. V)";
+    p.choose("root_selection", "uniform", fromPaper("Sec. IV-A: P(i) = 1/N by default"));
+    p.summary = "kdRRF with uniform root selection, P(i) = 1/N (the paper's default, Sec. IV-A)";
   } else if (planner == "dhrrt") {
     p = dhrrtPreset(task_type);
     p.summary = "dhRRT: one tree at the current state in the task manifold, dynamic horizon";
   } else if (planner == "kdrrt" || planner == "r-kdrrt") {
     p = dhrrtPreset(task_type);
-    p.horizon = {"goal", kKdrrt};
-    p.replan = planner == "r-kdrrt" ? Sourced<bool>{true, "r-kdRRT: kdRRT that replans when the goal misses"}
-                                    : Sourced<bool>{false, kKdrrt};
+    p.choose("horizon", "goal", fromDhrrtPaper(kKdrrt));
+    if (planner == "r-kdrrt")
+      p.choose("replan", true, fromDhrrtPaper("r-kdRRT, its baseline: kdRRT that replans when the goal misses"));
+    else
+      p.choose("replan", false, fromDhrrtPaper(kKdrrt));
     p.summary = planner == "kdrrt" ? "kdRRT: one tree grown until the goal, executed open loop"
                                    : "r-kdRRT: kdRRT that observes and replans when the goal does not hold";
   } else if (planner == "kdrrf-guided") {
@@ -127,7 +118,7 @@ PlannerPreset plannerPreset(const std::string& planner, const std::string& task_
     addGuidance(p);
     // Pushing-aware roots are kdRRF's alone (dhRRT has no roots to sample).
     const bool behind = task_type != "relocating";
-    if (behind) p.root_bearing = {"behind", kOursBehind};
+    if (behind) p.choose("root_bearing", "behind", ours(kOursBehind));
     p.summary = std::string("kdRRF with our additions: x^2 stretch, gradient-guided q_rand, steered controls") +
                 (behind ? ", roots behind their object" : "");
   } else if (planner == "dhrrt-guided") {
@@ -143,6 +134,57 @@ PlannerPreset plannerPreset(const std::string& planner, const std::string& task_
 
 ParamSet plannerParams(const std::string& planner, const std::string& task_type) {
   return toParams(plannerPreset(planner, task_type));
+}
+
+nlohmann::json parameterSources(const std::string& planner, const std::string& task_type, const ParamSet& used) {
+  const PlannerPreset preset = plannerPreset(planner, task_type);
+  nlohmann::json j = nlohmann::json::object();
+  for (const PresetChoice& c : preset.choices)
+    j[c.name] = used.text(c.name) == c.value ? c.source.text() : std::string("set: by the run");
+  return j;
+}
+
+namespace {
+// A table cell: a '|' in the text is escaped, not a column separator.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (const char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+}  // namespace
+
+std::string parametersMarkdown() {
+  std::string out =
+      "# Planner parameters\n\n"
+      "Generated by `kdrrf params --markdown` from the one table that declares every parameter\n"
+      "(`src/kdrrf/planners/planner_parameters.cpp`); a test checks that this page is its output.\n"
+      "A source is `paper` (the kdRRF paper, ICRA 2023), `dhRRT paper` (IROS 2022), `ours` (a value the\n"
+      "papers leave open, or an addition: docs/planners.md) or `engine` (what executing on a robot\n"
+      "needs, not the algorithm). Set any parameter with `--param name=value`.\n\n"
+      "## Every parameter\n\n"
+      "| parameter | default | range | what it does | source of the default |\n"
+      "|---|---|---|---|---|\n";
+  const ParamSet defaults = forestPlannerParams();
+  for (const PlannerParameter& info : plannerParameters())
+    out += fmt::format("| `{}` | {} | {} | {} | {} |\n", info.name, defaults.valueWithUnit(info.name),
+                       cell(defaults.range(info.name)), cell(info.help), cell(info.source.text()));
+  out += "\n## The presets\n\nEach preset's choices that differ from the defaults above, in value or source.\n";
+  const PlannerPreset base = PlannerPreset::defaults();
+  for (const std::string& planner : plannerNames()) {
+    out += fmt::format("\n### `{}`\n\n", planner);
+    std::string rows;
+    for (const std::string& task : taskTypes()) {
+      const PlannerPreset preset = plannerPreset(planner, task);
+      if (task == taskTypes().front()) out += preset.summary + ".\n\n| task | parameter | value | source |\n|---|---|---|---|\n";
+      for (const PresetChoice& c : preset.choices) {
+        const PresetChoice& d = base.choice(c.name);
+        if (c.value != d.value || c.source.text() != d.source.text())
+          rows += fmt::format("| {} | `{}` | {} | {} |\n", task, c.name, c.value, cell(c.source.text()));
+      }
+    }
+    out += rows;
+  }
+  return out;
 }
 
 }  // namespace kdrrf

@@ -24,4 +24,12 @@ PlannerPreset plannerPreset(const std::string& planner, const std::string& task_
 // toParams(plannerPreset(planner, task_type)).
 ParamSet plannerParams(const std::string& planner, const std::string& task_type);
 
+// {name: source} for every parameter of a run of `planner` on `task_type` with `used`: the preset's
+// source ("<kind>: <where>") where `used` keeps the preset's value, else "set: by the run".
+nlohmann::json parameterSources(const std::string& planner, const std::string& task_type, const ParamSet& used);
+
+// docs/parameters.md: every parameter (default, range, help, source) and every preset's choices
+// that differ from the defaults, per task (`kdrrf params --markdown`).
+std::string parametersMarkdown();
+
 }  // namespace kdrrf

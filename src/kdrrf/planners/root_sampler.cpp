@@ -1,21 +1,19 @@
 #include "kdrrf/planners/root_sampler.h"
 
 #include <cmath>
-#include <stdexcept>
 
 namespace kdrrf {
 
 std::vector<double> objectSelectionProbabilities(const std::vector<Eigen::Vector3d>& grad,
-                                                 const RootSamplingParams& params) {
+                                                 ObjectSelection selection, const RootSamplingParams& params) {
   const int n = static_cast<int>(grad.size());
   std::vector<double> p(n, n > 0 ? 1.0 / n : 0.0);
-  if (params.selection == "uniform" || n == 0) return p;
-  if (params.selection != "task") throw std::invalid_argument("root selection must be uniform or task");
+  if (selection == ObjectSelection::Uniform || n == 0) return p;
 
   double z = 0;
   for (int i = 0; i < n; ++i) {
     const double g = grad[i].norm();
-    p[i] = params.stretch == "exp" ? std::exp(g) : std::pow(g, params.power);
+    p[i] = params.stretch == Stretch::Exp ? std::exp(g) : std::pow(g, params.stretch_power);
     z += p[i];
   }
   if (!(z > 0) || !std::isfinite(z)) return std::vector<double>(n, 1.0 / n);
@@ -37,15 +35,15 @@ int sampleIndex(const std::vector<double>& probabilities, Rng& rng) {
 }
 
 Pose2 sampleToolPoseNear(const Pose2& object, const RootSamplingParams& params, Rng& rng) {
-  const double r = uniform(rng, params.min_distance, params.max_distance);
+  const double r = uniform(rng, params.root_min_distance, params.root_max_distance);
   const double bearing = uniform(rng, -kPi, kPi);
   return {object.x + r * std::cos(bearing), object.y + r * std::sin(bearing), uniform(rng, -kPi, kPi)};
 }
 
 Pose2 sampleToolPoseBehind(const Pose2& object, const Eigen::Vector3d& gradient, const RootSamplingParams& params,
                            Rng& rng) {
-  if (!params.behind || gradient.head<2>().norm() < 1e-12) return sampleToolPoseNear(object, params, rng);
-  const double r = uniform(rng, params.min_distance, params.max_distance);
+  if (params.root_bearing != RootBearing::Behind || gradient.head<2>().norm() < 1e-12) return sampleToolPoseNear(object, params, rng);
+  const double r = uniform(rng, params.root_min_distance, params.root_max_distance);
   const double uphill = std::atan2(gradient.y(), gradient.x());
   const double bearing = uphill + uniform(rng, -params.behind_spread, params.behind_spread);
   // At yaw pi/2 the fingers stand side by side along world x (scene_generator.h), so at yaw a they

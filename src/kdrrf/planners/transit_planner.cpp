@@ -33,7 +33,7 @@ class SeededJointSampler : public ob::RealVectorStateSampler {
 
 // rad: a larger step between consecutive IK waypoints means the solver jumped to another branch.
 constexpr double kMaxWaypointJump = 0.3;
-// upright_recovery (uprightNearby): the longest joint-space line it takes (rad), and how far inside
+// transit_upright_recovery (uprightNearby): the longest joint-space line it takes (rad), and how far inside
 // every limit its end keeps the arm (rad): farther than the full executor's servo, which holds its
 // reference 0.02 rad inside them (FullExecutor), so that the servo can follow the line to its end.
 constexpr double kRecoveryJump = 0.5;
@@ -175,7 +175,7 @@ std::optional<JointPath> TransitPlanner::retreat(const panda::Joints& from) {
   if (auto opened = separateThenBackOff(from)) return opened;
   if (auto backed = backOff(from)) return backed;
   if (auto lifted = liftStraightUp(from)) return lifted;
-  if (params_.upright_recovery) return uprightNearby(from);
+  if (params_.transit_upright_recovery) return uprightNearby(from);
   return std::nullopt;
 }
 
@@ -261,10 +261,10 @@ std::optional<JointPath> TransitPlanner::separateThenBackOff(const panda::Joints
 // first step at 0.3-0.6 m/s, slipping along a box's face, pushed it with 1.6-8 N and sent it off
 // at 0.1-0.28 m/s; docs/benchmark.md).
 std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
-  if (params_.backoff_separation <= 0) return std::nullopt;
+  if (params_.transit_separation <= 0) return std::nullopt;
   // An object near under the palm counts as a contact on it: the executor's box may be that much
   // taller than the model's, and a level move would then slip the palm along its top.
-  const bool under = params_.backoff_clearance > 0 && nearObjects(from).under;
+  const bool under = params_.transit_clearance > 0 && nearObjects(from).under;
   setArm(world_, data_.get(), from);
   const std::vector<int> touched = world_.collideRobot(data_.get()).touched_objects;
   std::vector<Eigen::Vector3d> normals;  // from the object towards the arm
@@ -277,16 +277,16 @@ std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
   };
   for (const Eigen::Vector3d& n : contactNormalsTowardsArm(&World::isObjectGeom)) add(n);
   bool contact = normals.size() > (under ? 1u : 0u);
-  if (params_.contact_margin > 0) {
+  if (params_.transit_contact_margin > 0) {
     // What the model sees this near may be touching in the executor, the palm's clearance too.
-    for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.contact_margin)) {
+    for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.transit_contact_margin)) {
       add(Eigen::Vector3d(p.away[0], p.away[1], p.away[2]));
       contact = true;
     }
   }
   if (!contact) return std::nullopt;  // no contact to open
   std::vector<Separation> moves;  // best first
-  if (params_.separation_widest) {
+  if ((params_.transit_separation_axis == SeparationAxis::Widest)) {
     moves = openingMoves(normals);
   } else {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -295,7 +295,7 @@ std::optional<JointPath> TransitPlanner::separate(const panda::Joints& from) {
     const Eigen::Vector3d out = sum.normalized();
     for (const Eigen::Vector3d& n : normals)
       if (out.dot(n) < M_SQRT1_2 - 1e-3) return std::nullopt;  // it would slip along this one
-    moves = {{out, params_.backoff_separation}};
+    moves = {{out, params_.transit_separation}};
   }
   const TcpPose tcp = tcpPose(world_, data_.get());  // openingMoves left data_ at `from`
   for (const auto& [out, length] : moves) {
@@ -324,7 +324,7 @@ std::vector<TransitPlanner::Separation> TransitPlanner::openingMoves(const std::
     if (world_.isObjectGeom(con.geom2)) touching_geoms.push_back(con.geom2);
   }
   std::vector<World::NearPoint> near;
-  for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.backoff_separation + kSeparationMargin))
+  for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.transit_separation + kSeparationMargin))
     if (std::find(touching_geoms.begin(), touching_geoms.end(), p.object_geom) == touching_geoms.end()) near.push_back(p);
   // Candidates: the contacts' widest axis, then the upper hemisphere every 3 degrees; each with
   // its least opening (the least dot product with a contact normal).
@@ -353,7 +353,7 @@ std::vector<TransitPlanner::Separation> TransitPlanner::openingMoves(const std::
   }
   std::vector<Separation> moves;
   for (const auto& [lowest, below] : {std::pair{M_SQRT1_2 - 1e-3, 2.0}, std::pair{kMinOpening, M_SQRT1_2 - 1e-3}}) {
-    for (const double length : {params_.backoff_separation, params_.backoff_separation / 2, params_.backoff_separation / 4}) {
+    for (const double length : {params_.transit_separation, params_.transit_separation / 2, params_.transit_separation / 4}) {
       std::vector<std::pair<double, Eigen::Vector3d>> kept;
       for (size_t c = 0; c < candidates.size(); ++c) {
         const Eigen::Vector3d& d = candidates[c];
@@ -405,7 +405,7 @@ Eigen::Vector2d TransitPlanner::awayFromContacts() {
 TransitPlanner::NearObjects TransitPlanner::nearObjects(const panda::Joints& q) {
   setArm(world_, data_.get(), q);
   NearObjects near;
-  for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.backoff_clearance)) {
+  for (const World::NearPoint& p : world_.robotObjectsWithin(data_.get(), params_.transit_clearance)) {
     // Within 45 degrees of horizontal: beside the arm; within 45 degrees of straight up: under it
     // (the palm over a pushed box's top).
     if (std::abs(p.away[2]) <= M_SQRT1_2) near.beside.push_back(p);
@@ -415,7 +415,7 @@ TransitPlanner::NearObjects TransitPlanner::nearObjects(const panda::Joints& q) 
 }
 
 bool TransitPlanner::mayBeUnder(const World::NearPoint& p) const {
-  if (params_.contact_margin <= 0 || p.gap >= params_.contact_margin) return false;
+  if (params_.transit_contact_margin <= 0 || p.gap >= params_.transit_contact_margin) return false;
   const mjModel* m = world_.model();
   if (m->geom_type[p.robot_geom] != mjGEOM_BOX || m->geom_type[p.object_geom] != mjGEOM_BOX) return false;
   const mjtNum up[3] = {0, 0, 1};
@@ -428,13 +428,13 @@ bool TransitPlanner::mayBeUnder(const World::NearPoint& p) const {
 Eigen::Vector2d TransitPlanner::awayFrom(const std::vector<World::NearPoint>& beside) const {
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   for (const World::NearPoint& p : beside)
-    sum += (params_.backoff_clearance - p.gap) * Eigen::Vector2d(p.away[0], p.away[1]);
+    sum += (params_.transit_clearance - p.gap) * Eigen::Vector2d(p.away[0], p.away[1]);
   return sum.norm() > 1e-9 ? Eigen::Vector2d(sum.normalized()) : Eigen::Vector2d::Zero();
 }
 
 bool TransitPlanner::isClear(const panda::Joints& q) {
   if (!isFree(q)) return false;
-  return params_.backoff_clearance <= 0 || nearObjects(q).beside.empty();
+  return params_.transit_clearance <= 0 || nearObjects(q).beside.empty();
 }
 
 // Directions within 60 degrees of the way away from the objects, nearest first; the first that
@@ -442,7 +442,7 @@ bool TransitPlanner::isClear(const panda::Joints& q) {
 // start and, once free, none at all, wins. Where none clears it, the first that frees it, up to
 // where it is first free.
 std::optional<JointPath> TransitPlanner::backOff(const panda::Joints& from) {
-  const bool clearance = params_.backoff_clearance > 0;
+  const bool clearance = params_.transit_clearance > 0;
   const NearObjects near = clearance ? nearObjects(from) : NearObjects{};
   // With the palm over an object's top too, the back-off rises at 45 degrees: a level one drags
   // that object by friction, a straight lift kicks one beside the fingers (a finger slipping up a
@@ -554,15 +554,15 @@ const JointPath& TransitPlanner::startOf(const panda::Joints& from) {
   cached_from_ = from;
   start_cached_ = true;
   if (isFree(from)) {
-    // A free start near an object backs off too (backoff_clearance); it stays where it is when no
+    // A free start near an object backs off too (transit_clearance); it stays where it is when no
     // back-off clears it.
     std::optional<JointPath> backed;
-    // Within contact_margin of an object, the executor's hand may be touching it: open it first.
-    if (params_.contact_margin > 0) {
+    // Within transit_contact_margin of an object, the executor's hand may be touching it: open it first.
+    if (params_.transit_contact_margin > 0) {
       setArm(world_, data_.get(), from);
-      if (!world_.robotObjectsWithin(data_.get(), params_.contact_margin).empty()) backed = separateThenBackOff(from);
+      if (!world_.robotObjectsWithin(data_.get(), params_.transit_contact_margin).empty()) backed = separateThenBackOff(from);
     }
-    if (!backed && params_.backoff_clearance > 0 && !isClear(from)) backed = backOff(from);
+    if (!backed && params_.transit_clearance > 0 && !isClear(from)) backed = backOff(from);
     cached_start_ = backed ? *backed : JointPath{from};
   } else {
     // The retreat draws from rng_ (IK restarts): once per start, so a cycle's later queries see
@@ -631,7 +631,7 @@ std::optional<JointPath> TransitPlanner::rrtConnect(const panda::Joints& from, c
   // only the planning budget (or a cancel) may end it sooner.
   long iterations = 0;
   const ob::PlannerTerminationCondition ptc(
-      [&] { return ++iterations > params_.max_iterations || (stop && stop()); });
+      [&] { return ++iterations > params_.transit_iterations || (stop && stop()); });
   const ob::PlannerStatus status = rrt->solve(ptc);
   if (status != ob::PlannerStatus::EXACT_SOLUTION) return std::nullopt;
 
@@ -690,7 +690,7 @@ bool TransitPlanner::appendToolLine(JointPath& path, const Pose2& target, double
   ik.random_restarts = 0;  // continuity: only the previous waypoint seeds the next
   const double dyaw = wrapAngle(target.yaw - start.yaw());
   // The waypoint at fraction t of the line, seeded by the last one; a jump past kMaxWaypointJump
-  // is taken for the other IK branch, unless halving the step (line_refinement times) brings it
+  // is taken for the other IK branch, unless halving the step (transit_line_refinement times) brings it
   // within: near the folded arm's singularity, by the base, a 2 cm step of the tool turned the
   // joints by 0.30-0.52 rad, which a step of a few millimetres turns by less.
   const std::function<bool(double, double, int)> reach = [&](double from_t, double to_t, int halvings) {
@@ -707,7 +707,7 @@ bool TransitPlanner::appendToolLine(JointPath& path, const Pose2& target, double
     return reach(from_t, mid, halvings - 1) && reach(mid, to_t, halvings - 1);
   };
   for (int k = 1; k <= steps; ++k)
-    if (!reach(static_cast<double>(k - 1) / steps, static_cast<double>(k) / steps, params_.line_refinement)) return false;
+    if (!reach(static_cast<double>(k - 1) / steps, static_cast<double>(k) / steps, params_.transit_line_refinement)) return false;
   return true;
 }
 
@@ -719,7 +719,7 @@ std::optional<JointPath> TransitPlanner::executedPath(const panda::Joints& from,
   if (start.empty()) return std::nullopt;
   std::optional<JointPath> rest;
   if (params_.lift_move_descend) {
-    for (const double lift : {params_.lift_height, 2 * params_.lift_height}) {
+    for (const double lift : {params_.transit_lift, 2 * params_.transit_lift}) {
       if ((rest = liftMoveDescend(start.back(), to, lift))) {
         if (lift_m) *lift_m = lift;
         break;

@@ -20,64 +20,60 @@ namespace kdrrf {
 
 using JointPath = std::vector<panda::Joints>;  // waypoints, linear interpolation between them
 
+// Which way a transit start that touches objects separates from them (transit_separation).
+enum class SeparationAxis {
+  Sum,     // the unit sum of the contact normals
+  Widest,  // the direction that opens the least-opened contact fastest (widestOpening)
+};
+
+// The members of the planner's parameters named transit_* are declared in
+// planners/planner_parameters.cpp, and their initialisers here are those parameters' defaults; the
+// other members are fixed settings of the transit planner.
 struct TransitParams {
-  long max_iterations = 2000;          // RRT-Connect iterations per ExistsPath query
+  long transit_iterations = 2000;      // RRT-Connect iterations per ExistsPath query
   double check_resolution = 0.02;      // rad (joint-space L2) between checked states while planning
   double final_check_resolution = 0.005;  // rad, dense re-check of the returned path
   int shortcut_attempts = 40;          // random shortcuts tried on a found path
   double retreat_height = 0.08;        // m, straight-up retreat when backing off is impossible
   double backoff_step = 0.005;         // m, increments of the horizontal back-off from touched objects
   double backoff_max = 0.03;           // m, the farthest the tool backs off before lifting
-  // m: the back-off goes on (within backoff_max) until no object is this close beside the arm
-  // (nearObjects), and a free start this close to one backs off too; where an object is also this
-  // close under the palm, the back-off rises at 45 degrees until none is beside or under. Where
-  // that cannot be had, it ends where the arm first touches nothing. The executor's objects are not
-  // quite where the planner sees them (observation noise, larger boxes), so a hand that the model
-  // sees just clear may still touch and drag them. 0: back off only from contact, until free.
-  double backoff_clearance = 0;
-  // m, ours, 0 = off: a start that touches objects first moves this far straight out of every
-  // contact (separate()), then backs off as above. The back-off's own direction comes from the
-  // near points, not the contacts, and its first step already runs at speed: the fingers slip along
-  // the face they touch faster than they open it, and that slip drags the box (under either
-  // friction cone: tests/transition_test.cpp).
-  double backoff_separation = 0;
-  // Which way the separation moves. false: the unit sum of the distinct contact normals, with
-  // straight up where an object is within backoff_clearance under the palm, taken only where it is
-  // within 45 degrees of each. true (ours): the direction that opens the least-opened of the arm's
-  // object contacts fastest (widestOpening; else the best of a 3-degree grid of the upper
-  // hemisphere) that comes within half its gap of no untouched object (after a push the fingers
-  // often rest in a gap between boxes): within 45 degrees of every contact, so that each opens at
-  // least as fast as it slips, at backoff_separation, else at half or a quarter of it, where there
-  // is one; else (fingers wedged between boxes) within 84 degrees, opening each at a tenth of the
-  // speed or more, at those lengths. An object within backoff_clearance under the palm counts as a
-  // contact straight up, as for the sum (the executor's box may be taller than the model's: left
-  // to the back-off, a level separation slid the palm on it in the real suite).
-  bool separation_widest = false;
-  // m, ours, 0 = off: how far the executor's objects may be from where the model has them
-  // (observation noise, boxes larger or taller than modelled). The start's separation opens every
-  // object within this distance of the arm as if it touched it (normal: the pair's separating
-  // axis), a free start included, and an object whose top is within it below a hand geom, within
-  // it sideways too, counts as under the palm (nearObjects). Without it the planner saw a free
-  // hand 1-3 mm from boxes its executor's hand was touching, or the palm just past a box's top
-  // edge, and backed off level: in the real suite most transits that moved an object more than
-  // 2 mm did so in their first 16 ms.
-  double contact_margin = 0;
+  // m: a transit start backs off (within backoff_max) until no object is this close beside the
+  // arm (nearObjects), a free start this close to one too; where one is also this close under the
+  // palm, the back-off rises at 45 degrees. Where that cannot be had, it ends where the arm first
+  // touches nothing. A root this close to an object is rejected (isClear). The executor's objects
+  // are not quite where the planner sees them, so a hand the model sees just clear may still drag
+  // them. 0: back off only from contact, until free.
+  double transit_clearance = 0.008;
+  // m, 0 = off: a start that touches objects first moves this far straight out of every contact
+  // (separate()), then backs off as above: fingers that slide along the face they touch faster
+  // than they open it drag the box.
+  double transit_separation = 0.002;
+  // Sum: taken only where it is within 45 degrees of each normal, with straight up where an object
+  // is within transit_clearance under the palm. Widest: within 45 degrees of every contact (each
+  // opens at least as fast as it slips), coming within half its gap of no untouched object, at
+  // transit_separation, else at half or a quarter of it; else (fingers wedged between boxes) within
+  // 84 degrees, opening each at a tenth of the speed or more. An object within transit_clearance
+  // under the palm counts as a contact straight up.
+  SeparationAxis transit_separation_axis = SeparationAxis::Widest;
+  // m, 0 = off: how far the executor's objects may be from where the model has them (observation
+  // noise, larger or taller boxes). The start's separation opens every object within this distance
+  // of the arm as if it touched it (normal: the pair's separating axis), and an object whose top is
+  // within it below a hand geom, within it sideways too, counts as under the palm (nearObjects).
+  double transit_contact_margin = 0.008;
   double leave_distance = 0.05;        // m, the longest line out of a static contact (leaveStaticContact)
-  // Ours, false = off: where a start that is not free has neither a back-off nor a straight-up
-  // retreat, one joint-space line to the tool upright, a little higher and drawn in towards the
-  // base (uprightNearby). A push the executor stopped at a joint limit leaves the hand tilted, and
-  // then every transit from there failed, and with it every root of every later cycle.
-  bool upright_recovery = false;
-  // The executed path (executedPath): lift by lift_height above the higher end, move across,
+  // Where a start that is not free has neither a back-off nor a straight-up retreat, one
+  // joint-space line to the tool upright, a little higher and drawn in towards the base
+  // (uprightNearby): a push stopped at a joint limit leaves the hand tilted, and no other transit
+  // starts from there.
+  bool transit_upright_recovery = true;
+  // The executed path (executedPath): lift by transit_lift above the higher end, move across,
   // descend; a second try at twice the height clears the scene's obstacles.
   bool lift_move_descend = true;
-  double lift_height = 0.08;           // m, above the push height: clears the objects' tops
+  double transit_lift = 0.08;          // m, above the push height: clears the objects' tops
   double waypoint_spacing = 0.02;      // m of tool travel between the primitive's IK waypoints
-  // Ours, 0 = off: how many times a tool line's step may be halved where the IK's next waypoint
-  // jumps too far from the last (appendToolLine). Off, lifting or descending by the base, where
-  // the arm is folded, failed for a tenth of the sim suite's transits, which then took an
-  // RRT-Connect path of 7.6 times the tool's straight distance.
-  int line_refinement = 0;
+  // 0 = off: how many times a tool line's step may be halved where the IK's next waypoint jumps
+  // too far from the last (appendToolLine), as it does by the base where the arm is folded.
+  int transit_line_refinement = 4;
   int executed_shortcut_attempts = 300;  // shortcuts of an RRT-Connect path that is executed
 };
 
@@ -104,7 +100,7 @@ class TransitPlanner {
   void setObstacles(const State& q);
   // Whether the arm at joints q touches nothing, with the objects set by setObstacles.
   bool isFree(const panda::Joints& q);
-  // Free, and no object beside the arm within backoff_clearance (nearObjects): where a
+  // Free, and no object beside the arm within transit_clearance (nearObjects): where a
   // transit may start without backing off, and where it may end (a root) without its descent
   // brushing an object that is a little larger, or a little nearer, than the model has it.
   bool isClear(const panda::Joints& q);
@@ -118,7 +114,7 @@ class TransitPlanner {
   // do not pay for them. A `from` that touches objects (as after a push) starts by backing off from
   // them (or, where it cannot, a straight-up retreat); every other point of the path touches
   // nothing. The start's check and its retreat are computed once per setObstacles and start, not
-  // once per query. A query ends after max_iterations RRT-Connect iterations, or early when `stop`
+  // once per query. A query ends after transit_iterations RRT-Connect iterations, or early when `stop`
   // (the planning budget, a cancel) fires: never on a clock of its own, so that its answer does not
   // depend on the machine's load.
   std::optional<JointPath> plan(const panda::Joints& from, const panda::Joints& to,
@@ -182,7 +178,7 @@ class TransitPlanner {
   // Whether the arm at q touches nothing, or only objects in `touched` (ascending) and nothing else
   // (no table, obstacle or itself): where a move out of contacts may pass.
   bool touchesOnly(const panda::Joints& q, const std::vector<int>& touched);
-  // upright_recovery's line: {from, q} to the first configuration q (IK seeded at from, within
+  // transit_upright_recovery's line: {from, q} to the first configuration q (IK seeded at from, within
   // kRecoveryLimitMargin of every limit) whose tool points down above a point up to 6 cm nearer the
   // base, 1-8 cm higher, that is free, within kRecoveryJump of from, and whose line from `from`
   // touches no object the arm did not touch at the start (nor the table, an obstacle or itself);
@@ -191,12 +187,12 @@ class TransitPlanner {
   // separate(), then the back-off from where it ends (or the separation alone where that end is
   // free but no back-off clears it); nullopt when no separation is possible.
   std::optional<JointPath> separateThenBackOff(const panda::Joints& from);
-  // With backoff_separation: the straight tool line that far from `from` along the unit sum of the
+  // With transit_separation: the straight tool line that far from `from` along the unit sum of the
   // arm's object contact normals (and straight up, where an object is near under the palm: the
-  // back-off's rise), or with separation_widest the first of openingMoves (those contacts too),
+  // back-off's rise), or with transit_separation_axis=widest the first of openingMoves (those contacts too),
   // where that direction is within 45 degrees of each of them (openingMoves: or 84) and the
   // line touches no object it did not touch at the start (nor the table, an obstacle or itself);
-  // nullopt otherwise, or without contacts. With contact_margin, the objects within it count as
+  // nullopt otherwise, or without contacts. With transit_contact_margin, the objects within it count as
   // contacts too.
   std::optional<JointPath> separate(const panda::Joints& from);
   // A straight tool move out of contacts: unit direction and length (m).
@@ -204,14 +200,14 @@ class TransitPlanner {
     Eigen::Vector3d direction;
     double length;
   };
-  // separation_widest's moves for the arm in data_ (after collideRobot) and its distinct object
+  // The widest axis's moves for the arm in data_ (after collideRobot) and its distinct object
   // contact normals (unit, towards the arm), best first (at most a few per length).
   std::vector<Separation> openingMoves(const std::vector<Eigen::Vector3d>& contacts);
   // The xy direction away from the objects the arm at d's joints touches (zero when none).
   Eigen::Vector2d awayFromContacts();
-  // The arm at q's near points (World::robotObjectsWithin) within backoff_clearance: those whose
+  // The arm at q's near points (World::robotObjectsWithin) within transit_clearance: those whose
   // directions are within 45 degrees of horizontal (beside it), and whether any is within 45
-  // degrees of straight up (under it: the palm over a pushed box's top), or, with contact_margin,
+  // degrees of straight up (under it: the palm over a pushed box's top), or, with transit_contact_margin,
   // may be (mayBeUnder).
   struct NearObjects {
     std::vector<World::NearPoint> beside;
@@ -222,7 +218,7 @@ class TransitPlanner {
   // much nearer than the clearance it is (zero when none).
   Eigen::Vector2d awayFrom(const std::vector<World::NearPoint>& beside) const;
   // Whether a near point's object may be under its robot geom in the executor: both boxes, the
-  // object within contact_margin, and the geom's lowest point no lower than the object's top
+  // object within transit_contact_margin, and the geom's lowest point no lower than the object's top
   // (data_'s kinematics current). A palm just past a box's top edge has a sideways separating
   // axis, yet the executor's box, shifted or larger by that much, lies under it.
   bool mayBeUnder(const World::NearPoint& p) const;
@@ -236,7 +232,7 @@ class TransitPlanner {
   // contacts stay in data_.
   std::optional<std::vector<int>> touchedStaticGeoms(const panda::Joints& q);
   // Configurations along the tool's straight line from path.back() to `target` at `height`,
-  // appended to `path` in `steps` equal steps (finer where line_refinement halves one); false
+  // appended to `path` in `steps` equal steps (finer where transit_line_refinement halves one); false
   // when IK fails or jumps branch.
   bool appendToolLine(JointPath& path, const Pose2& target, double height, int steps);
   std::optional<JointPath> liftMoveDescend(const panda::Joints& from, const panda::Joints& to, double lift);

@@ -1,4 +1,4 @@
-// Seeded random scenes for the four tasks, in the paper's set-ups (Sec. V-A simulation, V-B real
+// Seeded random scenes for the four tasks, in the paper's set-ups (Sec. VI-A simulation, V-B real
 // robot): cube-like objects in clutter within the arm's reach, static obstacles, the relocating
 // goal or the sorting goal rectangles, and the robot's start configuration. Every scene returned
 // is valid (the start state is in Q_valid, the arm touches nothing) and not already solved. The

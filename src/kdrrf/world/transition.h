@@ -14,6 +14,8 @@
 
 namespace kdrrf {
 
+// The bounds of Gamma. The first two and the last three are planner parameters (declared in
+// planners/planner_parameters.cpp), whose defaults are these initialisers; the rest are fixed.
 struct TransitionParams {
   double max_linear_speed = 0.2;      // |vx|, |vy| bound (m/s); the paper's real-robot set-up uses 0.1
   double max_angular_speed = 1.0;     // |omega| bound (rad/s)
@@ -29,21 +31,17 @@ struct TransitionParams {
   // control that ends farther than this from M.
   double manifold_height_tolerance = 0.005;  // m
   double manifold_tilt_tolerance = 0.035;    // rad (2 deg)
-  // A planner-side bound on squeezing (ours, issue #13): a step in which a contact involving an
-  // object (with the robot, another object or an obstacle) penetrates deeper than this, and deeper
-  // than the deepest such contact at the rollout's start, is outside Q_valid (Validity::Squeezed).
-  // The planner's model lets a jammed object be squeezed where a real one would stop the arm. A
-  // start that is squeezed already (an observed state, say: measured, 2 mm was exceeded at rest
-  // in packed sorting scenes, and every expansion then failed for the rest of the budget) may be
-  // left, but not squeezed further. 0: off (the papers' Q_valid).
-  double max_penetration = 0;                // m
-  // Ours, 0 = off: a step that brings a joint within this of its limit is outside Q_valid
+  // m, 0 = off: a step in which a contact involving an object (with the robot, another object or
+  // an obstacle) penetrates deeper than this, and deeper than the deepest such contact at the
+  // rollout's start, is outside Q_valid (Validity::Squeezed): the model lets a jammed object be
+  // squeezed where a real one would stop the arm. A start squeezed already may be left, not
+  // squeezed further.
+  double max_penetration = 0;
+  // rad, 0 = off: a step that brings a joint within this of its limit is outside Q_valid
   // (Validity::JointLimit); a start already that near may move that joint away, not nearer. A
-  // robot's controller keeps its references short of the hardware limits (the full executor's
-  // servo by 20 mrad, FullExecutor::kReferenceLimitMargin): a push planned to the very limit
-  // stalls that joint there while the others go on, and the tilted tool met the table (the final
-  // tables of build 6b10f67daa: 5 runs of the full executor ended so, joint 6 held at 3.733 rad).
-  double joint_limit_margin = 0;             // rad
+  // robot's controller keeps its references short of the hardware limits, so a push planned to the
+  // very limit stalls that joint there while the others go on and tilts the tool.
+  double joint_limit_margin = 0.05;
 };
 
 enum class TransitionStatus {

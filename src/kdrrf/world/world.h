@@ -23,7 +23,7 @@ struct ContactSummary {
   Validity validity = Validity::Valid;
   bool robot_touches_object = false;
   std::vector<int> touched_objects;  // objects the robot touches, ascending, no repeats
-  // The contacts an edge makes (the paper's Sec. VI, "the number of concurrent contacts made by a
+  // The contacts an edge makes (the paper's Sec. VII, "the number of concurrent contacts made by a
   // tree edge"): distinct geom pairs in contact that involve an object, with the robot, another
   // object or an obstacle (the table's are not counted), and the deepest of their penetrations (m).
   int object_contact_pairs = 0;
