@@ -1,6 +1,6 @@
 // Cost of the transition function Gamma per simulated second, for N = 9, 20 and 36 objects in a
 // grid on the table, with the tool pushing into the clutter (contacts) or moving beside it; and,
-// next to it, the full-physics executor's world (issue #13) doing the same push. Gamma's second
+// next to it, the full-physics executor's world doing the same push. Gamma's second
 // argument is the planner model's friction cone (0 pyramidal, the default; 1 elliptic), side by side.
 // Run: ./build/transition_benchmark  (reports real time per simulated second as "time").
 #include <benchmark/benchmark.h>

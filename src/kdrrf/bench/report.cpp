@@ -295,7 +295,7 @@ std::string executionTable(const std::vector<const GroupSummary*>& groups) {
 
 std::string ratio(double a, double b, int digits = 2) { return b > 0 ? number(a / b, digits) : "--"; }
 
-// Where executed time and actions go (issue #12), over the successful trials.
+// Where executed time and actions go, over the successful trials.
 std::string motionTable(const std::vector<const GroupSummary*>& groups) {
   std::string out =
       "| Task | Planner | Median executed time (s) | Transit share of executed time | Transit path ratio | "
@@ -324,7 +324,7 @@ std::string motionTable(const std::vector<const GroupSummary*>& groups) {
                "target's to the goal disc in relocating; `--` where the task has none).\n\n";
 }
 
-// The model gap (issue #13): the planner's predicted state after each executed rearranging
+// The model gap: the planner's predicted state after each executed rearranging
 // segment against the executor's true one, over every trial.
 std::string modelGapTable(const std::vector<const GroupSummary*>& groups) {
   bool any = false;
@@ -349,7 +349,7 @@ std::string modelGapTable(const std::vector<const GroupSummary*>& groups) {
                "ran on the full-physics executor. Reflex stops: motions the collision reflex stopped, summed.\n\n";
 }
 
-// Perception by camera (issue #16): detection, occlusion, pose error and cost per task and row.
+// Perception by camera: detection, occlusion, pose error and cost per task and row.
 std::string perceptionTable(const std::vector<const GroupSummary*>& groups) {
   bool any = false;
   for (const GroupSummary* g : groups) any = any || g->perception.trials > 0;

@@ -27,7 +27,7 @@ struct GroupSummary {
   std::uint64_t seed_min = 0, seed_max = 0;
   int refused_controls = 0;            // summed over the trials
   int reflex_stops = 0;                // summed over the trials (full executor)
-  // The model gap of every executed rearranging segment of every trial (issue #13), pooled.
+  // The model gap of every executed rearranging segment of every trial, pooled.
   std::vector<double> gap_object_mm, gap_yaw_rad, gap_tool_mm;
   double max_transit_displacement_m = 0;  // over the trials that recorded it (NaN: none did)
   double budget_min_s = 0, budget_max_s = 0;
@@ -38,7 +38,7 @@ struct GroupSummary {
   PhaseTimes phases;  // summed over the trials
   // The largest planning time past the budget among the trials the budget ended (NaN: none did).
   double max_overrun_s = 0;
-  // Perception by camera (issue #16), over the trials whose lines carry it: counts summed, and
+  // Perception by camera, over the trials whose lines carry it: counts summed, and
   // each trial's own median and 90th percentile of the pose error and its observation cost.
   struct Perception {
     int trials = 0, observations = 0, sightings = 0, detected = 0, occluded = 0, missed_occluded = 0;
@@ -46,7 +46,7 @@ struct GroupSummary {
     std::vector<double> error_mm_median, error_mm_p90, error_deg_median, error_deg_p90, observe_ms_median;
     double observe_ms_max = 0;
   } perception;
-  // Where executed time and actions go, over the successful trials (issue #12). The transit sums
+  // Where executed time and actions go, over the successful trials. The transit sums
   // come from lines that recorded them (motion_trials of them).
   struct Motion {
     int trials = 0;                  // successful trials that recorded the transit figures

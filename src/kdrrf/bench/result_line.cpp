@@ -66,7 +66,7 @@ json resultLine(const Trial& trial, const Scene& scene, const RunResult& run, co
   line["num_transit_motions"] = run.num_transit_motions;
   line["num_refused_controls"] = run.num_refused_controls;
   line["reflex_stops"] = run.reflex_stops;
-  // The model gap of each executed rearranging segment (issue #13), in cycle order.
+  // The model gap of each executed rearranging segment, in cycle order.
   json gap_object = json::array(), gap_yaw = json::array(), gap_tool = json::array();
   for (const CycleRecord& c : run.cycles)
     if (c.gap) gap_object.push_back(c.gap->object_mm), gap_yaw.push_back(c.gap->yaw_rad), gap_tool.push_back(c.gap->tool_mm);

@@ -65,11 +65,11 @@ struct TrialRecord {
   std::vector<double> gap_object_mm, gap_yaw_rad, gap_tool_mm;
   double max_transit_displacement_m = 0;  // NaN in lines written before it was recorded
   // Transits: how many moved an object past the executor's tolerance, their executed time, and the
-  // straight distances and lifts that bound their tool path (NaN in lines before issue #12).
+  // straight distances and lifts that bound their tool path (NaN in older lines).
   int num_transits_over_tolerance = 0;
   double transit_time_s = 0, transit_straight_m = 0, transit_lift_total_m = 0;
   PhaseTimes phases;                      // all zero in lines written before they were recorded
-  // --perception camera: the line's "perception" figures (issue #16); absent for Gaussian noise.
+  // --perception camera: the line's "perception" figures; absent for Gaussian noise.
   std::optional<PerceptionStats> perception;
   std::string perception_mode;  // its --perception name ("camera" in lines written before it was recorded)
   int scene_objects = 0, scene_classes = 0;  // of the generated scene; 0 when unknown (an error line)

@@ -20,7 +20,7 @@ enum class RunOutcome { Goal, Budget, OpenLoopMiss, ExecutionFailed, Cancelled }
 const char* toString(RunOutcome o);
 
 // The model gap of one executed rearranging segment: the planner's predicted state after the last
-// executed control against the executor's true state at that instant (issue #13).
+// executed control against the executor's true state at that instant.
 struct ModelGap {
   double object_mm = 0;     // largest object position error
   int object = -1;          // the object it is

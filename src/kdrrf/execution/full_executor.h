@@ -1,4 +1,4 @@
-// An executor in a world that differs from the planner's in kind (issue #13): FullWorld's free
+// An executor in a world that differs from the planner's in kind: FullWorld's free
 // boxes on a table under gravity and a torque-limited arm. The arm is driven as a Franka is under
 // joint-velocity control: the commanded joint velocities (a transit path's, or a control's twist
 // projected with the planner's J^+ on this arm's own state) are integrated into a reference that

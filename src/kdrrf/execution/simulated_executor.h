@@ -79,7 +79,7 @@ class SimulatedExecutor : public Executor {
   std::unique_ptr<TransitionFunction> gamma_;
   std::vector<TrajectoryFrame> frames_;
   double record_period_;
-  double transit_tolerance_ = 0.002;  // m (issue #12: a transit should move nothing)
+  double transit_tolerance_ = 0.002;  // m (a transit should move nothing)
   // At rest: every object slower than this (m/s, and rad/s for yaw), checked each step.
   static constexpr double kRestSpeed = 1e-3, kRestYawRate = 1e-2, kSettleMaxS = 1.0;
   double time_ = 0, last_record_ = -1, next_disturbance_ = 0;

@@ -12,14 +12,14 @@
 namespace kdrrf {
 
 // Which world carries the plan out: the planner's own model perturbed (SimulatedExecutor), or the
-// full-physics world (FullExecutor, issue #13).
+// full-physics world (FullExecutor).
 enum class ExecutorKind { Simple, Full };
 const char* toString(ExecutorKind k);
 // "simple" or "full"; throws std::invalid_argument naming the value otherwise.
 ExecutorKind parseExecutorKind(const std::string& name);
 // How the executor observes objects: exact poses plus the perturbation's Gaussian noise (the
 // default, as before), or a camera and AprilTags (execution/camera_executor.h). The camera takes
-// two options of ours (issue #16), each named by a suffix of "camera", in this order:
+// two options of ours, each named by a suffix of "camera", in this order:
 //  - "+predict": an object whose tag is missed takes the planner's prediction of where the last
 //    segment left it, rather than its last seen pose (the hand hides what it pushes);
 //  - "+confirm": a goal seen while some tag is missed is looked at again, with the arm moved back

@@ -45,7 +45,7 @@ struct MjcfOptions {
   // initial joints and the objects' poses. The planner's model keeps bodies at the origin (qpos0 =
   // 0), which keeps its arithmetic, and so its rollouts, exactly as they are.
   bool for_export = false;
-  // The full-physics world (issue #13, execution/full_executor.h) instead of the planner's model:
+  // The full-physics world (execution/full_executor.h) instead of the planner's model:
   // objects are free bodies resting on the table under gravity with table contacts, the arm is
   // torque-driven through motors with the Franka's joint torque limits and a realistic rotor
   // inertia, and the step is fullPhysicsTimestep(). Joint names stay; object i's free joint is

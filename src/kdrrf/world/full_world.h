@@ -1,4 +1,4 @@
-// The full-physics world (issue #13): the scene compiled with MjcfOptions::full_physics, objects as
+// The full-physics world: the scene compiled with MjcfOptions::full_physics, objects as
 // free bodies on the table under gravity and a torque-driven arm, with the ids the executor needs
 // resolved once and the planar view of its state that the planner observes. Only the executor
 // uses it; the planner keeps its own simple World.
