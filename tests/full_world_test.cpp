@@ -10,6 +10,7 @@
 #include "fixtures.h"
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/full_executor.h"
+#include "kdrrf/execution/recovery.h"
 #include "kdrrf/execution/run_json.h"
 #include "kdrrf/execution/simulated_run.h"
 #include "kdrrf/model/mjcf_builder.h"
@@ -382,7 +383,7 @@ TEST(FullExecutor, AnArmStoppedAgainstAnObstacleLeavesItAndTheLoopPlansOn) {
   for (const char* name : {"kdrrf", "dhrrt"}) {
     SCOPED_TRACE(name);
     ForestPlanner planner(world, *task, plannerParams(name, "relocating"), 3);
-    const std::optional<JointPath> path = planner.leaveStaticContact(stopped);
+    const std::optional<JointPath> path = LeaveContact::pathOut(planner, stopped);
     ASSERT_TRUE(path.has_value());
     ASSERT_GE(path->size(), 2u);
     State end = stopped;
@@ -401,7 +402,7 @@ TEST(FullExecutor, AnArmStoppedAgainstAnObstacleLeavesItAndTheLoopPlansOn) {
   }
   // The executor follows the way out, though it starts against the wall.
   ForestPlanner planner(world, *task, plannerParams("kdrrf", "relocating"), 3);
-  const ExecutionReport out = a.exec->follow(*planner.leaveStaticContact(stopped));
+  const ExecutionReport out = a.exec->follow(*LeaveContact::pathOut(planner, stopped));
   EXPECT_TRUE(out.ok) << out.reason;
   EXPECT_FALSE(out.reflex) << out.reason;
   a.exec->settle();

@@ -247,7 +247,7 @@ TEST(Transit, LineRefinementLiftsByTheFoldedBase) {
 
 // camera+confirm's look-again goes back to the configuration the run started in; where a push has
 // since left a box there, it goes to that configuration with the tool straight above, free. And
-// where no path leads to where the arm should go, transitTo says why.
+// where no path leads to where the arm should go, pathTo says why.
 TEST(Transit, TheLookoutIsTheStartOrAboveItWhereABoxNowLies) {
   const Scene scene = relocatingScene();  // the target at (0.5, -0.05), cubes at (0.6, 0.1), (0.45, 0.2)
   const auto task = makeTask(scene);
@@ -258,7 +258,17 @@ TEST(Transit, TheLookoutIsTheStartOrAboveItWhereABoxNowLies) {
   const panda::Joints start = testing::armAt(world, d.get(), {0.4, -0.25, 0.3});
   State state = world.initialState();
   state.setRobot(testing::armAt(world, d.get(), {0.65, 0.25, 1.0}));
-  EXPECT_EQ(planner.lookoutFor(state, start), start);
+  // Where the look-again goes (recovery.h ConfirmGoal): the planner's transit planner's free start.
+  TransitPlanner& transit = planner.transitPlanner();
+  const auto lookoutFor = [&transit](const State& q, const panda::Joints& at) {
+    transit.setObstacles(q);
+    return transit.freeOrRaised(at);
+  };
+  const auto pathTo = [&transit](const State& q, const panda::Joints& to, std::string* why) {
+    transit.setObstacles(q);
+    return transit.pathTo(q.robot(), to, true, [] { return false; }, nullptr, why);
+  };
+  EXPECT_EQ(lookoutFor(state, start), start);
   // The cube at (0.45, 0.2) pushed against the hand's start: the first of a few spots around the
   // tool (a box between the open fingers would not touch them) where the hand there touches it.
   State pushed = state;
@@ -272,7 +282,7 @@ TEST(Transit, TheLookoutIsTheStartOrAboveItWhereABoxNowLies) {
       blocked = !check.isFree(start);
     }
   ASSERT_TRUE(blocked) << "no spot puts the box where the hand starts: the test tests nothing";
-  const panda::Joints lookout = planner.lookoutFor(pushed, start);
+  const panda::Joints lookout = lookoutFor(pushed, start);
   ASSERT_NE(lookout, start);
   EXPECT_TRUE(check.isFree(lookout));
   const Eigen::Vector3d below = toolAt(world, d.get(), start), above = toolAt(world, d.get(), lookout);
@@ -283,10 +293,10 @@ TEST(Transit, TheLookoutIsTheStartOrAboveItWhereABoxNowLies) {
       << "raised by " << above.z() - below.z() << " m";
   // To the start itself there is no path, and the planner says why; to the lookout there is one.
   std::string why;
-  EXPECT_FALSE(planner.transitTo(pushed, start, [] { return false; }, nullptr, &why).has_value());
+  EXPECT_FALSE(pathTo(pushed, start, &why).has_value());
   EXPECT_NE(why.find("configuration to move to touches"), std::string::npos) << why;
   why.clear();
-  EXPECT_TRUE(planner.transitTo(pushed, lookout, [] { return false; }, nullptr, &why).has_value()) << why;
+  EXPECT_TRUE(pathTo(pushed, lookout, &why).has_value()) << why;
   EXPECT_TRUE(why.empty()) << why;
 }
 

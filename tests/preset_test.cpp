@@ -181,8 +181,8 @@ TEST(PlannerParameters, EachSetsAMemberOfItsOwn) {
     if (type == "bool") {
       changed.set(info.name, d.at("value").get<bool>() ? "false" : "true");
     } else if (type == "choice") {
-      for (const std::string& word : d.at("choices"))
-        if (word != d.at("value").get<std::string>()) changed.set(info.name, word);
+      for (const nlohmann::json& word : d.at("choices"))
+        if (word != d.at("value")) changed.set(info.name, word.get<std::string>());
     } else {
       // A value inside the range that differs from the default and keeps the cross-checks
       // (root_min_distance <= root_max_distance, max_forest_size > trees) true.

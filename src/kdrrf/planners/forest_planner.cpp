@@ -83,44 +83,6 @@ bool ForestPlanner::executableTransit(const State& current, MotionSegment& segme
   return true;
 }
 
-std::optional<JointPath> ForestPlanner::transitTo(const State& current, const panda::Joints& to,
-                                                 const TerminationCondition& ptc, double* lift_m,
-                                                 std::string* why) {
-  if (lift_m) *lift_m = 0;
-  transit_.setObstacles(current);
-  std::optional<JointPath> path;
-  if (settings_.transit_execution == TransitExecution::Natural) path = transit_.executedPath(current.robot(), to, ptc, lift_m);
-  if (path) return path;
-  if (lift_m) *lift_m = 0;
-  if (const std::optional<JointPath> witness = transit_.plan(current.robot(), to, ptc))
-    path = transit_.refine(current.robot(), *witness, ptc);
-  if (!path && why) {
-    // In the order plan() tests them; startOf is cached by then, so asking draws nothing from the
-    // planner's random stream.
-    if (!transit_.isFree(to))
-      *why = "the configuration to move to touches an object, an obstacle or the table";
-    else if (transit_.startOf(current.robot()).empty())
-      *why = "the arm cannot leave the contact it is in (no back-off, no retreat)";
-    else
-      *why = "no free path found before the budget or the iteration limit";
-  }
-  return path;
-}
-
-panda::Joints ForestPlanner::lookoutFor(const State& current, const panda::Joints& start) {
-  transit_.setObstacles(current);
-  if (transit_.isFree(start)) return start;
-  const double lift = transit_.params().transit_lift;
-  for (const double height : {lift, 2 * lift})
-    if (const std::optional<panda::Joints> raised = transit_.raisedFree(start, height)) return *raised;
-  return start;
-}
-
-std::optional<JointPath> ForestPlanner::leaveStaticContact(const State& current) {
-  transit_.setObstacles(current);
-  return transit_.leaveStaticContact(current.robot(), !settings_.transit);
-}
-
 std::optional<MotionSegment> ForestPlanner::growAndChoose(const State& current, const TerminationCondition& ptc) {
   // Without transit motions every node descends from the current state, so it must be on M.
   if (!settings_.transit) {

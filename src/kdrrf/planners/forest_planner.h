@@ -91,26 +91,9 @@ class ForestPlanner {
   Twist2 steerTowards(const Pose2& from, const Pose2& to, bool spread);
   double controlDuration() const { return settings_.control_duration; }
 
-  // A path for the arm from `current` to the joints `to`, with the objects where `current` has them,
-  // found and refined as a chosen tree's transit is (lift-move-descend first when natural_transit
-  // is on); nullopt when none is found before `ptc` fires. `lift_m` receives the lift of a
-  // lift-move-descend path, 0 for any other. Where none is found, `why` (if given) receives the
-  // reason: `to` is not free, the arm cannot leave the contact it starts in, or no path was found.
-  // The loop's look-again move uses it (closed_loop.h).
-  std::optional<JointPath> transitTo(const State& current, const panda::Joints& to, const TerminationCondition& ptc,
-                                     double* lift_m = nullptr, std::string* why = nullptr);
-  // Where camera+confirm's look-again goes: `start` (the configuration the run started in) when it
-  // is free with the objects where `current` has them; else, where a push left a box there, the
-  // same configuration with the tool transit_lift, then twice that, straight above (the camera
-  // sees past an arm raised where it started); `start` when neither is free (the move then finds
-  // no path and says why).
-  panda::Joints lookoutFor(const State& current, const panda::Joints& start);
-
-  // Out of a contact with the table or an obstacle, for the arm of `current` with the objects where
-  // `current` has them (TransitPlanner::leaveStaticContact): after the full executor stopped a
-  // push there, the loop moves the arm along it before it plans. A planner without transit
-  // motions (dhRRT) keeps the tool at the pushing height, as its every node must be on M.
-  std::optional<JointPath> leaveStaticContact(const State& current);
+  // The transit planner of the chosen trees' executed paths, with its random stream: the closed
+  // loop's arm moves outside a forest (execution/recovery.h) plan with it too, after setObstacles.
+  TransitPlanner& transitPlanner() { return transit_; }
 
   // The tool's planar pose at the arm joints of q (forward kinematics in the planner's model).
   Pose2 toolPose(const State& q);

@@ -711,6 +711,34 @@ bool TransitPlanner::appendToolLine(JointPath& path, const Pose2& target, double
   return true;
 }
 
+std::optional<JointPath> TransitPlanner::pathTo(const panda::Joints& from, const panda::Joints& to, bool natural,
+                                                const std::function<bool()>& stop, double* lift_m, std::string* why) {
+  if (lift_m) *lift_m = 0;
+  std::optional<JointPath> path;
+  if (natural) path = executedPath(from, to, stop, lift_m);
+  if (path) return path;
+  if (lift_m) *lift_m = 0;
+  if (const std::optional<JointPath> witness = plan(from, to, stop)) path = refine(from, *witness, stop);
+  if (!path && why) {
+    // In the order plan() tests them; startOf is cached by then, so asking draws nothing from the
+    // random stream.
+    if (!isFree(to))
+      *why = "the configuration to move to touches an object, an obstacle or the table";
+    else if (startOf(from).empty())
+      *why = "the arm cannot leave the contact it is in (no back-off, no retreat)";
+    else
+      *why = "no free path found before the budget or the iteration limit";
+  }
+  return path;
+}
+
+panda::Joints TransitPlanner::freeOrRaised(const panda::Joints& at) {
+  if (isFree(at)) return at;
+  for (const double height : {params_.transit_lift, 2 * params_.transit_lift})
+    if (const std::optional<panda::Joints> raised = raisedFree(at, height)) return *raised;
+  return at;
+}
+
 std::optional<JointPath> TransitPlanner::executedPath(const panda::Joints& from, const panda::Joints& to,
                                                       const std::function<bool()>& stop, double* lift_m) {
   if (lift_m) *lift_m = 0;

@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -133,6 +134,17 @@ class TransitPlanner {
   std::optional<JointPath> executedPath(const panda::Joints& from, const panda::Joints& to,
                                         const std::function<bool()>& stop, double* lift_m = nullptr);
 
+  // The path the arm executes from `from` to `to` outside a forest (an arm move of the closed
+  // loop): executedPath when `natural`, else, or where that finds none, an RRT-Connect path,
+  // refined; nullopt when none is found before `stop`. `lift_m` receives the lift of a
+  // lift-move-descend path, 0 for any other; where none is found, `why` (if given) the reason: `to`
+  // touches something, the arm cannot leave the contact it starts in, or no path was found.
+  std::optional<JointPath> pathTo(const panda::Joints& from, const panda::Joints& to, bool natural,
+                                  const std::function<bool()>& stop, double* lift_m = nullptr,
+                                  std::string* why = nullptr);
+  // `at` when it is free; else the same configuration with the tool transit_lift, then twice that,
+  // straight above (raisedFree) when that is free; else `at`.
+  panda::Joints freeOrRaised(const panda::Joints& at);
   // The start as a path's first waypoints: {from} when it is free, {from, backed off or lifted}
   // after a push, empty when neither works. Cached for the current obstacles.
   const JointPath& startOf(const panda::Joints& from);
