@@ -116,8 +116,9 @@ TEST(PresetFidelity, KdrrfRootsFollowThePaperStretchRule) {
 // The faithful planners use the plain choices where the papers are silent, and a guided preset
 // differs from its faithful twin in our additions only.
 TEST(PresetFidelity, GuidedPresetsDifferInOurAdditionsOnly) {
-  const std::set<std::string> ours = {"stretch", "rand_object_selection", "descent_bias", "steered_controls",
-                                      "root_bearing"};
+  const std::set<std::string> ours = {"stretch",           "rand_object_selection", "descent_bias",
+                                      "steered_controls",  "root_bearing",          "root_yaw",
+                                      "transit_clearance", "joint_limit_margin"};
   for (const std::string& task : taskTypes()) {
     for (const std::string planner : {"kdrrf", "kdrrf-uniform", "dhrrt", "kdrrt", "r-kdrrt"}) {
       const ForestSettings s = ForestSettings::from(plannerParams(planner, task));
@@ -125,6 +126,13 @@ TEST(PresetFidelity, GuidedPresetsDifferInOurAdditionsOnly) {
       EXPECT_EQ(s.descent_bias, 0.0) << planner << " on " << task;
       EXPECT_EQ(s.steered_controls, 0) << planner << " on " << task;
       EXPECT_EQ(s.roots.root_bearing, RootBearing::Uniform) << planner << " on " << task;
+      // Roots in Q^R_free, with the yaw sampled (Sec. IV-A, Alg. 2); Q_valid within the joint bounds.
+      EXPECT_EQ(s.roots.root_yaw, RootYaw::Tool) << planner << " on " << task;
+      EXPECT_EQ(s.transit_paths.transit_clearance, 0.0) << planner << " on " << task;
+      EXPECT_EQ(s.gamma.joint_limit_margin, 0.0) << planner << " on " << task;
+      // No source of a faithful preset calls a parameter an addition of ours.
+      for (const PresetChoice& c : plannerPreset(planner, task).choices)
+        EXPECT_EQ(c.source.where.find("addition"), std::string::npos) << planner << " on " << task << ": " << c.name;
     }
     for (const auto& [faithful, guided] : {std::pair{"kdrrf", "kdrrf-guided"}, std::pair{"dhrrt", "dhrrt-guided"}}) {
       const nlohmann::json a = plannerParams(faithful, task).toJson(), b = plannerParams(guided, task).toJson();
@@ -134,6 +142,8 @@ TEST(PresetFidelity, GuidedPresetsDifferInOurAdditionsOnly) {
       for (const std::string& name : changed) EXPECT_TRUE(ours.count(name)) << name << " on " << task;
       EXPECT_TRUE(changed.count("rand_object_selection") && changed.count("descent_bias")) << task;
       EXPECT_EQ(changed.count("steered_controls"), task == "sorting-goals" ? 1u : 0u) << task;
+      EXPECT_TRUE(changed.count("transit_clearance") && changed.count("joint_limit_margin")) << guided << " on " << task;
+      EXPECT_EQ(changed.count("root_yaw"), std::string(guided) == "kdrrf-guided" ? 1u : 0u) << guided << " on " << task;
       // Roots behind their object: kdrrf-guided everywhere but relocating (dhRRT has no roots).
       const bool behind = std::string(guided) == "kdrrf-guided" && task != "relocating";
       EXPECT_EQ(changed.count("root_bearing"), behind ? 1u : 0u) << guided << " on " << task;

@@ -26,6 +26,15 @@ const char* const kOursGuided =
 const char* const kOursBehind =
     "roots behind their object: kdrrf-guided, sim suite, 20 trials a task, faster on grasping and "
     "sorting, slower on relocating, so uniform there (docs/planners.md, Our additions)";
+const char* const kOursWrist =
+    "roots that spare the wrist: kdrrf-guided sorting with goals planned in 0.55x the time "
+    "(docs/planners.md, Our additions)";
+const char* const kOursClearance =
+    "roots and transit starts 8 mm clear of objects: fewer transits that drag a box the executor "
+    "has a little off (docs/planners.md, Our additions)";
+const char* const kOursJointMargin =
+    "pushes stop 0.05 rad short of a joint limit, where the full executor's servo stops "
+    "(docs/planners.md, Our additions)";
 const char* const kOursSteered =
     "one steered control: sorting with goals, sim seeds 1-6, kdRRF 154 -> 119 actions, dhRRT 299 -> 209 "
     "(docs/planners.md, Our additions)";
@@ -77,6 +86,9 @@ void addGuidance(PlannerPreset& p) {
     p.choose("stretch", "exp", ours(kOursSortExp));
   }
   p.choose("rand_object_selection", "task", ours(kOursGuided));
+  p.choose("joint_limit_margin", 0.05, ours(kOursJointMargin));
+  p.choose("transit_clearance", 0.008, ours(kOursClearance));
+  if (p.choice("trees").value != "1") p.choose("root_yaw", "wrist", ours(kOursWrist));
   p.choose("descent_bias", 0.5, ours(kOursGuided));
   if (p.task == "sorting-goals") p.choose("steered_controls", 1, ours(kOursSteered));
 }

@@ -33,9 +33,9 @@ struct RootSamplingParams {
   // downhill, with a bearing spread of +-behind_spread (not a parameter).
   RootBearing root_bearing = RootBearing::Uniform;
   double behind_spread = kPi / 6;  // rad
-  // Wrist: of the two equivalent yaws (nearestEquivalentYaw), also try the other where the first's
-  // IK turns the wrist (joint 7) by more than a quarter turn or fails, and keep the smaller turn.
-  RootYaw root_yaw = RootYaw::Wrist;
+  // Wrist (ours): of the two equivalent yaws (nearestEquivalentYaw), also try the other where the
+  // first's IK turns the wrist (joint 7) by more than a quarter turn or fails; keep the smaller turn.
+  RootYaw root_yaw = RootYaw::Tool;
 };
 
 // P(i) for every object from grad_{q_i} h (`gradients`, one per object; unread when `selection` is

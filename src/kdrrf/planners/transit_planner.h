@@ -43,8 +43,8 @@ struct TransitParams {
   // palm, the back-off rises at 45 degrees. Where that cannot be had, it ends where the arm first
   // touches nothing. A root this close to an object is rejected (isClear). The executor's objects
   // are not quite where the planner sees them, so a hand the model sees just clear may still drag
-  // them. 0: back off only from contact, until free.
-  double transit_clearance = 0.008;
+  // them (ours). 0: back off only from contact, until free; roots free as the paper's Q^R_free.
+  double transit_clearance = 0;
   // m, 0 = off: a start that touches objects first moves this far straight out of every contact
   // (separate()), then backs off as above: fingers that slide along the face they touch faster
   // than they open it drag the box.

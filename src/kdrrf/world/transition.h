@@ -37,11 +37,11 @@ struct TransitionParams {
   // squeezed where a real one would stop the arm. A start squeezed already may be left, not
   // squeezed further.
   double max_penetration = 0;
-  // rad, 0 = off: a step that brings a joint within this of its limit is outside Q_valid
+  // rad, 0 = off (the paper's Q_valid, within the joint bounds); ours: a step that brings a joint within this of its limit is outside Q_valid
   // (Validity::JointLimit); a start already that near may move that joint away, not nearer. A
   // robot's controller keeps its references short of the hardware limits, so a push planned to the
   // very limit stalls that joint there while the others go on and tilts the tool.
-  double joint_limit_margin = 0.05;
+  double joint_limit_margin = 0;
 };
 
 enum class TransitionStatus {
