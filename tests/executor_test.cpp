@@ -704,7 +704,7 @@ TEST(ClosedLoop, ATransitStoppedForMovingAnObjectIsReplanned) {
   expectTruthful(r, world, *task, planner);
 }
 
-// The dense case of issue #12: 48 objects and 4 obstacles, some of them near the table's edge,
+// A dense scene: 48 objects and 4 obstacles, some of them near the table's edge,
 // where transits used to sweep objects off. Whatever the run's outcome, its file tells the truth.
 TEST(ClosedLoop, DenseSceneRunFileIsTruthful) {
   GeneratorOptions dense;

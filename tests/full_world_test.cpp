@@ -1,4 +1,4 @@
-// The full-physics executor (issue #13): free boxes under gravity, a torque-limited arm with a
+// The full-physics executor: free boxes under gravity, a torque-limited arm with a
 // collision reflex, and the exports that open in the scene's start state.
 #include <algorithm>
 #include <cmath>

@@ -484,7 +484,7 @@ TEST_F(SceneIoFiles, CliExportWritesAModelMujocoCompiles) {
   EXPECT_FALSE(fs::exists(bad_xml));
 }
 
-// The optional camera block (issue #16), after kBase's 17 lines: `camera:` on line 18, its fields on 19 to 23.
+// The optional camera block, after kBase's 17 lines: `camera:` on line 18, its fields on 19 to 23.
 TEST(SceneIoErrors, CameraBlock) {
   const std::string camera = kBase + "camera:\n  position: [1.3, 0.0, 1.0]\n  look_at: [0.55, 0.0, 0.0]\n  fovy: 43.1\n"
                                      "  width: 640\n  height: 480\n";
