@@ -24,7 +24,6 @@ class ClosedLoopRun {
   ForestPlanner& planner() { return planner_; }
   Executor& executor() { return executor_; }
   const State& observed() const { return q_; }
-  const State& first() const { return first_; }
   const TerminationCondition& budget() const { return ptc_; }
   bool cancelled() const { return options_.cancel && options_.cancel->load(); }
   bool budgetSpent() const { return clock_.elapsed() >= options_.budget_s; }
