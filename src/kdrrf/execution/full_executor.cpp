@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "kdrrf/execution/transit_guard.h"
 #include "kdrrf/execution/transit_timing.h"
 #include "kdrrf/model/mjcf_builder.h"
 
@@ -161,25 +162,18 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
   ExecutionReport report;
   if (path.size() < 2) return report;
   static constexpr double kConvergeS = 0.5, kConvergeQ = 1e-3, kConvergeQd = 1e-2;
-  const State start = world_->readState(data_.get());
   mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(world_->model(), data_.get()); });
-  const Eigen::Vector3d tool_start = tcpPoseAt(data_.get(), world_->tcpSite()).position;
-  Eigen::Vector3d tool = tool_start;
+  TransitGuard guard(*world_, data_.get(), tcpPoseAt(data_.get(), world_->tcpSite()).position, transit_tolerance_,
+                     report);
   const double start_time = time_;
   tau_ext_.setZero(), force_ext_.setZero();
   bool stopped = false;
   // A path may touch the table or an obstacle from its first step until it is first clear of them:
   // one that starts against them (a push stopped there; the loop leaves the contact,
-  // TransitPlanner::leaveStaticContact) leaves them that way. (The contacts of the last step are
+  // ContactExit::leaveStaticContact) leaves them that way. (The contacts of the last step are
   // no test of where the arm starts: the servo holding it may have eased off by a hair, onto the
   // contact margin's other side.)
   bool leaving = true;
-  TouchLog touches;
-  Eigen::Vector3d tool_velocity = Eigen::Vector3d::Zero();
-  const auto stepOf = [&](int i) {
-    const mjtNum* v = data_->qvel + world_->objectDof(i);
-    return contactStep(time_ - start_time, tool_velocity, v[0], v[1], world_->objectContacts(data_.get(), i));
-  };
   // One step towards the reference; false when the transit stops there.
   const auto advance = [&] {
     StepOutcome o = step({});
@@ -187,32 +181,15 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
       o.stop.clear();
     else if (o.stop.empty())
       leaving = false;
-    const Eigen::Vector3d now = tcpPoseAt(data_.get(), world_->tcpSite()).position;
-    report.tool_path_m += (now - tool).norm();
-    tool_velocity = (now - tool) / dt_;
-    tool = now;
-    if (world_->checkStep(data_.get()).robot_touches_object) {
-      ++report.robot_object_contacts;
-      for (const int i : world_->armTouchedObjects(data_.get())) touches.add(i, stepOf(i));
-    }
+    guard.stepped(time_ - start_time, tcpPoseAt(data_.get(), world_->tcpSite()).position, dt_);
+    if (world_->checkStep(data_.get()).robot_touches_object) guard.touched(world_->armTouchedObjects(data_.get()));
     if (!o.stop.empty()) {
       report.reason = "transit: " + o.stop;
       report.reflex = o.reflex;
       report.ok = o.reflex;  // the reflex stops the arm; a collision or a lost object fails the run
       return false;
     }
-    const State q = world_->readState(data_.get());
-    for (int i = 0; i < q.numObjects(); ++i) {
-      const double dist = std::hypot(q.object(i).x - start.object(i).x, q.object(i).y - start.object(i).y);
-      report.max_displacement_m = std::max(report.max_displacement_m, dist);
-      if (dist > transit_tolerance_) {
-        report.displaced_object = i;
-        report.reason = fmt::format("transit moved object {} '{}' by {:.1f} mm (tolerance {:.1f} mm)", i,
-                                    world_->scene().objects[i].id, 1000 * dist, 1000 * transit_tolerance_);
-        report.displacing_steps = touches.stepsOf(i, time_ - start_time, [&] { return stepOf(i); });
-        return false;
-      }
-    }
+    if (!guard.objectsInPlace()) return false;
     maybeRecord(TrajectoryFrame::Phase::Transit);
     return true;
   };
@@ -235,7 +212,7 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
   if (stopped) hold();  // the robot halts where it was stopped
   report.duration_s = time_ - start_time;
   record(TrajectoryFrame::Phase::Transit);
-  report.tool_straight_m = (tcpPoseAt(data_.get(), world_->tcpSite()).position - tool_start).norm();
+  guard.finish(tcpPoseAt(data_.get(), world_->tcpSite()).position);
   return report;
 }
 

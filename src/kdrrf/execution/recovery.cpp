@@ -18,7 +18,7 @@ bool sameJoints(const panda::Joints& a, const panda::Joints& b) {
 std::optional<JointPath> LeaveContact::pathOut(ForestPlanner& planner, const State& observed) {
   TransitPlanner& transit = planner.transitPlanner();
   transit.setObstacles(observed);
-  return transit.leaveStaticContact(observed.robot(), !planner.settings().transit);
+  return transit.contactExit().leaveStaticContact(observed.robot(), !planner.settings().transit);
 }
 
 bool LeaveContact::recover(ClosedLoopRun& run, int cycle, Validity invalid) {

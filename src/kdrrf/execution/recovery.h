@@ -19,7 +19,7 @@ constexpr int kArmMoveAttempts = 3;
 // object off the table, say) ends the run, with the reason.
 class LeaveContact {
  public:
-  // The way out for the arm of `observed`: TransitPlanner::leaveStaticContact with the planner's
+  // The way out for the arm of `observed`: ContactExit::leaveStaticContact with the planner's
   // transit planner, at the pushing height for a planner without transit motions.
   static std::optional<JointPath> pathOut(ForestPlanner& planner, const State& observed);
 

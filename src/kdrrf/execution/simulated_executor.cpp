@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "kdrrf/execution/transit_guard.h"
 #include "kdrrf/model/footprint.h"
 #include "kdrrf/world/kinematics.h"
 
@@ -139,18 +140,10 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
   if (path.size() < 2) return report;
   const mjModel* m = world_->model();
   const double dt = m->opt.timestep;
-  const State start = trueState();
   mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(m, data_.get()); });
-  const Eigen::Vector3d tool_start = tcpPose(*world_, data_.get()).position;
-  Eigen::Vector3d tool = tool_start;
+  TransitGuard guard(*world_, data_.get(), tcpPose(*world_, data_.get()).position, transit_tolerance_, report);
   const double start_time = time_;
   bool stopped = false;
-  TouchLog touches;
-  Eigen::Vector3d tool_velocity = Eigen::Vector3d::Zero();
-  const auto stepOf = [&](int i) {
-    const mjtNum* v = data_->qvel + world_->objectDof(i);
-    return contactStep(time_ - start_time, tool_velocity, v[0], v[1], world_->objectContacts(data_.get(), i));
-  };
   for (size_t k = 1; k < path.size() && !stopped; ++k) {
     const panda::Joints& a = path[k - 1];
     const panda::Joints& b = path[k];
@@ -166,32 +159,17 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
       time_ += dt;
       // mj_step left the frames of the step's start.
       mujocoCall(data_.get(), "mj_kinematics", [&] { mj_kinematics(m, data_.get()); });
-      const Eigen::Vector3d now = tcpPose(*world_, data_.get()).position;
-      report.tool_path_m += (now - tool).norm();
-      tool_velocity = (now - tool) / dt;
-      tool = now;
+      guard.stepped(time_ - start_time, tcpPose(*world_, data_.get()).position, dt);
       // Positions too: the retreat may slide along objects, and one swept off the table is gone.
       const ContactSummary c = world_->summarizeStep(data_.get());
-      if (c.robot_touches_object) ++report.robot_object_contacts;
-      for (const int i : c.touched_objects) touches.add(i, stepOf(i));
+      guard.touched(c.touched_objects);
       if (c.validity != Validity::Valid) {
         report.ok = false;
         report.reason = fmt::format("transit: {}", toString(c.validity));
         if (c.validity == Validity::ObjectOffTable) report.reason += ": " + world_->describeOffTable(trueState());
         stopped = true;
       }
-      const State q = world_->readState(data_.get());
-      for (int i = 0; i < q.numObjects(); ++i) {
-        const double d = std::hypot(q.object(i).x - start.object(i).x, q.object(i).y - start.object(i).y);
-        report.max_displacement_m = std::max(report.max_displacement_m, d);
-        if (!stopped && d > transit_tolerance_) {
-          report.displaced_object = i;
-          report.reason = fmt::format("transit moved object {} '{}' by {:.1f} mm (tolerance {:.1f} mm)", i,
-                                      world_->scene().objects[i].id, 1000 * d, 1000 * transit_tolerance_);
-          stopped = true;
-          report.displacing_steps = touches.stepsOf(i, time_ - start_time, [&] { return stepOf(i); });
-        }
-      }
+      if (!guard.objectsInPlace(stopped)) stopped = true;
       if (!stopped && time_ - last_record_ >= record_period_ - 1e-9) record(TrajectoryFrame::Phase::Transit);
     }
   }
@@ -207,7 +185,7 @@ ExecutionReport SimulatedExecutor::follow(const JointPath& path) {
     for (int j = 0; j < panda::kDof; ++j) data_->qvel[world_->robotDof(j)] = 0;  // the guard halts the arm
   }
   record(TrajectoryFrame::Phase::Transit);
-  report.tool_straight_m = (tcpPose(*world_, data_.get()).position - tool_start).norm();
+  guard.finish(tcpPose(*world_, data_.get()).position);
   return report;
 }
 
