@@ -163,17 +163,9 @@ std::vector<GoalRegion> sampleGoalRegions(const Layout& layout, const Scene& sce
   return goals;
 }
 
-// One random layout of the scene's obstacles, objects, target and goal; false when the sampling
-// jams (the caller draws a new layout).
-bool sampleLayout(Scene& s, const std::string& type, const Plan& plan, const GeneratorOptions& options, Rng& rng) {
-  const Layout layout(s, options);
-
-  if (type == "sorting-goals") {
-    s.goal_regions = sampleGoalRegions(layout, s, plan.num_classes, rng);
-    if (s.goal_regions.empty()) return false;
-  }
-
-  // Obstacles first, inside the clutter region, clear of the start hand.
+// Places the obstacles (plan.num_obstacles, or 3 or 4 drawn here), each clear of the others, the
+// start hand and any goal rectangle; their footprints, or nothing when one finds no place.
+std::optional<std::vector<Footprint>> placeObstacles(Scene& s, const Layout& layout, const Plan& plan, Rng& rng) {
   const int num_obstacles = plan.num_obstacles >= 0 ? plan.num_obstacles : 3 + uniformIndex(rng, 2);
   std::vector<Footprint> obstacles;
   for (int k = 0; k < num_obstacles; ++k) {
@@ -201,10 +193,15 @@ bool sampleLayout(Scene& s, const std::string& type, const Plan& plan, const Gen
       s.obstacles.push_back(o);
       placed = true;
     }
-    if (!placed) return false;
+    if (!placed) return std::nullopt;
   }
+  return obstacles;
+}
 
-  // Objects, dealt to the classes in turn.
+// Places plan.num_objects objects, each clear of the obstacles, the start hand and the objects
+// before it, and outside its own goal rectangle; false when one finds no place.
+bool placeObjects(Scene& s, const std::string& type, const Layout& layout, const Plan& plan,
+                  const std::vector<Footprint>& obstacles, Rng& rng) {
   std::vector<Footprint> objects;
   for (int k = 0; k < plan.num_objects; ++k) {
     const int class_id = isSorting(type) ? k % plan.num_classes : 0;
@@ -235,42 +232,69 @@ bool sampleLayout(Scene& s, const std::string& type, const Plan& plan, const Gen
     }
     if (!placed) return false;
   }
+  return true;
+}
+
+// The target: the object nearest a point in the middle of the clutter, so that it is usually
+// surrounded by others. Marks it and returns its index.
+int markTarget(Scene& s, const Layout& layout, const Plan& plan, Rng& rng) {
+  const Region& r = plan.region;
+  const Region inner{r.x_min + 0.3 * (r.x_max - r.x_min), r.x_max - 0.3 * (r.x_max - r.x_min), 0.5 * r.y_half, 0.0,
+                     r.r_max};
+  const Point2 aim = layout.sampleIn(inner, rng);
+  int target = 0;
+  double best = 1e9;
+  for (size_t i = 0; i < s.objects.size(); ++i) {
+    const double d = std::hypot(s.objects[i].pose.x - aim.x(), s.objects[i].pose.y - aim.y());
+    if (d < best) best = d, target = static_cast<int>(i);
+  }
+  s.objects[target].target = true;
+  return target;
+}
+
+// The relocating goal's centre (task params goal_x, goal_y, goal_radius): far enough from the
+// target and where an object's centre can get; false when none is found.
+bool placeRelocateGoal(Scene& s, const Layout& layout, const std::vector<Footprint>& obstacles, int target, Rng& rng) {
+  const auto it = s.task.params.find("goal_radius");
+  const double radius = it != s.task.params.end() ? it->second : 0.1;
+  const double min_distance = std::max(kRelocateMinDistance, radius + 0.05);
+  const Pose2 tp = s.objects[target].pose;
+  bool placed = false;
+  for (int t = 0; t < kPlacementTries && !placed; ++t) {
+    const Point2 g = layout.sampleIn(kRelocateGoalRegion, rng);
+    if (!layout.inRegion(kRelocateGoalRegion, g.x(), g.y())) continue;
+    if (std::hypot(g.x() - tp.x, g.y() - tp.y) < min_distance) continue;
+    // The centre reachable by an object's centre: clear of obstacles by more than half an object.
+    const Footprint probe{{g.x(), g.y(), 0.0}, kMinEdge, kMinEdge};
+    if (!Layout::clearOf(probe, obstacles, kObjectGap) || !layout.onTable(probe)) continue;
+    s.task.params["goal_x"] = g.x();
+    s.task.params["goal_y"] = g.y();
+    s.task.params["goal_radius"] = radius;
+    placed = true;
+  }
+  return placed;
+}
+
+// One random layout of the scene's obstacles, objects, target and goal; false when the sampling
+// jams (the caller draws a new layout).
+bool sampleLayout(Scene& s, const std::string& type, const Plan& plan, const GeneratorOptions& options, Rng& rng) {
+  const Layout layout(s, options);
+
+  if (type == "sorting-goals") {
+    s.goal_regions = sampleGoalRegions(layout, s, plan.num_classes, rng);
+    if (s.goal_regions.empty()) return false;
+  }
+
+  // Obstacles first, inside the clutter region, clear of the start hand.
+  const std::optional<std::vector<Footprint>> obstacles = placeObstacles(s, layout, plan, rng);
+  if (!obstacles) return false;
+
+  // Objects, dealt to the classes in turn.
+  if (!placeObjects(s, type, layout, plan, *obstacles, rng)) return false;
 
   if (type == "grasping" || type == "relocating") {
-    // The target: the object nearest a point in the middle of the clutter, so that it is usually
-    // surrounded by others.
-    const Region& r = plan.region;
-    const Region inner{r.x_min + 0.3 * (r.x_max - r.x_min), r.x_max - 0.3 * (r.x_max - r.x_min), 0.5 * r.y_half, 0.0,
-                       r.r_max};
-    const Point2 aim = layout.sampleIn(inner, rng);
-    int target = 0;
-    double best = 1e9;
-    for (size_t i = 0; i < s.objects.size(); ++i) {
-      const double d = std::hypot(s.objects[i].pose.x - aim.x(), s.objects[i].pose.y - aim.y());
-      if (d < best) best = d, target = static_cast<int>(i);
-    }
-    s.objects[target].target = true;
-
-    if (type == "relocating") {
-      const auto it = s.task.params.find("goal_radius");
-      const double radius = it != s.task.params.end() ? it->second : 0.1;
-      const double min_distance = std::max(kRelocateMinDistance, radius + 0.05);
-      const Pose2 tp = s.objects[target].pose;
-      bool placed = false;
-      for (int t = 0; t < kPlacementTries && !placed; ++t) {
-        const Point2 g = layout.sampleIn(kRelocateGoalRegion, rng);
-        if (!layout.inRegion(kRelocateGoalRegion, g.x(), g.y())) continue;
-        if (std::hypot(g.x() - tp.x, g.y() - tp.y) < min_distance) continue;
-        // The centre reachable by an object's centre: clear of obstacles by more than half an object.
-        const Footprint probe{{g.x(), g.y(), 0.0}, kMinEdge, kMinEdge};
-        if (!Layout::clearOf(probe, obstacles, kObjectGap) || !layout.onTable(probe)) continue;
-        s.task.params["goal_x"] = g.x();
-        s.task.params["goal_y"] = g.y();
-        s.task.params["goal_radius"] = radius;
-        placed = true;
-      }
-      if (!placed) return false;
-    }
+    const int target = markTarget(s, layout, plan, rng);
+    if (type == "relocating" && !placeRelocateGoal(s, layout, *obstacles, target, rng)) return false;
   }
   return true;
 }
