@@ -1,7 +1,9 @@
 // Cost of the transition function Gamma per simulated second, for N = 9, 20 and 36 objects in a
 // grid on the table, with the tool pushing into the clutter (contacts) or moving beside it; and,
 // next to it, the full-physics executor's world doing the same push. Gamma's second
-// argument is the planner model's friction cone (0 pyramidal, the default; 1 elliptic), side by side.
+// argument is the planner model's friction cone (0 pyramidal, the default; 1 elliptic), its third
+// the active set (0: every object live; 1: the objects the push cannot reach frozen,
+// TransitionParams::freeze_unreachable), side by side.
 // Run: ./build/transition_benchmark  (reports real time per simulated second as "time").
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
@@ -45,12 +47,16 @@ void runGamma(benchmark::State& st, bool into_clutter) {
   State q(n);
   q.setRobot(*joints);
   for (int i = 0; i < n; ++i) q.setObject(i, world.scene().objects[i].pose);
-  TransitionFunction gamma(world);
+  TransitionParams params;
+  params.freeze_unreachable = st.range(2) != 0;
+  TransitionFunction gamma(world, params);
+  ObjectFreeze freeze(world, params.freeze_reach_margin);
   const Twist2 v = into_clutter ? Twist2{0.15, 0.0, 0.0} : Twist2{0.0, 0.15, 0.0};
   const double duration = 0.4;
-  long contacts = 0;
+  long contacts = 0, frozen = 0, redos = 0;
   for (auto _ : st) {
-    const TransitionResult r = gamma(d.get(), q, v, duration);
+    const TransitionResult r = gamma(d.get(), freeze, q, v, duration);
+    frozen += r.frozen_objects, redos += r.freeze_redos;
     if (!r.ok()) {
       st.SkipWithError(r.reason.c_str());
       return;
@@ -63,6 +69,8 @@ void runGamma(benchmark::State& st, bool into_clutter) {
       benchmark::Counter(duration * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   st.counters["touched"] = static_cast<double>(contacts) / static_cast<double>(st.iterations());
   st.counters["steps"] = gamma.stepsFor(duration);
+  st.counters["frozen"] = static_cast<double>(frozen) / static_cast<double>(st.iterations());
+  st.counters["redos"] = static_cast<double>(redos) / static_cast<double>(st.iterations());
 }
 
 // The same push in the full-physics world: free boxes under gravity with table contacts at a
@@ -108,7 +116,7 @@ BENCHMARK(BM_FullWorldFreeMotion)->Arg(9)->Arg(20)->Arg(36)->Unit(benchmark::kMi
 void BM_GammaIntoClutter(benchmark::State& st) { runGamma(st, true); }
 void BM_GammaFreeMotion(benchmark::State& st) { runGamma(st, false); }
 
-BENCHMARK(BM_GammaIntoClutter)->ArgsProduct({{9, 20, 36}, {0, 1}})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_GammaFreeMotion)->ArgsProduct({{9, 20, 36}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GammaIntoClutter)->ArgsProduct({{9, 20, 36}, {0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GammaFreeMotion)->ArgsProduct({{9, 20, 36}, {0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace

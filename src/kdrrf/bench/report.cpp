@@ -119,105 +119,150 @@ std::string machineLabel(const TrialRecord& r) {
                      r.threads == 1 ? "" : "s");
 }
 
+namespace {
+
+// A group's summary before its trials are added: its names, its first trial's ranges and label,
+// and NaN for the worst cases no trial has shown yet.
+GroupSummary startGroup(const GroupOrder& key, const std::vector<const TrialRecord*>& members) {
+  GroupSummary g;
+  g.suite = std::get<1>(key);
+  g.task = std::get<3>(key);
+  g.planner = std::get<5>(key);
+  g.base_planner = members.front()->planner;
+  g.trials = static_cast<int>(members.size());
+  g.scene = sceneLabel(*members.front());
+  g.budget_min_s = g.budget_max_s = members.front()->budget_s;
+  g.seed_min = g.seed_max = members.front()->scene_seed;
+  g.first_finished = g.last_finished = members.front()->finished_at;
+  g.max_transit_displacement_m = std::numeric_limits<double>::quiet_NaN();
+  g.max_overrun_s = std::numeric_limits<double>::quiet_NaN();
+  return g;
+}
+
+// Widens the budget, seed and date ranges and lists the machine and version: the provenance.
+void widenProvenance(GroupSummary& g, const TrialRecord& r) {
+  g.budget_min_s = std::min(g.budget_min_s, r.budget_s);
+  g.budget_max_s = std::max(g.budget_max_s, r.budget_s);
+  g.seed_min = std::min(g.seed_min, r.scene_seed);
+  g.seed_max = std::max(g.seed_max, r.scene_seed);
+  g.first_finished = std::min(g.first_finished, r.finished_at);
+  g.last_finished = std::max(g.last_finished, r.finished_at);
+  addDistinct(g.machines, machineLabel(r));
+  addDistinct(g.versions, r.version);
+}
+
+// Adds what the execution and phase tables sum or pool over every trial, successful or not.
+void addExecutionTotals(GroupSummary& g, const TrialRecord& r) {
+  g.refused_controls += r.num_refused_controls;
+  g.reflex_stops += r.reflex_stops;
+  g.gap_object_mm.insert(g.gap_object_mm.end(), r.gap_object_mm.begin(), r.gap_object_mm.end());
+  g.gap_yaw_rad.insert(g.gap_yaw_rad.end(), r.gap_yaw_rad.begin(), r.gap_yaw_rad.end());
+  g.gap_tool_mm.insert(g.gap_tool_mm.end(), r.gap_tool_mm.begin(), r.gap_tool_mm.end());
+  g.phases += r.phases;
+  g.rollouts += r.rollouts;
+}
+
+// Adds a camera trial's perception counts, and its pose errors where it detected anything.
+void addPerception(GroupSummary::Perception& p, const TrialRecord& r) {
+  const PerceptionStats& st = *r.perception;
+  ++p.trials;
+  p.goals_seen += r.success, p.goals_true += r.success && r.success_true;
+  p.observations += st.observations, p.sightings += st.sightings, p.detected += st.detected;
+  p.occluded += st.occluded, p.missed_occluded += st.missed_occluded;
+  if (st.detected > 0) {
+    p.error_mm_median.push_back(st.error_mm_median), p.error_mm_p90.push_back(st.error_mm_p90);
+    p.error_deg_median.push_back(st.error_deg_median), p.error_deg_p90.push_back(st.error_deg_p90);
+  }
+  p.observe_ms_median.push_back(st.observe_ms_median);
+  p.observe_ms_max = std::max(p.observe_ms_max, st.observe_ms_max);
+}
+
+// Raises the largest budget overrun and transit displacement to the trial's (they stay NaN while
+// no trial has one).
+void updateWorstCases(GroupSummary& g, const TrialRecord& r) {
+  if (r.outcome == "budget")
+    g.max_overrun_s = std::isfinite(g.max_overrun_s) ? std::max(g.max_overrun_s, r.planning_time_s - r.budget_s)
+                                                     : r.planning_time_s - r.budget_s;
+  if (std::isfinite(r.max_transit_displacement_m))
+    g.max_transit_displacement_m = std::isfinite(g.max_transit_displacement_m)
+                                       ? std::max(g.max_transit_displacement_m, r.max_transit_displacement_m)
+                                       : r.max_transit_displacement_m;
+}
+
+// Adds a successful trial's cycles, actions, progress, object travel and transit figures, each
+// from the lines that recorded it.
+void addMotion(GroupSummary::Motion& m, const TrialRecord& r) {
+  m.cycles += r.num_cycles, m.actions += r.num_actions, m.transits += r.num_transit_motions;
+  m.progress += r.heuristic_start - r.heuristic_final;
+  if (std::isfinite(r.object_travel_m)) {
+    ++m.travel_trials;
+    m.travel_actions += r.num_actions;
+    m.object_travel_m += r.object_travel_m;
+  }
+  if (std::isfinite(r.least_object_travel_m)) {
+    ++m.least_travel_trials;
+    m.least_travel_m += r.least_object_travel_m;
+  }
+  if (std::isfinite(r.transit_time_s) && std::isfinite(r.transit_straight_m)) {
+    ++m.trials;
+    m.over_tolerance += r.num_transits_over_tolerance;
+    m.transit_path_m += r.transit_path_m;
+    m.transit_bound_m += r.transit_straight_m + 2 * r.transit_lift_total_m;
+    m.transit_time_s += r.transit_time_s;
+    m.execution_time_s += r.execution_time_s;
+  }
+}
+
+// The statistics of the successful trials' planning times, actions and executed times, with
+// their intervals; the time and action samples are kept for the rank tests between rows.
+void finishStatistics(GroupSummary& g, std::vector<double> times, std::vector<double> actions,
+                      const std::vector<double>& executed) {
+  g.motion.execution_s = summarize(executed);
+  g.time_s = summarize(times);
+  g.actions = summarize(actions);
+  g.success_ci = wilsonInterval(g.successes, g.trials);
+  const std::uint64_t seed = bootstrapSeed(g.suite, g.task, g.planner);
+  g.time_mean_ci = bootstrapInterval(times, Statistic::Mean, deriveSeed(seed, 0));
+  g.time_median_ci = bootstrapInterval(times, Statistic::Median, deriveSeed(seed, 1));
+  g.actions_mean_ci = bootstrapInterval(actions, Statistic::Mean, deriveSeed(seed, 2));
+  g.actions_median_ci = bootstrapInterval(actions, Statistic::Median, deriveSeed(seed, 3));
+  g.success_times_s = std::move(times);
+  g.success_actions = std::move(actions);
+}
+
+// One group's summary from its trials, in the order they were read.
+GroupSummary summarizeGroup(const GroupOrder& key, const std::vector<const TrialRecord*>& members) {
+  GroupSummary g = startGroup(key, members);
+  std::vector<double> times, actions, executed;
+  for (const TrialRecord* r : members) {
+    widenProvenance(g, *r);
+    addExecutionTotals(g, *r);
+    if (r->perception) addPerception(g.perception, *r);
+    updateWorstCases(g, *r);
+    if (r->scene_objects > 0 && g.scene.find("N =") == std::string::npos) g.scene = sceneLabel(*r);
+    if (r->outcome == kErrorOutcome) ++g.errors;
+    if (std::isfinite(r->wall_time_s) && std::isfinite(r->cpu_time_s)) {
+      g.wall_s += r->wall_time_s;
+      g.cpu_s += r->cpu_time_s;
+    }
+    if (!r->success_true) continue;  // judged on the true state where the executor knew it
+    ++g.successes;
+    times.push_back(r->planning_time_s);
+    actions.push_back(r->num_actions);
+    executed.push_back(r->execution_time_s);
+    addMotion(g.motion, *r);
+  }
+  finishStatistics(g, std::move(times), std::move(actions), executed);
+  return g;
+}
+
+}  // namespace
+
 std::vector<GroupSummary> summarizeGroups(const std::vector<TrialRecord>& records) {
   std::map<GroupOrder, std::vector<const TrialRecord*>> groups;
   for (const TrialRecord& r : records) groups[groupOrder(r)].push_back(&r);
   std::vector<GroupSummary> out;
-  for (const auto& [key, members] : groups) {
-    GroupSummary g;
-    g.suite = std::get<1>(key);
-    g.task = std::get<3>(key);
-    g.planner = std::get<5>(key);
-    g.base_planner = members.front()->planner;
-    g.trials = static_cast<int>(members.size());
-    g.scene = sceneLabel(*members.front());
-    g.budget_min_s = g.budget_max_s = members.front()->budget_s;
-    g.seed_min = g.seed_max = members.front()->scene_seed;
-    g.first_finished = g.last_finished = members.front()->finished_at;
-    g.max_transit_displacement_m = std::numeric_limits<double>::quiet_NaN();
-    g.max_overrun_s = std::numeric_limits<double>::quiet_NaN();
-    std::vector<double> times, actions, executed;
-    for (const TrialRecord* r : members) {
-      g.budget_min_s = std::min(g.budget_min_s, r->budget_s);
-      g.budget_max_s = std::max(g.budget_max_s, r->budget_s);
-      g.seed_min = std::min(g.seed_min, r->scene_seed);
-      g.seed_max = std::max(g.seed_max, r->scene_seed);
-      g.first_finished = std::min(g.first_finished, r->finished_at);
-      g.last_finished = std::max(g.last_finished, r->finished_at);
-      addDistinct(g.machines, machineLabel(*r));
-      addDistinct(g.versions, r->version);
-      g.refused_controls += r->num_refused_controls;
-      g.reflex_stops += r->reflex_stops;
-      g.gap_object_mm.insert(g.gap_object_mm.end(), r->gap_object_mm.begin(), r->gap_object_mm.end());
-      g.gap_yaw_rad.insert(g.gap_yaw_rad.end(), r->gap_yaw_rad.begin(), r->gap_yaw_rad.end());
-      g.gap_tool_mm.insert(g.gap_tool_mm.end(), r->gap_tool_mm.begin(), r->gap_tool_mm.end());
-      g.phases += r->phases;
-      if (r->perception) {
-        GroupSummary::Perception& p = g.perception;
-        const PerceptionStats& st = *r->perception;
-        ++p.trials;
-        p.goals_seen += r->success, p.goals_true += r->success && r->success_true;
-        p.observations += st.observations, p.sightings += st.sightings, p.detected += st.detected;
-        p.occluded += st.occluded, p.missed_occluded += st.missed_occluded;
-        if (st.detected > 0) {
-          p.error_mm_median.push_back(st.error_mm_median), p.error_mm_p90.push_back(st.error_mm_p90);
-          p.error_deg_median.push_back(st.error_deg_median), p.error_deg_p90.push_back(st.error_deg_p90);
-        }
-        p.observe_ms_median.push_back(st.observe_ms_median);
-        p.observe_ms_max = std::max(p.observe_ms_max, st.observe_ms_max);
-      }
-      if (r->outcome == "budget")
-        g.max_overrun_s = std::isfinite(g.max_overrun_s) ? std::max(g.max_overrun_s, r->planning_time_s - r->budget_s)
-                                                         : r->planning_time_s - r->budget_s;
-      if (std::isfinite(r->max_transit_displacement_m))
-        g.max_transit_displacement_m = std::isfinite(g.max_transit_displacement_m)
-                                           ? std::max(g.max_transit_displacement_m, r->max_transit_displacement_m)
-                                           : r->max_transit_displacement_m;
-      if (r->scene_objects > 0 && g.scene.find("N =") == std::string::npos) g.scene = sceneLabel(*r);
-      if (r->outcome == kErrorOutcome) ++g.errors;
-      if (std::isfinite(r->wall_time_s) && std::isfinite(r->cpu_time_s)) {
-        g.wall_s += r->wall_time_s;
-        g.cpu_s += r->cpu_time_s;
-      }
-      if (!r->success_true) continue;  // judged on the true state where the executor knew it
-      ++g.successes;
-      times.push_back(r->planning_time_s);
-      actions.push_back(r->num_actions);
-      executed.push_back(r->execution_time_s);
-      GroupSummary::Motion& m = g.motion;
-      m.cycles += r->num_cycles, m.actions += r->num_actions, m.transits += r->num_transit_motions;
-      m.progress += r->heuristic_start - r->heuristic_final;
-      if (std::isfinite(r->object_travel_m)) {
-        ++m.travel_trials;
-        m.travel_actions += r->num_actions;
-        m.object_travel_m += r->object_travel_m;
-      }
-      if (std::isfinite(r->least_object_travel_m)) {
-        ++m.least_travel_trials;
-        m.least_travel_m += r->least_object_travel_m;
-      }
-      if (std::isfinite(r->transit_time_s) && std::isfinite(r->transit_straight_m)) {
-        ++m.trials;
-        m.over_tolerance += r->num_transits_over_tolerance;
-        m.transit_path_m += r->transit_path_m;
-        m.transit_bound_m += r->transit_straight_m + 2 * r->transit_lift_total_m;
-        m.transit_time_s += r->transit_time_s;
-        m.execution_time_s += r->execution_time_s;
-      }
-    }
-    g.motion.execution_s = summarize(executed);
-    g.time_s = summarize(times);
-    g.actions = summarize(actions);
-    g.success_ci = wilsonInterval(g.successes, g.trials);
-    const std::uint64_t seed = bootstrapSeed(g.suite, g.task, g.planner);
-    g.time_mean_ci = bootstrapInterval(times, Statistic::Mean, deriveSeed(seed, 0));
-    g.time_median_ci = bootstrapInterval(times, Statistic::Median, deriveSeed(seed, 1));
-    g.actions_mean_ci = bootstrapInterval(actions, Statistic::Mean, deriveSeed(seed, 2));
-    g.actions_median_ci = bootstrapInterval(actions, Statistic::Median, deriveSeed(seed, 3));
-    g.success_times_s = std::move(times);
-    g.success_actions = std::move(actions);
-    out.push_back(std::move(g));
-  }
+  for (const auto& [key, members] : groups) out.push_back(summarizeGroup(key, members));
   return out;
 }
 
@@ -476,17 +521,27 @@ std::string phaseReport(const std::vector<GroupSummary>& groups) {
   for (size_t i = 0; i < groups.size();) {
     const std::string suite = groups[i].suite;
     out += fmt::format("### Planning time by phase, suite {}\n\n", suite);
-    out += "| Task | Planner | Transit | IK | Rollouts | Nearest | Rest | Planning, all trials (s) |\n"
-           "|---|---|--:|--:|--:|--:|--:|--:|\n";
+    out += "| Task | Planner | Transit | IK | Rollouts | Nearest | Rest | Planning, all trials (s) | Rollouts (µs each) "
+           "| Frozen objects a rollout | Redone |\n"
+           "|---|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
     for (; i < groups.size() && groups[i].suite == suite; ++i) {
       const GroupSummary& g = groups[i];
       const PhaseTimes& p = g.phases;
       const auto share = [&p](double v) { return p.total_s > 0 ? fmt::format("{:.1f} %", 100 * v / p.total_s) : "--"; };
-      out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.1f} |\n", g.task, g.planner, share(p.transit_s),
-                         share(p.ik_s), share(p.rollout_s), share(p.nearest_s), share(p.rest_s()), p.total_s);
+      const RolloutTally& r = g.rollouts;
+      const auto per = [&r](double v, const char* format) {
+        return r.rollouts > 0 ? fmt::format(fmt::runtime(format), v / static_cast<double>(r.rollouts)) : "--";
+      };
+      out += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {:.1f} | {} ({}) | {} | {} |\n", g.task, g.planner,
+                         share(p.transit_s), share(p.ik_s), share(p.rollout_s), share(p.nearest_s), share(p.rest_s()),
+                         p.total_s, r.rollouts, per(1e6 * p.rollout_s, "{:.0f}"),
+                         per(static_cast<double>(r.frozen_objects), "{:.1f}"),
+                         per(100.0 * static_cast<double>(r.freeze_redos), "{:.2f} %"));
     }
     out += "\nShares of the planners' own wall time (ForestPlanner::plan), summed over every trial; lines written "
-           "before phases were recorded count as zero.\n\n";
+           "before phases were recorded count as zero. Rollouts: Gamma's calls, the rollout phase's time per call, "
+           "the objects the active set froze in an average call, and the share of calls redone because a frozen "
+           "object was reached.\n\n";
   }
   return out;
 }

@@ -36,6 +36,7 @@ struct GroupSummary {
   std::vector<std::string> machines, versions;  // distinct "cpu (host), J jobs" and code versions
   std::string first_finished, last_finished;
   PhaseTimes phases;  // summed over the trials
+  RolloutTally rollouts;  // summed over the trials
   // The largest planning time past the budget among the trials the budget ended (NaN: none did).
   double max_overrun_s = 0;
   // Perception by camera, over the trials whose lines carry it: counts summed, and

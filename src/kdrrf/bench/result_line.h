@@ -69,6 +69,7 @@ struct TrialRecord {
   int num_transits_over_tolerance = 0;
   double transit_time_s = 0, transit_straight_m = 0, transit_lift_total_m = 0;
   PhaseTimes phases;                      // all zero in lines written before they were recorded
+  RolloutTally rollouts;                  // likewise
   // --perception camera: the line's "perception" figures; absent for Gaussian noise.
   std::optional<PerceptionStats> perception;
   std::string perception_mode;  // its --perception name ("camera" in lines written before it was recorded)

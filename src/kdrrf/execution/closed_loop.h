@@ -104,6 +104,7 @@ struct RunResult {
     return bound > 0 ? transit_path_length_m / bound : 0;
   }
   PhaseTimes phases;  // summed over the cycles
+  RolloutTally rollouts;  // summed over the cycles
   double heuristic_start = 0, heuristic_final = 0;
   // The objects' planar travel between the first and the last observation, summed (m), and the
   // task's lower bound on it from the first (Task::leastObjectTravel; NaN where it has none).

@@ -100,6 +100,7 @@ std::optional<MotionSegment> ClosedLoopRun::plan(int cycle, CycleRecord& rec) {
   rec.planning_time_s = clock_.elapsed() - before;
   rec.stats = planner_.stats();
   result_.phases += rec.stats.phases;
+  result_.rollouts += rec.stats.rolloutTally();
   if (!segment) {
     record(std::move(rec));
     end(cancelled() ? RunOutcome::Cancelled : RunOutcome::Budget);

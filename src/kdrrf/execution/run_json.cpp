@@ -20,6 +20,10 @@ json toJson(const PhaseTimes& p) {
           {"nearest", p.nearest_s}, {"rest", p.rest_s()}, {"total", p.total_s}};
 }
 
+json toJson(const RolloutTally& r) {
+  return {{"count", r.rollouts}, {"frozen_objects", r.frozen_objects}, {"freeze_redos", r.freeze_redos}};
+}
+
 json toJson(const PerceptionStats& s) {
   return {{"observations", s.observations},
           {"sightings", s.sightings},
@@ -80,6 +84,8 @@ json toJson(const CycleRecord& c) {
                 {"expansions", c.stats.expansions},
                 {"failed_expansions", c.stats.failed_expansions},
                 {"rollouts", c.stats.rollouts},
+                {"frozen_objects", c.stats.frozen_objects},
+                {"freeze_redos", c.stats.freeze_redos},
                 {"root_attempts", c.stats.root_attempts},
                 {"roots_rejected_ik", c.stats.roots_rejected_ik},
                 {"roots_rejected_collision", c.stats.roots_rejected_collision},
@@ -201,6 +207,7 @@ json toJson(const RunResult& r) {
           {"transit_lift_total_m", r.transit_lift_total_m},
           {"transit_path_ratio", r.transitPathRatio()},
           {"phases_s", toJson(r.phases)},
+          {"rollouts", toJson(r.rollouts)},
           {"heuristic_start", r.heuristic_start},
           {"heuristic_final", r.heuristic_final},
           {"object_travel_m", r.object_travel_m},

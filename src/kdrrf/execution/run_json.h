@@ -15,6 +15,8 @@ nlohmann::json toJson(const State& q);
 nlohmann::json toJson(const CycleRecord& c);
 // {transit, ik, rollout, nearest, rest, total} in seconds.
 nlohmann::json toJson(const PhaseTimes& p);
+// A run's or a trial's "rollouts": {count, frozen_objects, freeze_redos}.
+nlohmann::json toJson(const RolloutTally& r);
 // The run's "perception" block (--perception camera) and its figures.
 nlohmann::json toJson(const PerceptionRun& p);
 nlohmann::json toJson(const PerceptionStats& s);

@@ -51,8 +51,10 @@ ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet para
       transit_(world, settings_.transit_paths, deriveSeed(seed, 1)),
       pool_(world, threads),
       forest_(settings_.metric) {
-  for (int w = 0; w < pool_.threads(); ++w)
+  for (int w = 0; w < pool_.threads(); ++w) {
     root_transits_.push_back(std::make_unique<TransitPlanner>(world, settings_.transit_paths, 0));
+    freezes_.push_back(std::make_unique<ObjectFreeze>(world, settings_.gamma.freeze_reach_margin));
+  }
   gamma_.stepsFor(controlDuration());  // throws if the duration is not a multiple of the timestep
 }
 
@@ -320,8 +322,8 @@ bool ForestPlanner::expandForest() {
   {
     const PhaseTimer timer(stats_.phases.rollout_s);
     const State& from = forest_.node(near).state;
-    pool_.run(static_cast<int>(controls), [&](int c, int, mjData* d) {
-      outcomes_[c] = gamma_(d, from, controls_[c], settings_.control_duration);
+    pool_.run(static_cast<int>(controls), [&](int c, int worker, mjData* d) {
+      outcomes_[c] = gamma_(d, *freezes_[worker], from, controls_[c], settings_.control_duration);
     });
   }
   std::optional<TransitionResult> best;
@@ -330,6 +332,8 @@ bool ForestPlanner::expandForest() {
   for (long c = 0; c < controls; ++c) {
     TransitionResult& r = outcomes_[c];
     ++stats_.rollouts;
+    stats_.frozen_objects += r.frozen_objects;
+    stats_.freeze_redos += r.freeze_redos;
     stats_.max_contacts = std::max(stats_.max_contacts, r.max_contacts);
     stats_.max_constraint_rows = std::max(stats_.max_constraint_rows, r.max_constraint_rows);
     if (!r.ok()) continue;

@@ -39,6 +39,16 @@ struct PhaseTimes {
   }
 };
 
+// Gamma's rollouts over cycles or trials: how many, the objects frozen in them (summed), and how
+// many were redone because a frozen object was reached (TransitionParams::freeze_unreachable).
+struct RolloutTally {
+  long rollouts = 0, frozen_objects = 0, freeze_redos = 0;
+  RolloutTally& operator+=(const RolloutTally& o) {
+    rollouts += o.rollouts, frozen_objects += o.frozen_objects, freeze_redos += o.freeze_redos;
+    return *this;
+  }
+};
+
 // What one planning cycle did (reported per cycle in the run results).
 struct CycleStats {
   int forest_size = 0;
@@ -46,6 +56,10 @@ struct CycleStats {
   int expansions = 0;         // ExpandForest calls
   int failed_expansions = 0;  // no sampled control gave a valid, projectable outcome
   int rollouts = 0;           // calls of Gamma
+  // The active set (TransitionParams::freeze_unreachable): objects frozen, summed over the
+  // rollouts, and rollouts redone because the arm or a moving object reached a frozen one.
+  long frozen_objects = 0;
+  int freeze_redos = 0;
   int root_attempts = 0;
   int roots_rejected_ik = 0, roots_rejected_collision = 0, roots_rejected_path = 0;
   // Chosen segments whose root was reachable at the planning resolution only (the cycle then
@@ -61,6 +75,7 @@ struct CycleStats {
   // (TransitionResult::max_object_contact_pairs), what contact_penalty weighs.
   long edge_contact_pairs = 0;
   PhaseTimes phases;
+  RolloutTally rolloutTally() const { return {rollouts, frozen_objects, freeze_redos}; }
   // Forest snapshot for pictures (only when record_forest is on): tool x, y per node, parents.
   std::vector<std::array<float, 2>> node_xy;
   std::vector<int> node_parent, node_tree, chosen_branch;
@@ -142,6 +157,7 @@ class ForestPlanner {
   Pose2 rand_tcp_;
   std::vector<Twist2> controls_;              // an expansion's C twists
   std::vector<TransitionResult> outcomes_;    // and their rollouts
+  std::vector<std::unique_ptr<ObjectFreeze>> freezes_;  // one per pool thread
 };
 
 }  // namespace kdrrf

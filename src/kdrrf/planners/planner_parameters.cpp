@@ -131,6 +131,12 @@ const std::vector<Declaration>& declarations() {
       {{"max_penetration", "m", "a step whose contact involving an object penetrates deeper is outside Q_valid (0: off)",
         fromPaper("Sec. III-A: contacts between objects, obstacles and the robot are allowed (0)")},
        number(KDRRF_MEMBER(gamma.max_penetration), 0.0, 0.1)},
+      {{"freeze_unreachable", "", "a rollout freezes the objects it cannot reach (the same outcome, checked every step)",
+        fromEngine("the cost of simulating Gamma, not what it computes")},
+       flag(KDRRF_MEMBER(gamma.freeze_unreachable))},
+      {{"freeze_reach_margin", "m", "how far beyond the tool's sweep an object is kept live in a rollout",
+        fromEngine("the cost of simulating Gamma, not what it computes")},
+       number(KDRRF_MEMBER(gamma.freeze_reach_margin), 0.0, 1.0)},
       // Roots (Alg. 2, Sec. IV-A).
       {{"root_selection", "", "which object a root is sampled near: uniform P(i) = 1/N or task-oriented",
         fromPaper("Sec. IV-A: task-oriented root sampling")},

@@ -130,11 +130,74 @@ void TransitionFunction::noteObjectContacts(ContactSummary& contacts, double bou
     contacts.validity = Validity::Squeezed;
 }
 
+namespace {
+
+// With joint_limit_margin, each joint's range a rollout keeps to: the margin inside the limits,
+// widened to the start where the start is nearer a limit already.
+class JointMarginRange {
+ public:
+  JointMarginRange(const World& world, const mjData* d, double margin) : world_(world), margin_(margin) {
+    if (margin_ <= 0) return;
+    const JointVector q0 = toVector(readArm(world_, d));
+    for (int j = 0; j < panda::kDof; ++j) {
+      low_[j] = std::min(panda::kJointLower[j] + margin_, q0[j]);
+      high_[j] = std::max(panda::kJointUpper[j] - margin_, q0[j]);
+    }
+  }
+  bool outside(const mjData* d) const {
+    if (margin_ <= 0) return false;
+    const JointVector q = toVector(readArm(world_, d));
+    for (int j = 0; j < panda::kDof; ++j)
+      if (q[j] < low_[j] || q[j] > high_[j]) return true;
+    return false;
+  }
+
+ private:
+  const World& world_;
+  const double margin_;
+  JointVector low_, high_;
+};
+
+}  // namespace
+
 TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double duration,
                                              const StepObserver& observer) const {
   checkTwist(v);
+  return rolloutOn(world_.model(), d, v, duration, observer, nullptr, nullptr);
+}
+
+TransitionResult TransitionFunction::operator()(mjData* d, ObjectFreeze& freeze, const State& q, const Twist2& v,
+                                                double duration) const {
+  checkTwist(v);
+  world_.loadState(q, d);
+  if (!params_.freeze_unreachable) return rolloutOn(world_.model(), d, v, duration, {}, nullptr, nullptr);
+  freeze.freezeUnreachable(d, v, duration);
+  for (int redo = 0;; ++redo) {
+    TransitionResult r;
+    if (freeze.frozenCount() == 0) {
+      r = rolloutOn(world_.model(), d, v, duration, {}, nullptr, nullptr);
+    } else {
+      std::vector<int> threatened;
+      r = rolloutOn(freeze.model(), d, v, duration, {}, &freeze, &threatened);
+      if (!threatened.empty()) {
+        // A live geom came within contact distance of a frozen object: again from the start, with
+        // those objects live (every object after kMaxFreezeRedos tries).
+        if (redo + 1 >= kMaxFreezeRedos) freeze.thawAll();
+        else freeze.thaw(threatened);
+        world_.loadState(q, d);
+        continue;
+      }
+    }
+    r.frozen_objects = freeze.frozenCount();
+    r.freeze_redos = redo;
+    return r;
+  }
+}
+
+TransitionResult TransitionFunction::rolloutOn(const mjModel* m, mjData* d, const Twist2& v, double duration,
+                                               const StepObserver& observer, const ObjectFreeze* freeze,
+                                               std::vector<int>* threatened) const {
   const int steps = stepsFor(duration);
-  const mjModel* m = world_.model();
   if (m->opt.integrator != mjINT_EULER) throw std::logic_error("the rollout's step is written for the Euler integrator");
 
   TransitionResult result;
@@ -148,25 +211,15 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     result.tcp = {p.position.x(), p.position.y(), p.yaw()};
     return result;
   };
+  // Whether a frozen object may be touched at d's current kinematics: the rollout is void then.
+  const auto frozenTouched = [&] {
+    if (!freeze) return false;
+    *threatened = freeze->threatened(d);
+    return !threatened->empty();
+  };
 
   double squeeze_bound = 0;  // set at the first step when max_penetration is
-  // With joint_limit_margin, each joint's range this rollout keeps to: the margin inside the limits,
-  // widened to the start where the start is nearer a limit already.
-  JointVector joint_low, joint_high;
-  if (params_.joint_limit_margin > 0) {
-    const JointVector q0 = toVector(readArm(world_, d));
-    for (int j = 0; j < panda::kDof; ++j) {
-      joint_low[j] = std::min(panda::kJointLower[j] + params_.joint_limit_margin, q0[j]);
-      joint_high[j] = std::max(panda::kJointUpper[j] - params_.joint_limit_margin, q0[j]);
-    }
-  }
-  const auto outsideMargin = [&] {
-    if (params_.joint_limit_margin <= 0) return false;
-    const JointVector q = toVector(readArm(world_, d));
-    for (int j = 0; j < panda::kDof; ++j)
-      if (q[j] < joint_low[j] || q[j] > joint_high[j]) return true;
-    return false;
-  };
+  const JointMarginRange joint_range(world_, d, params_.joint_limit_margin);
   mju_zero(d->qacc_warmstart, m->nv);
   // The warnings read below are this rollout's own.
   std::memset(d->warning, 0, sizeof(d->warning));
@@ -176,6 +229,7 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
       mj_checkPos(m, d);
       mj_fwdPosition(m, d);
     });
+    if (frozenTouched()) return result;
     const TcpPose pose = tcpPose(world_, d);
     if (step == 0) {
       std::string off = manifoldErrorAt(pose, world_.scene().robot.push_height, params_, "start is");
@@ -203,7 +257,7 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     ContactSummary contacts = world_.summarizeStep(d);
     for (int i : contacts.touched_objects) result.touched_objects.push_back(i);
     noteObjectContacts(contacts, squeeze_bound, result);
-    if (contacts.validity == Validity::Valid && outsideMargin()) contacts.validity = Validity::JointLimit;
+    if (contacts.validity == Validity::Valid && joint_range.outside(d)) contacts.validity = Validity::JointLimit;
     if (contacts.validity != Validity::Valid) {
       result.validity = contacts.validity;
       mujocoCall(d, "mj_kinematics", [&] { mj_kinematics(m, d); });
@@ -216,6 +270,7 @@ TransitionResult TransitionFunction::rollout(mjData* d, const Twist2& v, double 
     mj_kinematics(m, d);
     mj_collision(m, d);
   });
+  if (frozenTouched()) return result;
   if (std::string problem = simulationProblem(d); !problem.empty())
     return finish(TransitionStatus::SimulationFailed, std::move(problem));
   ContactSummary last = world_.summarizeContacts(d);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "kdrrf/world/kinematics.h"
+#include "kdrrf/world/object_freeze.h"
 #include "kdrrf/world/world.h"
 
 namespace kdrrf {
@@ -42,6 +43,11 @@ struct TransitionParams {
   // robot's controller keeps its references short of the hardware limits, so a push planned to the
   // very limit stalls that joint there while the others go on and tilts the tool.
   double joint_limit_margin = 0;
+  // The active set (world/object_freeze.h): a rollout from a stored state freezes the objects it
+  // cannot reach, and redoes itself with them live where the arm or a moving object came within
+  // contact distance of one. The same outcome at a lower cost; false: every object live.
+  bool freeze_unreachable = true;
+  double freeze_reach_margin = 0.02;  // m beyond the tool's sweep within which an object stays live
 };
 
 enum class TransitionStatus {
@@ -65,6 +71,8 @@ struct TransitionResult {
   std::vector<int> touched_objects;     // objects the robot touched, ascending
   int max_object_contact_pairs = 0;     // most concurrent contacts involving an object in one step
   double max_object_penetration = 0;    // deepest such contact over the steps (m)
+  int frozen_objects = 0;               // objects frozen in the rollout that gave this result
+  int freeze_redos = 0;                 // rollouts redone because a frozen object was reached
   bool ok() const { return status == TransitionStatus::Ok; }
 };
 
@@ -94,6 +102,11 @@ class TransitionFunction {
   TransitionResult operator()(mjData* d, const State& q, const Twist2& v, double duration,
                               const StepObserver& observer = {}) const;
 
+  // The same rollout with the objects it cannot reach frozen in `freeze` (the calling thread's), when
+  // TransitionParams::freeze_unreachable: the same outcome, its cost only that of the live objects.
+  // `d` must be an mjData of the world's model.
+  TransitionResult operator()(mjData* d, ObjectFreeze& freeze, const State& q, const Twist2& v, double duration) const;
+
   // Why the arm at q is not on the manifold M within the start tolerances, or "" when it is.
   std::string manifoldError(mjData* d, const State& q) const;
 
@@ -102,7 +115,13 @@ class TransitionFunction {
   TransitionResult rollout(mjData* d, const Twist2& v, double duration, const StepObserver& observer = {}) const;
 
  private:
+  // How many times a rollout is redone with more objects live before it is redone with all.
+  static constexpr int kMaxFreezeRedos = 3;
   void checkTwist(const Twist2& v) const;
+  // The rollout on model m (the world's, or a freeze's copy of it); with `freeze`, it stops where a
+  // frozen object may be touched, with those objects in `threatened` (the result is void then).
+  TransitionResult rolloutOn(const mjModel* m, mjData* d, const Twist2& v, double duration, const StepObserver& observer,
+                             const ObjectFreeze* freeze, std::vector<int>* threatened) const;
   // The joint velocities u = J^+ v (with the manifold feedback and null-space pull) at d's current
   // position stage, or nullopt with `failure` set; records the manipulability in `result`.
   std::optional<JointVector> project(const mjData* d, const TcpPose& pose, const Twist2& v, TransitionResult& result,
