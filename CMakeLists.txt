@@ -71,19 +71,27 @@ add_custom_command(
   COMMENT "viewer: embed the bundle in generated/viewer_bundle.cpp"
   VERBATIM)
 
+# The version (kdrrf/version.h): project(VERSION) is its one source.
+configure_file(src/kdrrf/version.h.in ${CMAKE_BINARY_DIR}/generated/kdrrf/version.h @ONLY)
+
 file(GLOB_RECURSE KDRRF_SOURCES CONFIGURE_DEPENDS src/kdrrf/*.cpp)
 list(FILTER KDRRF_SOURCES EXCLUDE REGEX ".*/cli/.*")
-add_library(kdrrf_core STATIC ${KDRRF_SOURCES} ${CMAKE_BINARY_DIR}/generated/panda_mjcf.cpp
-                              ${CMAKE_BINARY_DIR}/generated/viewer_bundle.cpp
-                              ${CMAKE_BINARY_DIR}/generated/git_commit.cpp)
-target_include_directories(kdrrf_core PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_include_directories(kdrrf_core SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
-target_link_libraries(kdrrf_core PUBLIC mujoco::mujoco ${OMPL_LIBRARIES} Eigen3::Eigen yaml-cpp
-                      nlohmann_json::nlohmann_json fmt::fmt Threads::Threads PkgConfig::CAIRO
-                      PkgConfig::EGL PkgConfig::LIBPNG PkgConfig::APRILTAG)
-target_compile_options(kdrrf_core PRIVATE -Wall -Wextra)
-# The Python module (python/) links kdrrf_core into a shared object.
-set_target_properties(kdrrf_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The library's objects, compiled once: kdrrf_core (static) links them into the tool, the tests and
+# the Python module; kdrrf_library (shared, libkdrrf.so) is what `cmake --install` gives users.
+add_library(kdrrf_objects OBJECT ${KDRRF_SOURCES} ${CMAKE_BINARY_DIR}/generated/panda_mjcf.cpp
+                                 ${CMAKE_BINARY_DIR}/generated/viewer_bundle.cpp
+                                 ${CMAKE_BINARY_DIR}/generated/git_commit.cpp)
+set_target_properties(kdrrf_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(kdrrf_objects PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated)
+target_include_directories(kdrrf_objects SYSTEM PUBLIC ${OMPL_INCLUDE_DIRS})
+# What the public headers need (cmake/public_headers.cmake), then what only the sources do.
+set(KDRRF_PUBLIC_DEPENDENCIES mujoco::mujoco Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
+set(KDRRF_PRIVATE_DEPENDENCIES ${OMPL_LIBRARIES} yaml-cpp fmt::fmt PkgConfig::CAIRO PkgConfig::EGL PkgConfig::LIBPNG
+                               PkgConfig::APRILTAG)
+target_link_libraries(kdrrf_objects PUBLIC ${KDRRF_PUBLIC_DEPENDENCIES} ${KDRRF_PRIVATE_DEPENDENCIES})
+target_compile_options(kdrrf_objects PRIVATE -Wall -Wextra)
+add_library(kdrrf_core STATIC)
+target_link_libraries(kdrrf_core PUBLIC kdrrf_objects)
 # Results lines carry the commit that was built (bench/version.h), so that a report can say which
 # code produced its figures. The target runs at every build; see cmake/git_commit.cmake.
 add_custom_target(kdrrf_git_commit
@@ -92,7 +100,7 @@ add_custom_target(kdrrf_git_commit
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_commit.cpp
   COMMENT "git: the built commit in generated/git_commit.cpp"
   VERBATIM)
-add_dependencies(kdrrf_core kdrrf_git_commit)
+add_dependencies(kdrrf_objects kdrrf_git_commit)
 
 file(GLOB KDRRF_CLI_SOURCES CONFIGURE_DEPENDS src/kdrrf/cli/*.cpp)
 add_executable(kdrrf ${KDRRF_CLI_SOURCES})
@@ -182,3 +190,61 @@ if(KDRRF_BUILD_PYTHON)
   endif()
   add_subdirectory(python)
 endif()
+
+# Installation (docs/install.md): the shared library with its public headers and a CMake package
+# (find_package(kdrrf) -> kdrrf::kdrrf), a pkg-config file, the tool, the Panda model and example
+# scenes under share/kdrrf, the docs; `cpack -G DEB` packs the same into a .deb.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(cmake/public_headers.cmake)
+add_library(kdrrf_library SHARED $<TARGET_OBJECTS:kdrrf_objects>)
+add_library(kdrrf::kdrrf ALIAS kdrrf_library)
+# 0.x: a minor release may change the ABI, so the SONAME carries it (libkdrrf.so.0.2).
+set_target_properties(kdrrf_library PROPERTIES OUTPUT_NAME kdrrf EXPORT_NAME kdrrf VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(kdrrf_library PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src>
+                           $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(kdrrf_library SYSTEM PUBLIC $<BUILD_INTERFACE:${OMPL_INCLUDE_DIR}>)
+target_link_libraries(kdrrf_library PUBLIC ${KDRRF_PUBLIC_DEPENDENCIES} PRIVATE ${KDRRF_PRIVATE_DEPENDENCIES})
+target_compile_features(kdrrf_library PUBLIC cxx_std_20)
+set(KDRRF_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/kdrrf)
+install(TARGETS kdrrf_library EXPORT kdrrfTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT runtime NAMELINK_COMPONENT development)
+foreach(header ${KDRRF_PUBLIC_HEADERS})
+  get_filename_component(dir ${header} DIRECTORY)
+  install(FILES src/${header} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${dir} COMPONENT development)
+endforeach()
+install(FILES ${CMAKE_BINARY_DIR}/generated/kdrrf/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/kdrrf
+        COMPONENT development)
+install(EXPORT kdrrfTargets NAMESPACE kdrrf:: DESTINATION ${KDRRF_CMAKE_DIR} COMPONENT development)
+configure_package_config_file(cmake/kdrrfConfig.cmake.in ${CMAKE_BINARY_DIR}/kdrrfConfig.cmake
+                              INSTALL_DESTINATION ${KDRRF_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/kdrrfConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/kdrrfConfig.cmake ${CMAKE_BINARY_DIR}/kdrrfConfigVersion.cmake
+        DESTINATION ${KDRRF_CMAKE_DIR} COMPONENT development)
+# kdrrf.pc names its prefix relative to where it is installed, so that any --prefix works.
+file(RELATIVE_PATH KDRRF_PC_UP /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+configure_file(cmake/kdrrf.pc.in ${CMAKE_BINARY_DIR}/kdrrf.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/kdrrf.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig COMPONENT development)
+# The installed tool finds nothing through the source tree: the Panda model and the viewer are
+# compiled in. models/ and scenes/ are installed for users to read and start from.
+install(TARGETS kdrrf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/kdrrf/models COMPONENT runtime)
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/kdrrf/scenes COMPONENT runtime)
+install(FILES README.md CHANGELOG.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime PATTERN experiments EXCLUDE)
+
+# The Debian package: one kdrrf_<version>_amd64.deb with the runtime and development components;
+# dpkg-shlibdeps computes its dependencies from the installed binaries.
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME kdrrf)
+set(CPACK_PACKAGE_VENDOR "kdrrf developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Kinodynamic rapidly-exploring random forests for nonprehensile rearrangement")
+set(CPACK_PACKAGE_CONTACT "kdrrf developers <kdrrf@localhost>")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+# The headers include these packages' headers: a user who builds against kdrrf needs them.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libmujoco-dev, libqhull-dev, libompl-dev, libeigen3-dev, nlohmann-json3-dev")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+include(CPack)

@@ -12,6 +12,11 @@ set_target_properties(kdrrf_python PROPERTIES OUTPUT_NAME kdrrf LIBRARY_OUTPUT_D
 # virtual environment's when CMake was configured with its python3), or any folder on sys.path.
 set(KDRRF_PYTHON_INSTALL_DIR "${Python3_SITEARCH}" CACHE PATH "Where `cmake --install --component python` puts kdrrf")
 install(TARGETS kdrrf_python LIBRARY DESTINATION "${KDRRF_PYTHON_INSTALL_DIR}" COMPONENT python EXCLUDE_FROM_ALL)
+# Type stubs as a stub package (kdrrf-stubs/__init__.pyi), which type checkers and editors find
+# beside the module; a copy in the build tree serves PYTHONPATH=build/python.
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/kdrrf-stubs DESTINATION "${KDRRF_PYTHON_INSTALL_DIR}" COMPONENT python
+        EXCLUDE_FROM_ALL)
+file(COPY ${CMAKE_CURRENT_SOURCE_DIR}/kdrrf-stubs DESTINATION ${CMAKE_BINARY_DIR}/python)
 
 # pytest (python/tests) and the examples, with the same interpreter the module was built for.
 if(KDRRF_BUILD_TESTS)

@@ -13,6 +13,8 @@
 # pybind11-dev, python3-pybind11, python3-dev, python3-numpy: the kdrrf Python module (python/),
 # built for /usr/bin/python3; python3-pytest runs its tests through CTest; python3-matplotlib the
 # plotting example (examples/plan_and_plot.py), which a test runs.
+# slurmctld, slurmd, slurm-client, munge: the one-node Slurm cluster on which
+# scripts/slurm/test-local-cluster.sh tests the cluster scripts (it starts the daemons itself).
 # nodejs, npm: the replay page's script is bundled at build time (viewer/). They are installed only
 # when the commands are missing, so that a newer Node.js from elsewhere (whose nodejs package
 # conflicts with Debian's npm) is kept; Debian 12's Node.js 18 and npm 9 are enough.
@@ -28,6 +30,7 @@ packages=(
   chromium
   clang llvm
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-matplotlib
+  slurmctld slurmd slurm-client munge
 )
 missing=()
 for p in "${packages[@]}"; do

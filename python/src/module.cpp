@@ -12,6 +12,7 @@
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/scene_generator.h"
 #include "kdrrf/tasks/start_configuration.h"
+#include "kdrrf/version.h"
 #include "model.h"
 #include "plan.h"
 #include "simulated.h"
@@ -30,6 +31,16 @@ py::dict objectDict(const ObjectSpec& o) {
   d["size"] = py::make_tuple(o.size_x, o.size_y, o.size_z);
   d["mass"] = o.mass, d["friction"] = o.friction, d["class"] = o.class_id, d["target"] = o.target;
   return d;
+}
+
+// A scene file that cannot be opened or read: OSError(errno, reason, file name), which Python makes
+// the errno's own kind (FileNotFoundError, PermissionError, IsADirectoryError, ...).
+void setSceneFileError(const SceneError& e) {
+  const py::object filename = py::reinterpret_steal<py::object>(
+      PyUnicode_DecodeFSDefaultAndSize(e.source().data(), static_cast<py::ssize_t>(e.source().size())));
+  if (!filename) throw py::error_already_set();
+  const py::object error = py::reinterpret_borrow<py::object>(PyExc_OSError)(e.errorNumber(), e.reason(), filename);
+  PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(error.ptr())), error.ptr());
 }
 
 py::dict obstacleDict(const ObstacleSpec& o) {
@@ -115,7 +126,8 @@ void bindScene(py::module_& m) {
       "load_scene",
       [](const std::string& path, bool solve_start) { return solve_start ? loadPlanningScene(path) : loadScene(path); },
       py::arg("path"), py::arg("solve_start") = true,
-      "Reads a scene file. Errors raise ValueError 'file:line: field: reason'. With solve_start, a\n"
+      "Reads a scene file. A file that cannot be read raises OSError (FileNotFoundError,\n"
+      "PermissionError, ...), bad content ValueError 'file:line: field: reason'. With solve_start, a\n"
       "scene without robot.initial_joints gets them by IK at robot.start_tool (an unreachable or\n"
       "colliding start is an error on that line).");
   m.def(
@@ -223,14 +235,17 @@ PYBIND11_MODULE(kdrrf, m) {
   m.doc() =
       "kdrrf: rearrangement planning (kdRRF, dhRRT) for a Franka Panda pushing objects, with MuJoCo\n"
       "physics. See docs/python.md.";
+  m.attr("__version__") = py::str(kVersion);
   installMujocoHandlers();
 
-  // Scene errors carry "file:line: field: reason"; they are bad input, so ValueError.
+  // Scene errors carry "file:line: field: reason": bad content is bad input, so ValueError; a file
+  // that cannot be opened or read is OSError of its errno's kind.
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const SceneError& e) {
-      PyErr_SetString(PyExc_ValueError, e.what());
+      if (e.errorNumber() != 0) setSceneFileError(e);
+      else PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const StartPoseError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }

@@ -1,5 +1,8 @@
-"""Scenes from Python: round trips, start joints solved by IK, and errors as ValueError with the
-scene file's file:line: field: reason."""
+"""Scenes from Python: round trips, start joints solved by IK, bad content as ValueError with the
+scene file's file:line: field: reason, and a file that cannot be read as OSError of its errno."""
+import errno
+import os
+
 import numpy as np
 import pytest
 
@@ -68,9 +71,34 @@ def test_unreachable_start_tool_raises_with_line(tmp_path, small_scene_text):
         kdrrf.load_scene(str(path))
 
 
-def test_missing_file_raises_value_error(tmp_path):
-    with pytest.raises(ValueError, match="cannot open the file"):
-        kdrrf.load_scene(str(tmp_path / "none.yaml"))
+@pytest.mark.parametrize("solve_start", [True, False])
+def test_missing_file_raises_file_not_found(tmp_path, solve_start):
+    path = str(tmp_path / "none.yaml")
+    with pytest.raises(FileNotFoundError) as e:
+        kdrrf.load_scene(path, solve_start=solve_start)
+    assert e.value.errno == errno.ENOENT and e.value.filename == path
+    assert path in str(e.value) and "cannot open the file" in str(e.value)
+
+
+def test_directory_raises_is_a_directory_error(tmp_path):
+    with pytest.raises(IsADirectoryError) as e:
+        kdrrf.load_scene(str(tmp_path))
+    assert e.value.errno == errno.EISDIR and e.value.filename == str(tmp_path)
+    assert str(tmp_path) in str(e.value)
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root can read a file without read permission")
+def test_unreadable_file_raises_permission_error(tmp_path, small_scene_text):
+    path = tmp_path / "locked.yaml"
+    path.write_text(small_scene_text)
+    path.chmod(0)
+    try:
+        with pytest.raises(PermissionError) as e:
+            kdrrf.load_scene(str(path))
+    finally:
+        path.chmod(0o600)
+    assert e.value.errno == errno.EACCES and e.value.filename == str(path)
+    assert str(path) in str(e.value) and "cannot open the file" in str(e.value)
 
 
 def test_scene_accessors(small_scene):

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "kdrrf/version.h"
+
 namespace kdrrf {
 
 using nlohmann::json;
@@ -178,6 +180,7 @@ json toJson(const RunResult& r) {
     frames.push_back(std::move(frame));
   }
   json out = {{"format", "kdrrf-run/1"},
+              {"kdrrf_version", kVersion},
           {"success", r.success},
           {"outcome", toString(r.outcome)},
           {"message", r.message},

@@ -388,12 +388,13 @@ bool isPlainKey(const std::string& key) {
 
 }  // namespace
 
-SceneError::SceneError(std::string source, int line, std::string field, std::string reason)
+SceneError::SceneError(std::string source, int line, std::string field, std::string reason, int error_number)
     : std::runtime_error(errorMessage(source, line, field, reason)),
       source_(std::move(source)),
       line_(line),
       field_(std::move(field)),
-      reason_(std::move(reason)) {}
+      reason_(std::move(reason)),
+      error_number_(error_number) {}
 
 namespace {
 
@@ -471,14 +472,20 @@ std::optional<FrictionCone> parseFrictionCone(const std::string& text) {
   return std::nullopt;
 }
 
+// A failure to open with errno unset, or to read, is reported as EIO: always a nonzero errno, so
+// that callers tell access errors from content errors.
 std::string readSceneFile(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw SceneError(path, 0, "", "is a directory, not a scene file");
+  if (std::filesystem::is_directory(path, ec))
+    throw SceneError(path, 0, "", "is a directory, not a scene file", EISDIR);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path, 0, "", fmt::format("cannot open the file: {}", std::strerror(errno)));
+  if (!in) {
+    const int error = errno;
+    throw SceneError(path, 0, "", fmt::format("cannot open the file: {}", std::strerror(error)), error ? error : EIO);
+  }
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw SceneError(path, 0, "", "cannot read the file");
+  if (in.bad()) throw SceneError(path, 0, "", "cannot read the file", EIO);
   return text.str();
 }
 

@@ -33,12 +33,12 @@ void ParamSet::declareInt(const std::string& name, long value, long lo, long hi,
 }
 
 void ParamSet::declareBool(const std::string& name, bool value, const std::string& help) {
-  declare(name, {Kind::Bool, value ? 1.0 : 0.0, 0, 1, "", {}, help});
+  declare(name, {Kind::Bool, value ? 1.0 : 0.0, 0, 1, "", {}, help, ""});
 }
 
 void ParamSet::declareChoice(const std::string& name, const std::string& value, std::vector<std::string> choices,
                              const std::string& help) {
-  declare(name, {Kind::Choice, 0, 0, 0, value, std::move(choices), help});
+  declare(name, {Kind::Choice, 0, 0, 0, value, std::move(choices), help, ""});
 }
 
 void ParamSet::set(const std::string& name, const std::string& value) {
