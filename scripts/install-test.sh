@@ -4,8 +4,8 @@
 # compiles on its own with the flags of kdrrf.pc; examples/cpp, a separate CMake project, builds
 # against the prefix with find_package(kdrrf) and plans a scene; `cpack -G DEB` makes the .deb,
 # whose dependencies and file list are checked; as root (or with sudo), the .deb is installed with
-# apt-get, its `kdrrf demo` and the example built against /usr run from outside the source tree,
-# and the package is removed again.
+# apt-get, its `kdrrf demo` (with the source tree hidden, where a mount namespace can be made) and
+# the example built against /usr run from outside the source tree, and the package is removed again.
 #   bash scripts/install-test.sh [build-dir]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -75,7 +75,14 @@ DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recomme
 remove() { DEBIAN_FRONTEND=noninteractive $SUDO apt-get purge -y -qq kdrrf >/dev/null; }
 trap 'remove; rm -rf "$work"' EXIT
 mkdir "$work/elsewhere"
-(cd "$work/elsewhere" && env -u KDRRF_SOURCE_DIR /usr/bin/kdrrf demo --objects 6 -o demo) | tee "$work/demo.out"
+# With the source tree out of sight where the system allows it: a mount namespace in which an empty
+# tmpfs covers the checkout, so that the installed tool cannot be reading anything from it.
+hide=()
+if $SUDO unshare --mount true 2>/dev/null; then
+  hide=($SUDO unshare --mount sh -c 'mount -t tmpfs none "$0" && exec "$@"' "$source_dir")
+  echo "   (the source tree $source_dir is hidden from the installed tool)"
+fi
+(cd "$work/elsewhere" && env -u KDRRF_SOURCE_DIR "${hide[@]}" /usr/bin/kdrrf demo --objects 6 -o demo) | tee "$work/demo.out"
 [ -s "$work/elsewhere/demo/run.json" ] || fail "the installed kdrrf demo wrote no run.json"
 cmake -S examples/cpp -B "$work/example-usr" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$work/example-usr" -j"$(nproc)" >/dev/null
