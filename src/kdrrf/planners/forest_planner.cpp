@@ -53,7 +53,8 @@ ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet para
       forest_(settings_.metric) {
   for (int w = 0; w < pool_.threads(); ++w) {
     root_transits_.push_back(std::make_unique<TransitPlanner>(world, settings_.transit_paths, 0));
-    freezes_.push_back(std::make_unique<ObjectFreeze>(world, settings_.gamma.freeze_reach_margin));
+    freezes_.push_back(
+        std::make_unique<ObjectFreeze>(world, settings_.gamma.freeze_reach_margin, settings_.gamma.freeze_chain));
   }
   gamma_.stepsFor(controlDuration());  // throws if the duration is not a multiple of the timestep
 }

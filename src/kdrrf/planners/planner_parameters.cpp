@@ -137,6 +137,9 @@ const std::vector<Declaration>& declarations() {
       {{"freeze_reach_margin", "m", "how far beyond the tool's sweep an object is kept live in a rollout",
         fromEngine("the cost of simulating Gamma, not what it computes")},
        number(KDRRF_MEMBER(gamma.freeze_reach_margin), 0.0, 1.0)},
+      {{"freeze_chain", "", "share of its remaining travel a pushed object is predicted to pass on to the next (0: none)",
+        fromEngine("the cost of simulating Gamma, not what it computes")},
+       number(KDRRF_MEMBER(gamma.freeze_chain), 0.0, 1.0)},
       // Roots (Alg. 2, Sec. IV-A).
       {{"root_selection", "", "which object a root is sampled near: uniform P(i) = 1/N or task-oriented",
         fromPaper("Sec. IV-A: task-oriented root sampling")},

@@ -20,7 +20,8 @@ bool canCollide(const std::vector<int>& contype, const std::vector<int>& conaffi
 
 }  // namespace
 
-ObjectFreeze::ObjectFreeze(const World& world, double reach_margin_m) : world_(world), reach_margin_m_(reach_margin_m) {
+ObjectFreeze::ObjectFreeze(const World& world, double reach_margin_m, double chain)
+    : world_(world), reach_margin_m_(reach_margin_m), chain_(chain) {
   const mjModel* m = world.model();
   mujocoCall(nullptr, "mj_copyModel", [&] { model_.reset(mj_copyModel(nullptr, m)); });
   if (!model_) throw MujocoError("mj_copyModel failed");
@@ -81,25 +82,48 @@ int ObjectFreeze::freezeUnreachable(const mjData* d, const Twist2& v, double dur
   const int n = world_.numObjects();
   // Live: an object within the push's reach (the tool's travel, plus the turn's sweep at a robot
   // geom's distance from the tool, plus the reach margin), a moving one, and one touching an
-  // obstacle or another object (soft contacts push). The objects a pushed object then pushes are
-  // not predicted (taking a chain's travel in kept 40 % more objects live at N = 36 and cost
-  // more than the redos it saved): threatened() finds them.
+  // obstacle or another object (soft contacts push). What a pushed object then pushes is predicted
+  // only with freeze_chain; threatened() finds it either way.
   const mjtNum* tcp = d->site_xpos + 3 * world_.tcpSite();
   const double travel = std::hypot(v.vx, v.vy) * duration + reach_margin_m_;
   const double turn = std::abs(v.omega) * duration;
-  std::vector<char> live(n, 0);
+  // left[i]: how much of the push's travel is left when it reaches object i (negative: it does not).
+  constexpr double kNever = -std::numeric_limits<double>::infinity();
+  std::vector<double> left(n, kNever);
+  std::vector<double> gap(static_cast<size_t>(n) * n, std::numeric_limits<double>::infinity());
   for (int i = 0; i < n; ++i) {
     const mjtNum* qv = d->qvel + world_.objectDof(i);
-    live[i] = qv[0] != 0 || qv[1] != 0 || qv[2] != 0 ||
-              std::any_of(static_geoms_.begin(), static_geoms_.end(), [&](int g) { return objectGap(d, i, g) < 0; }) ||
-              std::any_of(robot_geoms_.begin(), robot_geoms_.end(), [&](int r) {
-                const mjtNum* p = d->geom_xpos + 3 * r;
-                const double lever = std::hypot(p[0] - tcp[0], p[1] - tcp[1]) + model_->geom_rbound[r];
-                return objectGap(d, i, r) < travel + turn * lever;
-              });
+    if (qv[0] != 0 || qv[1] != 0 || qv[2] != 0 ||
+        std::any_of(static_geoms_.begin(), static_geoms_.end(), [&](int g) { return objectGap(d, i, g) < 0; }))
+      left[i] = travel;
+    for (const int r : robot_geoms_) {
+      const mjtNum* p = d->geom_xpos + 3 * r;
+      const double lever = std::hypot(p[0] - tcp[0], p[1] - tcp[1]) + model_->geom_rbound[r];
+      left[i] = std::max(left[i], travel + turn * lever - objectGap(d, i, r));
+    }
+    for (int j = i + 1; j < n; ++j) {
+      double g = std::numeric_limits<double>::infinity();
+      for (const int o : object_geoms_[j]) g = std::min(g, objectGap(d, i, o));
+      gap[i * n + j] = gap[j * n + i] = g;
+    }
+  }
+  // With freeze_chain: a pushed object passes that share of what is left on, less the gap to the
+  // next (Dijkstra over the gaps, the most travel left first).
+  std::vector<char> done(n, 0);
+  for (int round = 0; round < n && chain_ > 0; ++round) {
+    int best = -1;
+    for (int i = 0; i < n; ++i)
+      if (!done[i] && left[i] >= 0 && (best < 0 || left[i] > left[best])) best = i;
+    if (best < 0) break;
+    done[best] = 1;
+    for (int j = 0; j < n; ++j)
+      if (!done[j]) left[j] = std::max(left[j], chain_ * left[best] - std::max(0.0, gap[best * n + j]));
+  }
+  std::vector<char> live(n, 0);
+  for (int i = 0; i < n; ++i) {
+    live[i] = live[i] || left[i] >= 0;
     for (int j = i + 1; j < n; ++j)
-      if (std::any_of(object_geoms_[j].begin(), object_geoms_[j].end(), [&](int o) { return objectGap(d, i, o) < 0; }))
-        live[i] = live[j] = 1;
+      if (gap[i * n + j] < 0) live[i] = live[j] = 1;  // touching objects push each other
   }
   apply(live);
   // The frozen objects' boxes: they do not move, so they are computed once per rollout.

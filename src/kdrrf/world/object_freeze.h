@@ -22,8 +22,9 @@ namespace kdrrf {
 
 class ObjectFreeze {
  public:
-  // `reach_margin_m`: how much farther than the tool's sweep an object is predicted reachable.
-  ObjectFreeze(const World& world, double reach_margin_m);
+  // `reach_margin_m`: how much farther than the tool's sweep an object is predicted reachable;
+  // `chain`: the share of its remaining travel a pushed object is predicted to pass on (0: none).
+  ObjectFreeze(const World& world, double reach_margin_m, double chain = 0);
   ObjectFreeze(const ObjectFreeze&) = delete;
   ObjectFreeze& operator=(const ObjectFreeze&) = delete;
 
@@ -33,7 +34,8 @@ class ObjectFreeze {
   // Freezes every object that a rollout from the start in d (loaded, kinematics current) with
   // twist v over `duration` s is not predicted to reach, and returns how many. Kept live: moving
   // objects, those touching an obstacle or another object, and those within the sweep of a robot
-  // geom (the tool's travel and its turn at the geom's distance, plus the reach margin).
+  // geom (the tool's travel and its turn at the geom's distance, plus the reach margin) or, with
+  // `chain`, within that share of what is left of it after the gaps of a chain of objects.
   int freezeUnreachable(const mjData* d, const Twist2& v, double duration);
   // Makes `objects` live too; returns how many stay frozen.
   int thaw(const std::vector<int>& objects);
@@ -65,6 +67,7 @@ class ObjectFreeze {
 
   const World& world_;
   const double reach_margin_m_;
+  const double chain_;
   MjModelPtr model_;
   std::vector<std::vector<int>> object_geoms_;  // per object
   std::vector<int> robot_geoms_;               // robot geoms that can collide with an object

@@ -48,6 +48,7 @@ struct TransitionParams {
   // contact distance of one. The same outcome at a lower cost; false: every object live.
   bool freeze_unreachable = true;
   double freeze_reach_margin = 0.02;  // m beyond the tool's sweep within which an object stays live
+  double freeze_chain = 0;            // share of its travel left a pushed object passes on (0: none)
 };
 
 enum class TransitionStatus {
