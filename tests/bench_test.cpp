@@ -831,10 +831,13 @@ TEST(OmplLog, FollowsTheLogfileGrammar) {
   EXPECT_EQ(two.planners, 3);
 }
 
-TEST(Version, MatchesTheCMakeProject) {
+// kdrrf/version.h is generated from project(VERSION); the changelog has an entry for it.
+TEST(Version, IsTheCMakeProjectsAndHasAChangelogEntry) {
   const std::string cmake = readText(KDRRF_SOURCE_DIR "/CMakeLists.txt");
-  EXPECT_NE(cmake.find(std::string("project(kdrrf VERSION ") + kVersion + " "), std::string::npos)
-      << "update src/kdrrf/bench/version.h";
+  EXPECT_NE(cmake.find(std::string("project(kdrrf VERSION ") + kVersion + " "), std::string::npos);
+  const std::string changelog = readText(KDRRF_SOURCE_DIR "/CHANGELOG.md");
+  EXPECT_NE(changelog.find(std::string("\n## ") + kVersion), std::string::npos)
+      << "CHANGELOG.md has no '## " << kVersion << "' entry";
 }
 
 // ---------------------------------------------------------------------------------------------
