@@ -14,8 +14,8 @@ namespace {
 // two geoms to count them apart, so that rounding in either test cannot hide a contact.
 constexpr double kContactGuard = 1e-5;
 
-bool canCollide(const std::vector<int>& contype, const std::vector<int>& conaffinity, int a, int b) {
-  return (contype[a] & conaffinity[b]) || (contype[b] & conaffinity[a]);
+bool canCollide(const mjModel* m, int a, int b) {
+  return (m->geom_contype[a] & m->geom_conaffinity[b]) || (m->geom_contype[b] & m->geom_conaffinity[a]);
 }
 
 }  // namespace
@@ -27,8 +27,6 @@ ObjectFreeze::ObjectFreeze(const World& world, double reach_margin_m, double cha
   if (!model_) throw MujocoError("mj_copyModel failed");
   const int n = world.numObjects();
   object_geoms_.resize(n);
-  contype_.assign(m->geom_contype, m->geom_contype + m->ngeom);
-  conaffinity_.assign(m->geom_conaffinity, m->geom_conaffinity + m->ngeom);
   enclosing_half_.resize(m->ngeom);
   for (int g = 0; g < m->ngeom; ++g) {
     const mjtNum* s = m->geom_size + 3 * g;
@@ -43,11 +41,11 @@ ObjectFreeze::ObjectFreeze(const World& world, double reach_margin_m, double cha
   }
   for (int i = 0; i < n; ++i)
     for (int g = 0; g < m->ngeom; ++g)
-      if (world.isObjectGeom(g) && m->geom_bodyid[g] == world.objectBody(i) && (contype_[g] || conaffinity_[g]))
+      if (world.isObjectGeom(g) && m->geom_bodyid[g] == world.objectBody(i) && (m->geom_contype[g] || m->geom_conaffinity[g]))
         object_geoms_[i].push_back(g);
   for (int g = 0; g < m->ngeom; ++g) {
     const bool meets_object = std::any_of(object_geoms_.begin(), object_geoms_.end(), [&](const std::vector<int>& gs) {
-      return std::any_of(gs.begin(), gs.end(), [&](int o) { return canCollide(contype_, conaffinity_, g, o); });
+      return std::any_of(gs.begin(), gs.end(), [&](int o) { return canCollide(m, g, o); });
     });
     if (!meets_object) continue;
     if (world.isRobotGeom(g)) robot_geoms_.push_back(g);
@@ -148,10 +146,10 @@ void ObjectFreeze::apply(const std::vector<char>& live) {
 }
 
 void ObjectFreeze::setFrozen(int object, bool frozen) {
-  const mjModel* m = world_.model();
+  const mjModel* m = world_.model();  // the unfrozen values
   for (const int g : object_geoms_[object]) {
-    model_->geom_contype[g] = frozen ? 0 : contype_[g];
-    model_->geom_conaffinity[g] = frozen ? 0 : conaffinity_[g];
+    model_->geom_contype[g] = frozen ? 0 : m->geom_contype[g];
+    model_->geom_conaffinity[g] = frozen ? 0 : m->geom_conaffinity[g];
   }
   const int dof = world_.objectDof(object);
   for (int k = 0; k < 3; ++k) model_->dof_frictionloss[dof + k] = frozen ? 0 : m->dof_frictionloss[dof + k];

@@ -72,7 +72,6 @@ class ObjectFreeze {
   std::vector<std::vector<int>> object_geoms_;  // per object
   std::vector<int> robot_geoms_;               // robot geoms that can collide with an object
   std::vector<int> static_geoms_;              // obstacles that can collide with an object
-  std::vector<int> contype_, conaffinity_;     // the world's, per geom
   std::vector<std::array<double, 3>> enclosing_half_;  // per geom, in the geom's frame
   std::vector<char> frozen_;
   std::vector<Aabb> frozen_box_;  // per object, valid while it is frozen
