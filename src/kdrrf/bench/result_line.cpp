@@ -34,6 +34,7 @@ json lineHead(const Trial& trial, const TrialCost& cost, const Provenance& where
           {"params", trial.params.toJson()},
           {"perturbation", toJson(trial.perturbation)},
           {"executor", toString(trial.executor)},
+          {"smooth", trial.smooth},
           {"wall_time_s", cost.wall_time_s},
           {"cpu_time_s", cost.cpu_time_s},
           {"host", where.host},

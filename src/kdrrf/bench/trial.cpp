@@ -40,7 +40,8 @@ std::string Trial::key() const {
   const std::string label = variant.empty() ? planner : variant;
   return trialKey(suite, task,
                   label + physicsSuffix(scene) +
-                      (executor == ExecutorKind::Full ? "@full" : "") + (perception != "gaussian" ? "@" + perception : ""),
+                      (executor == ExecutorKind::Full ? "@full" : "") + (perception != "gaussian" ? "@" + perception : "") +
+                      (smooth ? "@smooth" : ""),
                   scene_seed);
 }
 
@@ -80,6 +81,7 @@ nlohmann::json Trial::settings() const {
   // Only when not the default, so that the fingerprints of simple-executor trials are unchanged.
   if (executor != ExecutorKind::Simple) s["executor"] = toString(executor);
   if (perception != "gaussian") s["perception"] = perception;
+  if (smooth) s["smooth"] = true;
   return s;
 }
 
@@ -157,6 +159,7 @@ std::vector<Trial> planTrials(const Suite& suite, const TrialRequest& request) {
         trial.perturbation = suite.perturbation;
         trial.executor = request.executor;
         trial.perception = request.perception;
+        trial.smooth = request.smooth;
         out.push_back(std::move(trial));
       }
     }

@@ -28,6 +28,7 @@ struct Trial {
   ExecutorPerturbation perturbation;
   ExecutorKind executor = ExecutorKind::Simple;  // a full-executor trial's key and row end in "@full"
   std::string perception = "gaussian";  // how the executor observes (execution/simulated_run.h); "camera...": "@camera..."
+  bool smooth = false;  // the full executor follows smoothed trajectories; key and row end in "@smooth"
 
   // "suite/task/L/seed-S" with L the variant's name, else the planner's.
   std::string key() const;
@@ -58,6 +59,7 @@ struct TrialRequest {
   std::vector<std::string> params;    // name=value, applied after the suite's
   ExecutorKind executor = ExecutorKind::Simple;
   std::string perception = "gaussian";  // gaussian | camera
+  bool smooth = false;                  // with executor Full (SimulatedRunSpec::smooth)
   // The generated scenes' physics.friction_cone and physics.robot_friction (the planner's model and
   // the simple executor's); trials with other than the defaults are keyed and reported as
   // <planner>@elliptic, <planner>@robot-mu0.5 (physicsSuffix).

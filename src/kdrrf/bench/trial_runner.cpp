@@ -45,6 +45,7 @@ TrialRun runTrial(const Trial& trial, const TrialRunOptions& options) {
     spec.perturbation = trial.perturbation;
     spec.executor = trial.executor;
     spec.perception = parsePerception(trial.perception);
+    spec.smooth = trial.smooth;
     spec.run.budget_s = trial.budget_s;
     spec.run.cancel = options.cancel;
     spec.threads = options.where.threads;

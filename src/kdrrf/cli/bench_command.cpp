@@ -112,6 +112,8 @@ void runBench(const RunArgs& args) {
   const Shard shard = parseShard(args.shard);
   TrialRequest request = args.request;
   request.executor = parseExecutorKind(args.executor);
+  if (request.smooth && request.executor != ExecutorKind::Full)
+    throw std::invalid_argument("--smooth works with --executor full only");
   request.friction_cone = *parseFrictionCone(args.friction_cone);  // CLI11 checked the name
   const std::vector<Trial> all = planTrials(suite, request);
   std::vector<Trial> mine;
@@ -223,6 +225,9 @@ void addRunCommand(CLI::App& bench) {
                   "arm with a collision reflex); full trials are keyed and reported as <planner>@full")
       ->check(CLI::IsMember({"simple", "full"}))
       ->capture_default_str();
+  run->add_flag("--smooth", args->request.smooth,
+                "with --executor full: the arm follows jerk-limited 1 kHz trajectories (docs/robot.md); trials are "
+                "keyed and reported as <planner>@full@smooth");
   run->add_option("--perception", args->request.perception,
                   "how the executor observes objects: gaussian (the suite's noise) or camera (AprilTags), "
                   "camera+predict, camera+confirm, camera+predict+confirm (docs/perception.md); camera trials "

@@ -12,5 +12,6 @@ void registerPlanCommand(CLI::App& app);
 void registerRenderCommand(CLI::App& app);
 void registerViewCommand(CLI::App& app);
 void registerBenchCommands(CLI::App& app);
+void registerTrajectoryCommand(CLI::App& app);
 
 }  // namespace kdrrf::cli

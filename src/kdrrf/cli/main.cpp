@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   kdrrf::cli::registerRenderCommand(app);
   kdrrf::cli::registerViewCommand(app);
   kdrrf::cli::registerBenchCommands(app);
+  kdrrf::cli::registerTrajectoryCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

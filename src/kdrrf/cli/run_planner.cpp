@@ -25,6 +25,9 @@ void addPlanOptions(CLI::App& cmd, PlanOptions& opts) {
                  "(free boxes under gravity, a torque-limited arm with a collision reflex; docs/run-format.md)")
       ->check(CLI::IsMember({"simple", "full"}))
       ->capture_default_str();
+  cmd.add_flag("--smooth", opts.smooth,
+               "with --executor full: the arm follows jerk-limited 1 kHz joint trajectories of each transit and each "
+               "cycle's pushes, within the Franka's limits (docs/robot.md), instead of the raw segments");
   cmd.add_option("--friction-spread", opts.perturbation.friction_spread, "executor: relative friction mismatch")
       ->check(CLI::Range(0.0, 0.9));
   cmd.add_option("--mass-spread", opts.perturbation.mass_spread, "executor: relative mass mismatch")
@@ -56,6 +59,7 @@ RunResult runPlanner(const Scene& scene, const PlanOptions& opts, bool progress)
   spec.perturbation = opts.perturbation;
   spec.executor = parseExecutorKind(opts.executor);
   spec.perception = parsePerception(opts.perception);
+  spec.smooth = opts.smooth;
   spec.run.budget_s = opts.budget;
   spec.run.cancel = opts.cancel;
   spec.threads = opts.threads;

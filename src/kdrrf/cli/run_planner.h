@@ -22,6 +22,7 @@ struct PlanOptions {
   ExecutorPerturbation perturbation;
   std::string executor = "simple";  // simple | full (execution/simulated_run.h)
   std::string perception = "gaussian";  // execution/simulated_run.h
+  bool smooth = false;                  // --executor full follows smoothed trajectories
   int threads = 1;
   const std::atomic<bool>* cancel = nullptr;
 };

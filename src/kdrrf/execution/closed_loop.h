@@ -42,7 +42,11 @@ struct CycleRecord {
   double heuristic_predicted = 0;
   double heuristic_observed = 0;  // after execution, on the observed state
   std::vector<Twist2> controls;
+  double control_duration = 0;    // s each control is applied for
   JointPath transit_path;
+  // The arm at the chosen tree's root, where the controls start (the transit's end, or the arm as
+  // observed when there is no transit); absent for a cycle that chose no segment or an arm move.
+  std::optional<panda::Joints> root_robot;
   int executed_controls = 0;      // fewer than num_controls when the executor refused one
   std::string aborted;            // why the executor refused a control, or ""
   // The transit as executed (when `transit`): duration, tool travel, largest object displacement,
@@ -64,6 +68,7 @@ struct RunResult {
   std::string planner, task, scene;
   std::string scene_yaml;              // the planner's scene, so that a run file is self-contained
   std::string executor = "simple";     // the executor's kind (Executor::kind)
+  bool smooth = false;                 // the full executor followed smoothed trajectories
   std::uint64_t seed = 0;
   nlohmann::json params;
   // {name: source} of every parameter (planners/planner_registry.h parameterSources); empty when

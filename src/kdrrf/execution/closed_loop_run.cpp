@@ -113,6 +113,8 @@ std::optional<MotionSegment> ClosedLoopRun::plan(int cycle, CycleRecord& rec) {
   rec.transit = segment->transit.size() >= 2;
   rec.heuristic_predicted = segment->predicted_heuristic;
   rec.controls = segment->controls;
+  rec.control_duration = segment->control_duration;
+  rec.root_robot = segment->root.robot();
   rec.transit_path = segment->transit;
   rec.transit_lift_m = segment->transit_lift_m;
   return segment;

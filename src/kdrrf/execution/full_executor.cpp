@@ -193,12 +193,28 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
     maybeRecord(TrajectoryFrame::Phase::Transit);
     return true;
   };
-  for (const TransitStroke& stroke : transitStrokes(path)) {
-    if (stopped) break;
-    const int steps = std::max(1, static_cast<int>(std::ceil(stroke.duration() / dt_ - 1e-9)));
+  if (smoother_) {
+    // The smoothed trajectory (time_parametrization.h), from the path's start, sampled at each step.
+    SmoothSegment smooth;
+    try {
+      smooth = smoother_->transit(path);
+    } catch (const TrajectoryError& e) {
+      report.ok = false, report.reason = std::string("transit: ") + e.what();
+      return report;
+    }
+    const int steps = static_cast<int>(std::ceil(smooth.trajectory.duration() / dt_ - 1e-9));
     for (int s = 1; s <= steps && !stopped; ++s) {
-      stroke.sample(static_cast<double>(s) / steps, steps * dt_, q_ref_, qd_ref_);
+      smooth.trajectory.sample(s * dt_, q_ref_, qd_ref_);
       stopped = !advance();
+    }
+  } else {
+    for (const TransitStroke& stroke : transitStrokes(path)) {
+      if (stopped) break;
+      const int steps = std::max(1, static_cast<int>(std::ceil(stroke.duration() / dt_ - 1e-9)));
+      for (int s = 1; s <= steps && !stopped; ++s) {
+        stroke.sample(static_cast<double>(s) / steps, steps * dt_, q_ref_, qd_ref_);
+        stopped = !advance();
+      }
     }
   }
   if (!stopped) {
@@ -221,6 +237,7 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
 // starts from the measured joints at the segment's start and runs on through its controls as a
 // motion generator's does: an arm held back by a jam falls behind it until the reflex stops it.
 ExecutionReport FullExecutor::execute(const std::vector<Twist2>& controls, double duration) {
+  if (smoother_) return executeSmoothed(controls, duration);
   ExecutionReport report;
   const int steps = std::max(1, static_cast<int>(std::lround(duration / dt_)));
   const mjModel* m = world_->model();
@@ -261,6 +278,54 @@ ExecutionReport FullExecutor::execute(const std::vector<Twist2>& controls, doubl
   hold();
   record(TrajectoryFrame::Phase::Rearrange);
   return report;
+}
+
+// The pushes as one smoothed trajectory (time_parametrization.h) from the arm's measured joints:
+// the servo follows it; a control counts as executed once the trajectory has passed its end.
+ExecutionReport FullExecutor::executeSmoothed(const std::vector<Twist2>& controls, double duration) {
+  ExecutionReport report;
+  tau_ext_.setZero(), force_ext_.setZero();
+  hold();
+  SmoothSegment smooth;
+  try {
+    smooth = smoother_->pushes(toJoints(armQ()), controls, duration);
+  } catch (const TrajectoryError& e) {
+    report.aborted = true;
+    report.reason = fmt::format("rearranging action {} refused: {}", action_ + 1, e.what());
+    record(TrajectoryFrame::Phase::Rearrange);
+    return report;
+  }
+  const JointTrajectory& t = smooth.trajectory;
+  const double start = time_;
+  size_t next = 0;  // the control under way
+  std::string stop;
+  bool reflex = false;
+  if (!controls.empty()) maybeDisturb();
+  while (stop.empty() && next < controls.size()) {
+    const StepOutcome o = step([&]() -> std::string {
+      t.sample(time_ + dt_ - start, q_ref_, qd_ref_);
+      return "";
+    });
+    stop = o.stop, reflex = o.reflex;
+    maybeRecord(TrajectoryFrame::Phase::Rearrange);
+    while (stop.empty() && next < controls.size() && (time_ - start) * t.rate >= smooth.control_ends[next] - 1e-6) {
+      ++action_, ++report.executed_controls, ++next;
+      if (next < controls.size()) maybeDisturb();
+    }
+  }
+  if (!stop.empty()) {
+    report.aborted = true;
+    report.reflex = reflex;
+    report.reason = fmt::format("rearranging action {} stopped: {}", action_ + 1, stop);
+    if (!lost_.empty()) report.ok = false, report.reason = lost_;
+  }
+  hold();
+  record(TrajectoryFrame::Phase::Rearrange);
+  return report;
+}
+
+void FullExecutor::smoothWith(const SmoothingOptions& options) {
+  smoother_.emplace(ArmModel::of(*world_), world_->scene().robot.push_height, projection_, options);
 }
 
 // As SimulatedExecutor::settle, on the free bodies' full velocities; an object that falls or tips

@@ -20,6 +20,7 @@
 #include <memory>
 
 #include "kdrrf/execution/simulated_executor.h"
+#include "kdrrf/execution/time_parametrization.h"
 #include "kdrrf/world/full_world.h"
 
 namespace kdrrf {
@@ -51,6 +52,10 @@ class FullExecutor : public Executor {
   const mjData* data() const { return data_.get(); }
   double time() const { return time_; }
   ReflexThresholds& reflex() { return reflex_; }
+  // Follow jerk-limited trajectories (time_parametrization.h) made from each transit path and each
+  // segment's pushes, as a robot commanded at 1 kHz would, instead of the raw segments.
+  void smoothWith(const SmoothingOptions& options);
+  bool smooth() const { return smoother_.has_value(); }
 
   // The servo's bandwidth (rad/s, ours): the joint errors are shaped by the arm's own inertia
   // matrix into a critically damped response at this rate on every joint (computed-torque PD), so
@@ -76,6 +81,7 @@ class FullExecutor : public Executor {
   // the step's position stage (J, the tool pose) before the torques are computed; then the reflex
   // and the validity checks. A failed reference returns its reason.
   StepOutcome step(const std::function<std::string()>& reference);
+  ExecutionReport executeSmoothed(const std::vector<Twist2>& controls, double duration);
   void hold();  // reference: the arm where it is, at rest
   void record(TrajectoryFrame::Phase phase);
   void maybeRecord(TrajectoryFrame::Phase phase);
@@ -92,6 +98,7 @@ class FullExecutor : public Executor {
   MjDataPtr data_;
   JointVector q_ref_, qd_ref_, tau_ext_;
   Eigen::Vector3d force_ext_ = Eigen::Vector3d::Zero();
+  std::optional<TrajectoryGenerator> smoother_;
   std::vector<TrajectoryFrame> frames_;
   std::string lost_;
   double record_period_, dt_;

@@ -61,6 +61,9 @@ RunResult runAssembled(const Scene& given, const ParamSet& params, std::uint64_t
 }  // namespace
 
 RunResult runSimulated(const Scene& scene, const ParamSet& params, const SimulatedRunSpec& spec) {
+  if (spec.smooth && spec.executor != ExecutorKind::Full)
+    throw std::invalid_argument("smooth: works with the full executor only (the simple one sets the arm along the "
+                                "segments as planned); use --executor full");
   if (spec.executor == ExecutorKind::Full && spec.perception.camera)
     throw std::invalid_argument("perception camera: works with the simple executor only (the camera looks at its "
                                 "world's true state); use --executor simple or --perception gaussian");
@@ -69,8 +72,10 @@ RunResult runSimulated(const Scene& scene, const ParamSet& params, const Simulat
   const auto make = [&](const Scene& s, const World& world, const ForestPlanner& planner) -> Executor& {
     // The executor's Gamma has the planner's bounds: the robot executes what was planned.
     if (spec.executor == ExecutorKind::Full) {
-      executor = std::make_unique<FullExecutor>(s, world.initialState(), planner.transition().params(),
-                                                spec.perturbation, spec.executor_seed);
+      auto full = std::make_unique<FullExecutor>(s, world.initialState(), planner.transition().params(),
+                                                 spec.perturbation, spec.executor_seed);
+      if (spec.smooth) full->smoothWith(SmoothingOptions{});
+      executor = std::move(full);
     } else {
       auto simple = std::make_unique<SimulatedExecutor>(s, world.initialState(), planner.transition().params(),
                                                         spec.perturbation, spec.executor_seed);
@@ -86,6 +91,7 @@ RunResult runSimulated(const Scene& scene, const ParamSet& params, const Simulat
     return *executor;
   };
   RunResult result = runAssembled(scene, params, spec.planner_seed, spec.threads, make, spec.run);
+  result.smooth = spec.smooth;
   if (camera) {
     PerceptionRun& p = result.perception.emplace();
     p.mode = spec.perception.name();

@@ -47,6 +47,9 @@ struct SimulatedRunSpec {
   Perception perception;  // Gaussian noise
   RunOptions run;
   int threads = 1;  // of the planner (the run is the same for every count)
+  // The full executor follows jerk-limited 1 kHz trajectories of the segments
+  // (execution/time_parametrization.h) instead of the raw segments.
+  bool smooth = false;
 };
 
 // Throws for a scene the task cannot work on or parameters the planner refuses. A scene without

@@ -1,6 +1,7 @@
 // Published facts about the Franka Emika Panda that the MJCF (models/panda_body.xml), the tests and
-// the planners share: joint limits, velocity and acceleration limits, and the Craig DH parameters
-// with a reference forward kinematics written from them alone (used to check the MJCF).
+// the planners share: joint limits; velocity, acceleration and jerk limits of the joints and the
+// end effector; the Craig DH parameters with a reference forward kinematics written from them
+// alone (used to check the MJCF).
 #pragma once
 
 #include <array>
@@ -17,6 +18,11 @@ inline constexpr Joints kJointLower = {-2.8973, -1.7628, -2.8973, -3.0718, -2.89
 inline constexpr Joints kJointUpper = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
 inline constexpr Joints kJointVelocityLimit = {2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
 inline constexpr Joints kJointAccelerationLimit = {15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};  // rad/s^2
+inline constexpr Joints kJointJerkLimit = {7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0};  // rad/s^3
+// The end effector's, in translation (m/s, m/s^2, m/s^3) and rotation (rad/s, rad/s^2, rad/s^3).
+inline constexpr double kToolSpeedLimit = 1.7, kToolAccelerationLimit = 13.0, kToolJerkLimit = 6500.0;
+inline constexpr double kToolAngularSpeedLimit = 2.5, kToolAngularAccelerationLimit = 25.0,
+                        kToolAngularJerkLimit = 12500.0;
 
 // Whether every joint of q is within its limits, the limits themselves included.
 inline bool withinLimits(const Joints& q) {

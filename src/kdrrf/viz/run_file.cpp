@@ -43,6 +43,7 @@ class Field {
   }
 
   bool has(const char* key) const { return value_.is_object() && value_.contains(key); }
+  bool isNull() const { return value_.is_null(); }
 
   Field operator[](const char* key) const {
     if (!value_.is_object()) fail("expected an object, got " + describe(value_));
@@ -50,6 +51,18 @@ class Field {
     const auto it = value_.find(key);
     if (it == value_.end()) throw RunFileError(fmt::format("{}: field '{}': missing", source_, path));
     return Field(*it, path, source_);
+  }
+
+  bool isObject() const { return value_.is_object(); }
+  // An object's members as `name=value`, each value a number, a boolean or a string.
+  std::vector<std::string> assignments() const {
+    std::vector<std::string> out;
+    for (const auto& [name, v] : value_.items()) {
+      if (v.is_string()) out.push_back(name + "=" + v.get<std::string>());
+      else if (v.is_number() || v.is_boolean()) out.push_back(name + "=" + v.dump());
+      else (*this)[name.c_str()].fail("expected a number, a boolean or a string, got " + describe(v));
+    }
+    return out;
   }
 
   // The elements of an array field.
@@ -168,6 +181,18 @@ RunCycle readCycle(const Field& f) {
   c.heuristic_start = f["heuristic_start"].numberOrNaN();
   c.heuristic_observed = f["heuristic_observed"].numberOrNaN();
   if (f.has("forest_snapshot")) c.forest = readForest(f["forest_snapshot"]);
+  for (const Field& w : f["transit_path"].elements()) c.transit_path.push_back(w.numbers<panda::kDof>());
+  for (const Field& u : f["controls"].elements()) c.controls.push_back(u.numbers<3>());
+  const Field executed = f["executed_controls"];
+  c.executed_controls = executed.integer();
+  if (c.executed_controls < 0 || c.executed_controls > static_cast<int>(c.controls.size()))
+    executed.fail(fmt::format("expected 0 to {} (the cycle's controls), got {}", c.controls.size(), c.executed_controls));
+  if (f.has("control_duration")) {
+    const Field d = f["control_duration"];
+    c.control_duration = d.number();
+    if (!(c.control_duration >= 0)) d.fail("expected a duration of 0 s or more");
+  }
+  if (f.has("root_robot") && !f["root_robot"].isNull()) c.root_robot = f["root_robot"].numbers<panda::kDof>();
   return c;
 }
 
@@ -284,6 +309,11 @@ RunFile parseRunFile(const std::string& json_text, const std::string& source_nam
   for (const Field& c : root["cycles"].elements()) r.cycles.push_back(readCycle(c));
   for (const Field& f : root["trajectory"].elements()) r.trajectory.push_back(readFrame(f, n));
   if (root.has("perception")) r.perception = readPerception(root["perception"], n);
+  if (root.has("params")) {
+    const Field params = root["params"];
+    if (!params.isObject()) params.fail("expected an object of parameter values");
+    r.params = params.assignments();
+  }
   return r;
 }
 

@@ -1,5 +1,5 @@
-// A run file ("kdrrf-run/1", written by execution/run_json.cpp) read back for drawing: only the
-// fields the pictures use, each checked, so that a broken file names the field that is wrong
+// A run file ("kdrrf-run/1", written by execution/run_json.cpp) read back for drawing and for the
+// trajectory export: only the fields those use, each checked, so that a broken file names the field that is wrong
 // ("run.json: field 'trajectory[3].tcp': expected 4 numbers") instead of drawing nonsense.
 #pragma once
 
@@ -56,6 +56,14 @@ struct RunCycle {
   double heuristic_start = 0;     // on the state the cycle planned from; NaN when the file holds null
   double heuristic_observed = 0;  // on the state observed after its execution; NaN as above
   std::optional<ForestSnapshot> forest;  // present when the run recorded forests
+  // What was executed: the transit's joint waypoints (empty without one), the controls
+  // [vx, vy, omega] with the time each was applied for, how many of them were executed, and the
+  // arm where they start (absent for an arm move, or in a file written before the field).
+  std::vector<panda::Joints> transit_path;
+  std::vector<std::array<double, 3>> controls;
+  double control_duration = 0;
+  int executed_controls = 0;
+  std::optional<panda::Joints> root_robot;
 };
 
 // One observation of a run perceived by camera (the run file's perception.observations[k]).
@@ -90,6 +98,8 @@ struct RunFile {
   std::vector<RunCycle> cycles;
   std::vector<RunFrame> trajectory;
   std::optional<RunPerception> perception;
+  // The planner's parameters as `name=value` assignments (ParamSet::setAssignment takes them).
+  std::vector<std::string> params;
 };
 
 // Parses the text of a run file; `source_name` starts every error message. Throws RunFileError.
