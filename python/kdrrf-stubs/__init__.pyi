@@ -152,6 +152,9 @@ class Segment:
     def predicted_heuristic(self) -> float: ...
     @property
     def tree(self) -> int: ...
+    def trajectory(self, rate: float = 1000.0, margin: float = 0.1) -> list[dict[str, Any]]:
+        """The transit and the pushes as jerk-limited joint trajectories (docs/robot.md): one dict per part
+        with 'kind', 't' (K,), 'q', 'dq', 'ddq' (K x 7), 'duration' and 'peaks'."""
 
 class Executor:
     """Base class of a robot driver: subclass it and implement observe() and execute(segment)."""

@@ -17,10 +17,12 @@ Scene robotOnly(Scene s) {
 
 }  // namespace
 
-ExecutorBridge::ExecutorBridge(SegmentExecutor& executor, const Scene& scene, std::atomic<bool>& cancel)
+ExecutorBridge::ExecutorBridge(SegmentExecutor& executor, const Scene& scene, const TransitionParams& gamma,
+                               std::atomic<bool>& cancel)
     : executor_(executor),
       cancel_(cancel),
-      arm_world_(std::make_unique<World>(robotOnly(scene))),
+      arm_world_(std::make_shared<World>(robotOnly(scene))),
+      gamma_(gamma),
       data_(arm_world_->makeData()),
       last_(startState(scene)) {}
 
@@ -76,7 +78,7 @@ ExecutionReport ExecutorBridge::follow(const JointPath&) { return {}; }
 ExecutionReport ExecutorBridge::execute(const std::vector<Twist2>& controls, double duration) {
   ExecutionReport report;
   if (error_ || interrupted_) return report;
-  Segment s{cycle_, segment_.value_or(MotionSegment{})};
+  Segment s{cycle_, segment_.value_or(MotionSegment{}), arm_world_, gamma_};
   s.motion.controls = controls, s.motion.control_duration = duration;
   py::gil_scoped_acquire gil;
   const int n = static_cast<int>(controls.size());

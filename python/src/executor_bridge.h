@@ -20,6 +20,7 @@
 #include <pybind11/pybind11.h>
 
 #include "kdrrf/execution/executor.h"
+#include "kdrrf/world/transition.h"
 #include "kdrrf/world/world.h"
 
 namespace kdrrf::python {
@@ -28,6 +29,9 @@ namespace kdrrf::python {
 struct Segment {
   int cycle = 0;
   MotionSegment motion;
+  // For Segment.trajectory(): the arm's model and the planner's projection (Gamma's J^+).
+  std::shared_ptr<const World> arm_world;
+  TransitionParams gamma;
 };
 
 // kdrrf.Executor: the interface Python implements (through the trampoline below).
@@ -51,7 +55,8 @@ class ExecutorBridge : public Executor {
   // `scene` has its start joints (the first observation's fallback); `cancel` is the run's flag,
   // set when Python fails or is interrupted so that the loop stops at once. Holds the GIL only
   // inside its calls into Python.
-  ExecutorBridge(SegmentExecutor& executor, const Scene& scene, std::atomic<bool>& cancel);
+  ExecutorBridge(SegmentExecutor& executor, const Scene& scene, const TransitionParams& gamma,
+                 std::atomic<bool>& cancel);
   ~ExecutorBridge() override;
 
   State observe() override;
@@ -72,7 +77,8 @@ class ExecutorBridge : public Executor {
 
   SegmentExecutor& executor_;
   std::atomic<bool>& cancel_;
-  std::unique_ptr<World> arm_world_;  // the robot alone, for the tool pose of recorded frames
+  std::shared_ptr<World> arm_world_;  // the robot alone: recorded frames' tool pose, trajectories
+  TransitionParams gamma_;
   MjDataPtr data_;
   std::optional<MotionSegment> segment_;
   State last_;

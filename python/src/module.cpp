@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include "executor_bridge.h"
+#include "kdrrf/execution/time_parametrization.h"
 #include "kdrrf/model/mujoco_support.h"
 #include "kdrrf/model/scene_io.h"
 #include "kdrrf/planners/forest_planner.h"
@@ -153,6 +154,41 @@ void bindScene(py::module_& m) {
       "(docs/scene-format.md), the layout is the seed's whatever they are.");
 }
 
+// One part of Segment.trajectory(): samples as NumPy arrays, the peaks as fractions of the limits.
+py::dict trajectoryDict(const SmoothSegment& s) {
+  const JointTrajectory& t = s.trajectory;
+  const size_t n = t.q.size();
+  const auto matrix = [&](const std::vector<JointVector>& x) {
+    py::array_t<double> a({n, size_t{panda::kDof}});
+    for (size_t k = 0; k < n; ++k)
+      for (int j = 0; j < panda::kDof; ++j) a.mutable_at(k, j) = x[k][j];
+    return a;
+  };
+  py::array_t<double> time(static_cast<py::ssize_t>(n));
+  for (size_t k = 0; k < n; ++k) time.mutable_at(k) = static_cast<double>(k) / t.rate;
+  py::dict peaks;
+  for (const LimitPeak& p : s.peaks) peaks[py::str(toString(p.kind))] = p.fraction();
+  py::dict d;
+  d["kind"] = toString(s.kind);
+  d["t"] = time;
+  d["q"] = matrix(t.q), d["dq"] = matrix(t.derivative(1)), d["ddq"] = matrix(t.derivative(2));
+  d["duration"] = t.duration();
+  d["peaks"] = peaks;
+  return d;
+}
+
+py::list segmentTrajectory(const Segment& s, double rate, double margin) {
+  if (!s.arm_world) throw py::value_error("this segment carries no arm model");
+  SmoothingOptions o;
+  o.rate = rate, o.margin = margin;
+  const TrajectoryGenerator generator(ArmModel::of(*s.arm_world), s.arm_world->scene().robot.push_height, s.gamma, o);
+  py::list out;
+  if (s.motion.transit.size() >= 2) out.append(trajectoryDict(generator.transit(s.motion.transit)));
+  if (!s.motion.controls.empty())
+    out.append(trajectoryDict(generator.pushes(s.motion.root.robot(), s.motion.controls, s.motion.control_duration)));
+  return out;
+}
+
 void bindExecutors(py::module_& m) {
   py::class_<Segment>(m, "Segment",
                       "One planning cycle's motion: the transit, then the rearranging controls, with the\n"
@@ -186,7 +222,14 @@ void bindExecutors(py::module_& m) {
       .def_property_readonly("root", [](const Segment& s) { return s.motion.root; },
                              "The tree's root state: objects as observed, the arm where the transit ends.")
       .def_property_readonly("predicted_heuristic", [](const Segment& s) { return s.motion.predicted_heuristic; })
-      .def_property_readonly("tree", [](const Segment& s) { return s.motion.tree; });
+      .def_property_readonly("tree", [](const Segment& s) { return s.motion.tree; })
+      .def("trajectory", &segmentTrajectory, py::arg("rate") = 1000.0, py::arg("margin") = 0.1,
+           "The segment as jerk-limited joint trajectories for a robot controller (docs/robot.md): a list\n"
+           "of one dict per part, the transit (if any) then the pushes (if any), each with 'kind'\n"
+           "('transit' or 'pushes'), 't' (K,), 'q', 'dq', 'ddq' (K x 7: positions and their backward\n"
+           "differences at `rate` Hz), 'duration' (s) and 'peaks' ({quantity: fraction of its limit}).\n"
+           "Every part starts and ends at rest, within the Franka's published limits times (1 - margin).\n"
+           "Raises ValueError (naming the joint, the time and the value) for one that cannot be.");
 
   py::class_<SegmentExecutor, PySegmentExecutor>(
       m, "Executor",
@@ -247,6 +290,8 @@ PYBIND11_MODULE(kdrrf, m) {
       if (e.errorNumber() != 0) setSceneFileError(e);
       else PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const StartPoseError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const TrajectoryError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }
   });

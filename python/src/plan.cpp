@@ -118,7 +118,8 @@ py::dict plan(const Scene& given, const std::string& planner, std::uint64_t seed
     py::gil_scoped_release nogil;
     result = runOnExecutor(scene, set, deriveSeed(seed, 0), threads, sim, run);
   } else if (py::isinstance<SegmentExecutor>(executor)) {
-    bridge = std::make_unique<ExecutorBridge>(executor.cast<SegmentExecutor&>(), scene, events.cancel);
+    bridge = std::make_unique<ExecutorBridge>(executor.cast<SegmentExecutor&>(), scene, ForestSettings::from(set).gamma,
+                                              events.cancel);
     py::gil_scoped_release nogil;
     result = runOnExecutor(scene, set, deriveSeed(seed, 0), threads, *bridge, run);
   } else {

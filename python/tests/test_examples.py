@@ -1,5 +1,6 @@
 """The examples run as a user runs them (small scenes, short budgets)."""
 import os
+import re
 import subprocess
 import sys
 
@@ -22,3 +23,4 @@ def test_robot_executor(source_dir, tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     assert "cycle 0:" in r.stdout
     assert "segments" in r.stdout
+    assert re.search(r"\b[1-9][0-9]* joint commands sent .* all within the limits", r.stdout), r.stdout

@@ -40,6 +40,35 @@ def test_python_executor_runs_the_loop(small_scene):
     assert len(r["trajectory"]["t"]) == r["num_cycles"] + 1
 
 
+def test_a_segment_gives_its_trajectories_within_the_franka_limits(small_scene):
+    ex = Wrapping(small_scene, 2)
+    kdrrf.plan(small_scene, seed=2, budget=30, executor=ex)
+    velocity = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
+    acceleration = np.array([15, 7.5, 10, 12.5, 15, 20, 20])
+    kinds = []
+    for segment in ex.segments:
+        parts = segment.trajectory(rate=1000)
+        kinds += [p["kind"] for p in parts]
+        for p in parts:
+            q = p["q"]
+            assert q.shape == (len(p["t"]), 7) and p["dq"].shape == q.shape and p["ddq"].shape == q.shape
+            assert p["duration"] == pytest.approx(p["t"][-1])
+            # From rest to rest, within the limits with the 10 % margin, by the positions alone.
+            held = np.vstack([q[:1], q[:1], q, q[-1:], q[-1:]])
+            v = np.diff(held, axis=0) * 1000
+            a = np.diff(v, axis=0) * 1000
+            assert np.all(np.abs(v) <= 0.9 * velocity + 1e-9)
+            assert np.all(np.abs(a) <= 0.9 * acceleration + 1e-6)
+            assert np.allclose(p["dq"][1:], np.diff(q, axis=0) * 1000)
+            assert max(p["peaks"].values()) <= 1
+        if segment.transit.shape[0] >= 2:
+            assert np.allclose(parts[0]["q"][0], segment.transit[0]) and np.allclose(parts[0]["q"][-1], segment.transit[-1])
+        assert np.allclose(parts[-1]["q"][0], segment.root.robot)
+    assert "pushes" in kinds
+    with pytest.raises(ValueError, match="margin"):
+        ex.segments[0].trajectory(margin=1.5)
+
+
 class FailsOnSecondSegment(Wrapping):
     def execute(self, segment):
         if self.segments:

@@ -121,9 +121,11 @@ void exportTrajectories(const ExportOptions& o) {
   // Everything is made before anything is written: a refused segment leaves no partial export.
   std::vector<ExportedSegment> segments;
   for (const viz::RunCycle& c : run.cycles) {
-    const auto fail = [&](const char* what, const std::string& why) {
-      throw TrajectoryError(fmt::format("{}: cycle {} {}: {}", o.run, c.cycle, what, why));
+    const auto fail = [&](const std::string& what, const std::string& why) {
+      throw TrajectoryError(fmt::format("{}: cycle {}{}: {}", o.run, c.cycle, what.empty() ? "" : " " + what, why));
     };
+    if (!c.has_execution)
+      fail("", "the run file does not say what was executed (field executed_controls)");
     if (c.transit_path.size() >= 2) {
       try {
         segments.push_back({c.cycle, c.reason, 0, generator.transit(c.transit_path)});

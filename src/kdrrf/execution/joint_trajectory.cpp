@@ -71,14 +71,14 @@ void JointTrajectory::sample(double t, JointVector& position, JointVector& veloc
 }
 
 const char* toString(LimitKind k) {
-  static const char* const names[] = {"joint velocity", "joint acceleration", "joint jerk",
+  static const char* const names[] = {"joint position", "joint velocity", "joint acceleration", "joint jerk",
                                       "tool speed", "tool acceleration", "tool jerk",
                                       "tool angular speed", "tool angular acceleration", "tool angular jerk"};
   return names[static_cast<int>(k)];
 }
 
 const char* unitOf(LimitKind k) {
-  static const char* const units[] = {"rad/s", "rad/s^2", "rad/s^3", "m/s", "m/s^2", "m/s^3", "rad/s", "rad/s^2", "rad/s^3"};
+  static const char* const units[] = {"rad", "rad/s", "rad/s^2", "rad/s^3", "m/s", "m/s^2", "m/s^3", "rad/s", "rad/s^2", "rad/s^3"};
   return units[static_cast<int>(k)];
 }
 
@@ -86,7 +86,7 @@ std::string LimitPeak::describe() const {
   const std::string what = joint >= 0 ? fmt::format("joint {} {}", joint + 1, toString(kind) + 6)  // drop "joint "
                                       : std::string(toString(kind));
   return fmt::format("{} {:.4g} {} at t = {:.3f} s {} its limit {:.4g} {}", what, value, unitOf(kind), time,
-                     value > limit ? "exceeds" : "is within", limit, unitOf(kind));
+                     exceeded() ? "exceeds" : "is within", limit, unitOf(kind));
 }
 
 namespace {
@@ -101,7 +101,7 @@ std::vector<Eigen::Vector3d> differences(const std::vector<Eigen::Vector3d>& x, 
 }
 
 void notePeak(LimitPeak& peak, double value, double time, int joint) {
-  if (value > peak.value) peak.value = value, peak.time = time, peak.joint = joint;
+  if (value > peak.value) peak.value = value, peak.time = time, peak.joint = joint, peak.share = value / peak.limit;
 }
 
 }  // namespace
@@ -114,16 +114,27 @@ std::vector<LimitPeak> measurePeaks(const JointTrajectory& t, const TrajectoryLi
   JointTrajectory held = t;
   for (int k = 0; k < 3; ++k) held.q.push_back(t.q.back());
   const auto time_of = [&](size_t k) { return static_cast<double>(k) / t.rate; };
+  LimitPeak& range = peaks[static_cast<int>(LimitKind::JointPosition)];
+  range.share = -1;
+  for (size_t k = 0; k < t.q.size(); ++k)
+    for (int j = 0; j < panda::kDof; ++j) {
+      const double lo = panda::kJointLower[j], hi = panda::kJointUpper[j], x = t.q[k][j];
+      const double share = std::abs(x - 0.5 * (lo + hi)) / (0.5 * (hi - lo));
+      if (share > range.share)
+        range.share = share, range.value = x, range.limit = x < 0.5 * (lo + hi) ? lo : hi,
+        range.time = time_of(k), range.joint = j;
+    }
   const JointVector* bounds[] = {&limits.velocity, &limits.acceleration, &limits.jerk};
   for (int order = 1; order <= 3; ++order) {
-    LimitPeak& peak = peaks[order - 1];
+    LimitPeak& peak = peaks[order];
+    peak.share = -1;
     const std::vector<JointVector> x = held.derivative(order);
-    double worst = -1;
     for (size_t k = 0; k < x.size(); ++k)
       for (int j = 0; j < panda::kDof; ++j) {
         const double f = std::abs(x[k][j]) / (*bounds[order - 1])[j];
-        if (f > worst) worst = f, peak.value = std::abs(x[k][j]), peak.limit = (*bounds[order - 1])[j],
-                       peak.time = time_of(k), peak.joint = j;
+        if (f > peak.share)
+          peak.share = f, peak.value = std::abs(x[k][j]), peak.limit = (*bounds[order - 1])[j], peak.time = time_of(k),
+          peak.joint = j;
       }
   }
 
@@ -146,8 +157,8 @@ std::vector<LimitPeak> measurePeaks(const JointTrajectory& t, const TrajectoryLi
   const double linear[] = {limits.tool_speed, limits.tool_acceleration, limits.tool_jerk};
   const double angular[] = {limits.tool_angular_speed, limits.tool_angular_acceleration, limits.tool_angular_jerk};
   for (int order = 0; order < 3; ++order) {
-    LimitPeak& lin = peaks[3 + order];
-    LimitPeak& ang = peaks[6 + order];
+    LimitPeak& lin = peaks[4 + order];
+    LimitPeak& ang = peaks[7 + order];
     lin.limit = linear[order], ang.limit = angular[order];
     for (size_t k = 0; k < v.size(); ++k) notePeak(lin, v[k].norm(), time_of(k), -1), notePeak(ang, omega[k].norm(), time_of(k), -1);
     if (order < 2) v = differences(v, zero, t.rate), omega = differences(omega, zero, t.rate);
@@ -158,7 +169,7 @@ std::vector<LimitPeak> measurePeaks(const JointTrajectory& t, const TrajectoryLi
 std::optional<LimitPeak> worstViolation(const std::vector<LimitPeak>& peaks) {
   std::optional<LimitPeak> worst;
   for (const LimitPeak& p : peaks)
-    if (p.value > p.limit && (!worst || p.fraction() > worst->fraction())) worst = p;
+    if (p.exceeded() && (!worst || p.fraction() > worst->fraction())) worst = p;
   return worst;
 }
 

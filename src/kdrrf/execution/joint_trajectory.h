@@ -50,28 +50,34 @@ struct JointTrajectory {
 
 // Which bound a trajectory comes closest to or exceeds.
 enum class LimitKind {
-  JointVelocity, JointAcceleration, JointJerk,
+  JointPosition, JointVelocity, JointAcceleration, JointJerk,
   ToolSpeed, ToolAcceleration, ToolJerk,
   ToolAngularSpeed, ToolAngularAcceleration, ToolAngularJerk,
 };
-inline constexpr int kNumLimitKinds = 9;
-const char* toString(LimitKind k);  // "joint velocity", ..., "tool angular jerk"
+inline constexpr int kNumLimitKinds = 10;
+const char* toString(LimitKind k);  // "joint position", ..., "tool angular jerk"
 const char* unitOf(LimitKind k);    // "rad/s", ...
 
 // The largest value of one quantity over a trajectory (the rest around it included).
 struct LimitPeak {
   LimitKind kind = LimitKind::JointVelocity;
-  double value = 0;  // absolute value (norm for the tool's)
+  // Absolute value (norm for the tool's); a joint position as it is, against the nearer of its
+  // two limits.
+  double value = 0;
   double limit = 0;
   int joint = -1;    // 0-6 for a joint's, -1 for the tool's
   double time = 0;   // s from the first sample
-  double fraction() const { return limit > 0 ? value / limit : 0; }
+  // value / limit; for a position, its distance from the middle of the joint's range over half
+  // the range. Above 1: beyond the limit.
+  double share = 0;
+  double fraction() const { return share; }
+  bool exceeded() const { return share > 1; }
   // "joint 2 acceleration 8.1 rad/s^2 at t = 0.412 s exceeds its limit 6.75 rad/s^2".
   std::string describe() const;
 };
 
-// The peak of every LimitKind (indexed by it): joints from the positions, the tool's from the
-// forward kinematics of each sample on `arm`.
+// The peak of every LimitKind (indexed by it): joints from the positions (within the published
+// position limits, model/panda.h), the tool's from the forward kinematics of each sample on `arm`.
 std::vector<LimitPeak> measurePeaks(const JointTrajectory& t, const TrajectoryLimits& limits, const ArmModel& arm);
 // The peak over its limit with the largest fraction, or nullopt when every one is within.
 std::optional<LimitPeak> worstViolation(const std::vector<LimitPeak>& peaks);

@@ -49,7 +49,14 @@ int averageLength(const Cells& x, const JointVector& bound, double rate, int at_
     }
     return true;
   };
-  for (int n = std::max(1, at_least); n <= kMaxFilterSamples; ++n)
+  // No shorter average can take the first or the last sample from rest or back to it.
+  int shortest = std::max(1, at_least);
+  if (!x.empty())
+    for (int j = 0; j < panda::kDof; ++j)
+      shortest = std::max(shortest, static_cast<int>(std::min<double>(
+                                        kMaxFilterSamples, std::floor(std::max(std::abs(x.front()[j]), std::abs(x.back()[j])) *
+                                                                      rate / bound[j]))));
+  for (int n = shortest; n <= kMaxFilterSamples; ++n)
     if (holds(n)) return n;
   throw TrajectoryError(fmt::format("no moving average of up to {} samples keeps the motion within the limits",
                                     kMaxFilterSamples));
@@ -158,6 +165,7 @@ ToolDeviation summarize(const std::vector<double>& mm, const std::vector<double>
 // bounds it, or (`slower` > 1) the motion must be slowed down by that factor.
 struct Adjustment {
   bool done = true;
+  bool fixable = true;  // false: no speed or average mends it (a joint beyond its position limits)
   double slower = 1;
   std::array<int, 3> at_least{};
 };
@@ -166,10 +174,13 @@ Adjustment adjust(const std::vector<LimitPeak>& peaks, const std::array<int, 3>&
   Adjustment a;
   a.at_least = n;
   for (const LimitPeak& p : peaks) {
-    if (p.value <= p.limit) continue;
+    if (!p.exceeded()) continue;
     a.done = false;
     const double over = p.fraction() * 1.02;
     switch (p.kind) {
+      case LimitKind::JointPosition:
+        a.fixable = false;
+        break;
       case LimitKind::JointVelocity: case LimitKind::ToolSpeed: case LimitKind::ToolAngularSpeed:
         a.slower = std::max(a.slower, over);
         break;
@@ -182,6 +193,12 @@ Adjustment adjust(const std::vector<LimitPeak>& peaks, const std::array<int, 3>&
     }
   }
   return a;
+}
+
+std::string refusal(const char* what, const std::vector<LimitPeak>& peaks) {
+  const std::optional<LimitPeak> worst = worstViolation(peaks);
+  return fmt::format("{} cannot be made within the limits: {}", what,
+                     worst ? worst->describe() : std::string("its speed cannot be brought within them"));
 }
 
 // One rest-to-rest piece of motion, smoothed.
@@ -206,6 +223,7 @@ Piece smoothPiece(const JointVector& start, const Cells& cells, const Trajectory
     p.peaks = measurePeaks(p.t, lim, arm);
     const Adjustment a = adjust(p.peaks, p.n);
     p.slower = a.slower;
+    if (!a.fixable) throw TrajectoryError(refusal("the motion", p.peaks));
     if (a.done || a.slower > 1) return p;
     at_least = a.at_least;
   }
@@ -219,11 +237,6 @@ void append(JointTrajectory& t, const JointTrajectory& piece) {
   t.q.insert(t.q.end(), piece.q.begin() + 1, piece.q.end());
 }
 
-std::string refusal(const char* what, const std::vector<LimitPeak>& peaks) {
-  const std::optional<LimitPeak> worst = worstViolation(peaks);
-  return fmt::format("{} cannot be made within the limits: {}", what,
-                     worst ? worst->describe() : std::string("its speed cannot be brought within them"));
-}
 
 // A transit's stroke: its lines first to last, each at `scale` of the velocity bounds in whole
 // samples; line_of gets each cell's line.

@@ -181,12 +181,18 @@ RunCycle readCycle(const Field& f) {
   c.heuristic_start = f["heuristic_start"].numberOrNaN();
   c.heuristic_observed = f["heuristic_observed"].numberOrNaN();
   if (f.has("forest_snapshot")) c.forest = readForest(f["forest_snapshot"]);
-  for (const Field& w : f["transit_path"].elements()) c.transit_path.push_back(w.numbers<panda::kDof>());
-  for (const Field& u : f["controls"].elements()) c.controls.push_back(u.numbers<3>());
-  const Field executed = f["executed_controls"];
-  c.executed_controls = executed.integer();
-  if (c.executed_controls < 0 || c.executed_controls > static_cast<int>(c.controls.size()))
-    executed.fail(fmt::format("expected 0 to {} (the cycle's controls), got {}", c.controls.size(), c.executed_controls));
+  // What was executed (the pictures do without it): the count with the controls it counts.
+  if (f.has("transit_path"))
+    for (const Field& w : f["transit_path"].elements()) c.transit_path.push_back(w.numbers<panda::kDof>());
+  if (f.has("controls"))
+    for (const Field& u : f["controls"].elements()) c.controls.push_back(u.numbers<3>());
+  c.has_execution = f.has("executed_controls");
+  if (c.has_execution) {
+    const Field executed = f["executed_controls"];
+    c.executed_controls = executed.integer();
+    if (c.executed_controls < 0 || c.executed_controls > static_cast<int>(c.controls.size()))
+      executed.fail(fmt::format("expected 0 to {} (the cycle's controls), got {}", c.controls.size(), c.executed_controls));
+  }
   if (f.has("control_duration")) {
     const Field d = f["control_duration"];
     c.control_duration = d.number();

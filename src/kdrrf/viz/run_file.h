@@ -56,9 +56,11 @@ struct RunCycle {
   double heuristic_start = 0;     // on the state the cycle planned from; NaN when the file holds null
   double heuristic_observed = 0;  // on the state observed after its execution; NaN as above
   std::optional<ForestSnapshot> forest;  // present when the run recorded forests
-  // What was executed: the transit's joint waypoints (empty without one), the controls
-  // [vx, vy, omega] with the time each was applied for, how many of them were executed, and the
-  // arm where they start (absent for an arm move, or in a file written before the field).
+  // What was executed (has_execution: the file holds executed_controls): the transit's joint waypoints
+  // (empty without one), the controls [vx, vy, omega] with the time each was applied for, how many
+  // of them were executed, and the arm where they start (absent for an arm move, or in a file
+  // written before the field).
+  bool has_execution = false;
   std::vector<panda::Joints> transit_path;
   std::vector<std::array<double, 3>> controls;
   double control_duration = 0;
