@@ -1,24 +1,46 @@
 #!/usr/bin/env bash
-# The final tables of docs/benchmark.md, every cell from one build: Table I (sim), Table II's
-# emulation (real), the ablation, the full-physics executor's cells and the camera cells.
+# The final tables, every cell from one build: Table I (sim), Table II's emulation (real), the
+# ablation, the full-physics executor's cells, the contact-aware cells and the camera cells.
+# docs/results.md is generated from the folder this writes (scripts/results-page.sh).
 #
 #   bash scripts/final-tables.sh [BINARY] [RESULTS_DIR]
+#   bash scripts/final-tables.sh --manifest [BINARY] RESULTS_DIR
 #
-# BINARY defaults to build/kdrrf, RESULTS_DIR to results/final. Every results file is resumed: run
-# the script again (after a stop, or on another machine with the same commit built) and it runs
-# only the trials that are missing. Each results line carries the commit that was built
-# (kdrrf_commit); the script refuses to mix builds: every line in RESULTS_DIR must name one clean
-# commit, by default this tree's HEAD. To go on with a build of an older commit (a worktree of it,
-# built), name that commit: KDRRF_COMMIT=0adbd87676 bash scripts/final-tables.sh
-# /work/bin/kdrrf-0adbd87 results/rerun. Keep the machine otherwise idle: planning time is wall time.
-# Each trial's run file (with its trajectory) goes to RESULTS_DIR/runs, which is not committed.
+# BINARY defaults to build/kdrrf, RESULTS_DIR to results/final-<commit>, the build's commit in 7 hex
+# digits (results/final-7f749c9 for commit 7f749c999c). Every results file is resumed: run the
+# script again (after a stop, or on another machine with the same commit built) and it runs only
+# the trials that are missing. Each results line carries the commit that was built (kdrrf_commit);
+# the script refuses to mix builds: every line in RESULTS_DIR must name one clean commit, by
+# default this tree's HEAD. To go on with a build of an older commit (a worktree of it, built),
+# name that commit: KDRRF_COMMIT=0adbd87676 bash scripts/final-tables.sh path/to/kdrrf-0adbd87
+# (RESULTS_DIR then defaults to results/final-0adbd87). Keep the machine otherwise idle: planning
+# time is wall time. Each trial's run file (with its trajectory) goes to RESULTS_DIR/runs, which is
+# not committed.
+#
+# When the last cell is done the script writes RESULTS_DIR/MANIFEST.md: the command and its cells,
+# the build, the machine, the dates and the trials of every file and cell, read from the lines
+# (through `kdrrf bench report`). A folder of results/ with a MANIFEST.md is a published set.
+# --manifest writes the manifest of a finished folder again without running a trial; its commit is
+# KDRRF_COMMIT if set, else the one its lines name.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+manifest_only=false
+if [[ "${1:-}" == --manifest ]]; then
+  manifest_only=true
+  shift
+  [[ -n "${2:-}" ]] || { echo "final-tables: --manifest needs RESULTS_DIR" >&2; exit 2; }
+fi
 bin=${1:-build/kdrrf}
-out=${2:-results/final}
-mkdir -p "$out/runs"
+
+commits() { cat "$1"/*.jsonl 2>/dev/null | grep -o '"kdrrf_commit":"[^"]*"' | sort -u | cut -d'"' -f4 || true; }
 if [[ -n "${KDRRF_COMMIT:-}" ]]; then
   head=$KDRRF_COMMIT
+elif $manifest_only; then
+  head=$(commits "$2" | tr '\n' ' ' | sed 's/ $//')
+  if [[ -z "$head" || "$head" == *" "* ]]; then
+    echo "final-tables: $2 holds results of build(s) '${head}'; expected one" >&2
+    exit 1
+  fi
 else
   if [[ -n "$(git status --porcelain --untracked-files=no)" ]]; then
     echo "final-tables: the tree has changes; commit them and build first" >&2
@@ -30,10 +52,11 @@ if [[ "$head" == *-dirty || "$head" == unknown ]]; then
   echo "final-tables: build $head is not of a clean commit" >&2
   exit 1
 fi
-commits() { cat "$out"/*.jsonl 2>/dev/null | grep -o '"kdrrf_commit":"[^"]*"' | sort -u | cut -d'"' -f4 || true; }
+short=$(git rev-parse --short=7 "$head^{commit}" 2>/dev/null || echo "${head:0:7}")
+out=${2:-results/final-$short}
 check() {
   local seen
-  seen=$(commits | tr '\n' ' ')
+  seen=$(commits "$out" | tr '\n' ' ')
   if [[ -n "$seen" && "$seen" != "$head " ]]; then
     echo "final-tables: $out holds results of build(s) $seen; expected $head only" >&2
     exit 1
@@ -41,7 +64,40 @@ check() {
 }
 check
 
-run() {  # results-file-stem, then bench run options
+# The cells, in the order they run: results-file stem, then `kdrrf bench run` options. Table I and
+# its cell on the full-physics executor first (the headline, and the full executor's sim figures),
+# then Table II on both executors (`real` twice: the planners that also run on the full executor
+# first, then the rest of the real suite), the contact-aware option on both executors, the camera
+# cells (the slowest: every observation is rendered) and the ablation. The squeeze bound's cells
+# are not here: their figures are the option's measurement (results/experiments/squeeze/).
+cells=(
+  "sim-full --suite sim --trials 20 --executor full --planners kdrrf"
+  "sim --suite sim --trials 20"
+  "real-full --suite real --executor full --planners kdrrf,dhrrt,kdrrf-guided"
+  "real --suite real --planners kdrrf,dhrrt,kdrrf-guided"
+  "real --suite real"
+  "contact-full --suite real --executor full --planners kdrrf --param contact_penalty=0.01"
+  "contact --suite real --planners kdrrf --param contact_penalty=0.01"
+  "real-camera --suite real --perception camera --planners kdrrf,dhrrt"
+  "ablation --suite ablation"
+)
+# The files in the order of the tables, each with what it is and where the docs show it.
+files=(sim sim-full real real-full contact contact-full real-camera ablation)
+declare -A what=(
+  [sim]="Table I: the simulation suite (the paper's Table I set-up), every preset"
+  [sim-full]="Table I's kdrrf on the full-physics executor"
+  [real]="Table II's emulation: the real-robot emulation suite (the paper's Table II set-up), every preset"
+  [real-full]="Table II's emulation on the full-physics executor: kdrrf, dhrrt, kdrrf-guided"
+  [contact]="contact-aware edges (contact_penalty=0.01): kdrrf on Table II's emulation"
+  [contact-full]="contact-aware edges (contact_penalty=0.01): kdrrf on Table II's emulation, full-physics executor"
+  [real-camera]="Table II's emulation with camera perception: kdrrf, dhrrt"
+  [ablation]="the ablation: kdrrf-guided with one ingredient off per row, on the sim suite's scenes"
+)
+declare -A shown=(
+  [sim]="README.md's Table I (kdrrf, kdrrf-guided); docs/results.md"
+)
+
+run() {  # results-file stem, then bench run options
   local stem=$1
   shift
   echo "== $stem: $*"
@@ -49,19 +105,106 @@ run() {  # results-file-stem, then bench run options
   check  # a binary built from another commit shows here, after its first cell
 }
 
-# Table I and its cell on the full-physics executor first (the headline, and issue #13's sim
-# figures), then Table II on both executors and the rest of the real suite, the contact-aware option
-# on both executors, the camera cells (the slowest: every observation is rendered) and the
-# ablation. The squeeze bound's cells are not here: their figures are the option's measurement in
-# docs/benchmark.md (results/options/).
-run sim-full --suite sim --trials 20 --executor full --planners kdrrf
-run sim --suite sim --trials 20
-run real-full --suite real --executor full --planners kdrrf,dhrrt,kdrrf-guided
-run real --suite real --planners kdrrf,dhrrt,kdrrf-guided
-run real --suite real
-run contact-full --suite real --executor full --planners kdrrf --param contact_penalty=0.01
-run contact --suite real --planners kdrrf --param contact_penalty=0.01
-run real-camera --suite real --perception camera --planners kdrrf,dhrrt
-run ablation --suite ablation
+# One file's provenance, as `kdrrf bench report` gives it: "Trials: N in all, K per cell; scene
+# seeds A–B (...); budgets X–Y s of planning; machine: M; kdrrf V; finished T0 to T1."
+provenance() {
+  local lines
+  lines=$("$bin" bench report "$1" | grep '^Trials: ' || true)
+  if [[ -z "$lines" || "$lines" == *$'\n'* ]]; then
+    echo "final-tables: $1: expected one suite's Trials line from kdrrf bench report" >&2
+    exit 1
+  fi
+  echo "$lines"
+}
+field() {  # sed expression's first group, from a Trials line
+  sed -E "s/$1/\\1/" <<<"$2"
+}
+
+write_manifest() {
+  local m="$out/MANIFEST.md" tmp stem f line n per ncells rows seeds budgets first last total=0
+  local -a machines=() versions=() firsts=() lasts=() table=()
+  for f in "$out"/*.jsonl; do
+    stem=$(basename "$f" .jsonl)
+    [[ -n "${what[$stem]:-}" ]] || { echo "final-tables: $f is no cell of this script" >&2; exit 1; }
+  done
+  for stem in "${files[@]}"; do
+    f="$out/$stem.jsonl"
+    [[ -s "$f" ]] || { echo "final-tables: $f is missing" >&2; exit 1; }
+    line=$(provenance "$f")
+    n=$(field '^Trials: ([0-9]+) in all.*' "$line")
+    [[ "$n" =~ ^[0-9]+$ ]] || { echo "final-tables: $f: cannot read '$line'" >&2; exit 1; }
+    per=$(field '.* in all, ([^ ]+) per cell.*' "$line")
+    seeds=$(field '.*; scene seeds ([^ ]+) .*' "$line")
+    budgets=$(field '.*; budgets ([^ ]+) s of planning.*' "$line")
+    machines+=("$(field '.*; machine: (.*); kdrrf .*' "$line")")
+    versions+=("$(field '.*; kdrrf (.*); finished .*' "$line")")
+    first=$(field '.*; finished (.*) to .*' "$line")
+    last=$(field '.*; finished .* to (.*)\.$' "$line")
+    firsts+=("$first") lasts+=("$last")
+    ncells=$(grep -o '"key":"[^"]*"' "$f" | sed -E 's#/seed-[0-9]+"$##' | sort -u | wc -l)
+    rows=$(grep -o '"key":"[^"]*"' "$f" | cut -d/ -f3 | sort -u | paste -sd, | sed 's/,/, /g')
+    total=$((total + n))
+    table+=("| \`$stem.jsonl\` | ${what[$stem]} | $n | $ncells × $per | $rows | $seeds | $budgets | $first to $last | ${shown[$stem]:-docs/results.md} |")
+  done
+  local built
+  built=$(git log -1 --format='%H, committed %cI' "$head^{commit}" 2>/dev/null || echo "not in this repository's history")
+  tmp=$(mktemp)
+  {
+    echo "# $out"
+    echo
+    echo "A published set of results: the final tables, every cell measured from one build by"
+    echo "\`scripts/final-tables.sh\`, which writes this file from the results lines (after its last"
+    echo "cell, or with \`--manifest\`). docs/results.md is generated from this folder"
+    echo "(\`bash scripts/results-page.sh\`)."
+    echo
+    echo "- Build: commit $head ($built); the lines say kdrrf $(printf '%s\n' "${versions[@]}" | sort -u | paste -sd';' | sed 's/;/; /g')"
+    echo "- Machine: $(printf '%s\n' "${machines[@]}" | sort -u | paste -sd';' | sed 's/;/; /g') (the CPU, the host's name, trials run at a time x threads per trial)"
+    echo "- Trials finished: $(printf '%s\n' "${firsts[@]}" | sort | head -1) to $(printf '%s\n' "${lasts[@]}" | sort | tail -1) (UTC)"
+    echo "- Trials: $total in ${#files[@]} files"
+    echo
+    echo "## Command"
+    echo
+    echo '```'
+    echo "KDRRF_COMMIT=$head bash scripts/final-tables.sh path/to/kdrrf-$short $out"
+    echo '```'
+    echo
+    echo "path/to/kdrrf-$short: kdrrf built from commit $head (in a clean checkout of that commit with"
+    echo "it built in build/, \`bash scripts/final-tables.sh\` alone does the same). The script runs these"
+    echo "cells in this order, each resuming its results file; each trial's run file went to runs/, which"
+    echo "is not committed:"
+    echo
+    echo '```'
+    local cell
+    for cell in "${cells[@]}"; do
+      stem=${cell%% *}
+      echo "kdrrf bench run -o $out/$stem.jsonl --runs-dir $out/runs/$stem ${cell#* }"
+    done
+    echo '```'
+    echo
+    echo "## Files"
+    echo
+    echo "Trials per file and per cell (a cell: one task and one row), scene seeds, planning budgets"
+    echo "and the first and last trial's finished_at, from each file's lines; rows: the planners (with"
+    echo "@executor or @perception where not the default), or the ablation's variants."
+    echo
+    echo "| File | What | Trials | Cells × trials | Rows | Scene seeds | Budgets (s) | Finished (UTC) | In the docs |"
+    echo "|---|---|--:|---|---|---|---|---|---|"
+    printf '%s\n' "${table[@]}"
+  } >"$tmp"
+  chmod 644 "$tmp"
+  mv "$tmp" "$m"
+  echo "final-tables: wrote $m"
+}
+
+if $manifest_only; then
+  write_manifest
+  exit 0
+fi
+mkdir -p "$out/runs"
+for cell in "${cells[@]}"; do
+  # shellcheck disable=SC2086  # the options are words without spaces
+  run ${cell}
+done
 check
+write_manifest
 echo "final-tables: all cells done in $out, every line from build $head"

@@ -852,6 +852,43 @@ std::map<std::string, json> linesByKey(const std::string& path) {
   return out;
 }
 
+// SIGKILL (no handler runs, a line may be torn) in the middle of a suite, then the same command
+// again: it resumes, and the file ends with the uninterrupted run's trials, each once, every line
+// whole, the same decisions for each (budgets five times the suite's: no budget cuts these trials).
+TEST(BenchCli, ResumesAfterSigkillWithEveryTrialOnce) {
+  TempDir dir;
+  const std::string run = "bench run --suite quick --tasks grasping,relocating --trials 2 --jobs 2 --budget-scale 5 ";
+  const pid_t pid = spawnKdrrf(run + "-o killed.jsonl", dir / "");
+  bool some = false;
+  for (int k = 0; k < 6000 && !some; ++k) {
+    some = splitLines(readText(dir / "killed.jsonl")).size() >= 2;
+    if (!some) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_TRUE(some) << readText(dir / "out.txt");
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  const int status = waitFor(pid, 30);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  const std::string left = readText(dir / "killed.jsonl");
+  const size_t before = static_cast<size_t>(std::count(left.begin(), left.end(), '\n'));  // whole lines
+  ASSERT_LT(before, 8u) << "the suite ended before it was killed: the test killed nothing";
+
+  const CommandResult resumed = kdrrf(run + "-o killed.jsonl", dir / "");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find(fmt::format("{} already in", before)), std::string::npos) << resumed.output;
+  ASSERT_EQ(kdrrf(run + "-o whole.jsonl", dir / "").exit_code, 0);
+  const std::map<std::string, json> killed = linesByKey(dir / "killed.jsonl"), whole = linesByKey(dir / "whole.jsonl");
+  ASSERT_EQ(killed.size(), 8u);
+  ASSERT_EQ(whole.size(), 8u);
+  for (const auto& [key, line] : whole) {
+    ASSERT_TRUE(killed.count(key)) << key;
+    const json& k = killed.at(key);
+    EXPECT_EQ(k.at("outcome"), line.at("outcome")) << key;
+    EXPECT_EQ(k.at("num_actions"), line.at("num_actions")) << key;
+    EXPECT_EQ(k.at("num_cycles"), line.at("num_cycles")) << key;
+    EXPECT_EQ(k.at("heuristic_final"), line.at("heuristic_final")) << key;
+  }
+}
+
 TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
   TempDir dir;
   // Budgets of 100 s: these four-object trials reach their goal in seconds, so no budget cuts them
@@ -868,7 +905,8 @@ TEST(BenchCli, RunResumeRepairShardMergeReportExport) {
   for (const auto& [key, line] : lines) {
     keys.insert(key);
     for (const char* field :
-         {"suite", "task", "planner", "trial", "scene_seed", "success", "outcome", "planning_time_s", "num_actions",
+         {"suite", "task", "planner", "trial", "scene_seed", "success", "success_true", "outcome", "planning_time_s",
+          "num_actions",
           "num_transit_motions", "num_cycles", "budget_s", "ee_path_length_m", "heuristic_start", "heuristic_final",
           "params", "perturbation", "config", "scene_objects", "wall_time_s", "cpu_time_s"})
       EXPECT_TRUE(line.contains(field)) << key << " lacks " << field;
@@ -986,7 +1024,7 @@ TEST(Signals, StopPlanAndBenchRunWithTheShellsCodes) {
   for (const auto& [signal, code] : {std::pair{SIGINT, 130}, std::pair{SIGTERM, 143}}) {
     fs::remove(dir / "run.json");
     const pid_t pid = spawnKdrrf(plan, dir / "");
-    std::this_thread::sleep_for(std::chrono::seconds(2));  // scene loaded, handlers installed, planning
+    ASSERT_TRUE(waitForText(dir / "out.txt", "Ctrl-C stops")) << readText(dir / "out.txt");  // handlers installed
     ASSERT_EQ(kill(pid, signal), 0);
     const int status = waitFor(pid, 60);
     ASSERT_NE(status, -1) << "plan did not stop";
@@ -999,7 +1037,7 @@ TEST(Signals, StopPlanAndBenchRunWithTheShellsCodes) {
   {
     fs::remove(dir / "run.json");
     const pid_t pid = spawnKdrrf(plan, dir / "");
-    std::this_thread::sleep_for(std::chrono::seconds(2));
+    ASSERT_TRUE(waitForText(dir / "out.txt", "Ctrl-C stops")) << readText(dir / "out.txt");
     ASSERT_EQ(kill(pid, SIGINT), 0);
     ASSERT_EQ(kill(pid, SIGINT), 0);
     const int status = waitFor(pid, 5);
@@ -1012,8 +1050,7 @@ TEST(Signals, StopPlanAndBenchRunWithTheShellsCodes) {
   // bench run: SIGTERM (Slurm's time limit) drops the trials in flight and keeps every line whole.
   {
     const pid_t pid = spawnKdrrf("bench run --suite sim --tasks sorting-goals --trials 2 --jobs 2 -o results.jsonl", dir / "");
-    ASSERT_TRUE(waitForText(dir / "out.txt", "at a time on")) << readText(dir / "out.txt");
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    ASSERT_TRUE(waitForText(dir / "out.txt", "at a time on")) << readText(dir / "out.txt");  // handlers installed
     ASSERT_EQ(kill(pid, SIGTERM), 0);
     const int status = waitFor(pid, 60);
     ASSERT_NE(status, -1) << "bench run did not stop";

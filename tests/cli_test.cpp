@@ -89,6 +89,50 @@ TEST_F(Cli, PlanWritesTheDocumentedRunFile) {
   EXPECT_EQ(parseScene(run["scene_yaml"].get<std::string>(), "scene_yaml").objects.size(), 4u);
 }
 
+// The run file without what wall time decides: planning times, phase timers, the camera's render
+// and detect times.
+json withoutWallTime(json j) {
+  j.erase("planning_time_s");
+  j.erase("phases_s");
+  for (json& c : j["cycles"]) {
+    c.erase("planning_time_s");
+    c["forest"].erase("phases_s");
+  }
+  if (j.contains("perception")) {
+    j["perception"]["stats"].erase("observe_ms");
+    for (json& o : j["perception"]["observations"]) o.erase("render_ms"), o.erase("detect_ms");
+  }
+  return j;
+}
+
+// `plan --threads 1, 2, 4` writes the same run file (but for wall time) with the full executor, with
+// the camera, and with every perturbation of the executor. The budget is far beyond what these runs
+// need, so no run is cut by it on a busy machine.
+TEST_F(Cli, PlanGivesTheSameRunForEveryThreadCount) {
+  ASSERT_EQ(kdrrf("scene generate --task relocating --seed 2 --objects 4 -o scene.yaml", dir_).exit_code, 0);
+  const char* executors[] = {
+      "--executor full",
+      "--perception camera",
+      "--friction-spread 0.2 --mass-spread 0.2 --size-spread 0.05 --position-noise 0.003 --yaw-noise 0.02 "
+      "--disturbance-period 3"};
+  for (const std::string extra : executors) {
+    SCOPED_TRACE(extra);
+    std::string first;
+    for (int threads : {1, 2, 4}) {
+      const CommandResult r = kdrrf(
+          "plan scene.yaml --seed 3 --budget 900 --no-pictures -o run.json --threads " + std::to_string(threads) + " " + extra,
+          dir_);
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      const json run = json::parse(readText((dir_ / "run.json").string()));
+      ASSERT_NE(run["outcome"], "budget") << "a budget cut the run: the comparison would test the clock";
+      EXPECT_GT(run["num_actions"].get<int>(), 0);
+      const std::string text = withoutWallTime(run).dump();
+      if (first.empty()) first = text;
+      else EXPECT_EQ(text, first) << threads << " threads";
+    }
+  }
+}
+
 // The README's main job: a generated relocating scene, planned and executed, with its pictures.
 TEST_F(Cli, DemoRunsTheMainJob) {
   const CommandResult r = kdrrf("demo -o out", dir_);

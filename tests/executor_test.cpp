@@ -373,6 +373,7 @@ TEST(ClosedLoop, SuccessIsAlsoJudgedOnTheTrueState) {
     BiasedPerception seen(real, 0, bias);
     RunOptions options;
     options.budget_s = 60;
+    options.clock = pollClock(0.01);  // a budget in polls: the same outcome on a busy machine
     const RunResult r = runClosedLoop(planner, *task, seen, options);
     ASSERT_TRUE(r.success_true.has_value());
     EXPECT_TRUE(r.success) << "bias " << bias << ": " << toString(r.outcome);
@@ -403,6 +404,7 @@ TEST(ClosedLoop, ReachesTheGoalAgainstAPerturbedExecutor) {
     SimulatedExecutor executor(scene, world.initialState(), planner.transition().params(), robot, seed + 10);
     RunOptions options;
     options.budget_s = 120;
+    options.clock = pollClock(0.01);  // a budget in polls: the same outcome on a busy machine
     const RunResult r = runClosedLoop(planner, *task, executor, options);
     ASSERT_TRUE(r.success_true.has_value());
     const State truth = executor.trueState();
@@ -430,6 +432,7 @@ TEST(ClosedLoop, OpenLoopMissWhenTheOneShotPlanDoesNotLand) {
   BiasedPerception seen(real, 0, 0.4, 1);
   RunOptions options;
   options.budget_s = 60;
+  options.clock = pollClock(0.01);  // a budget in polls: the same outcome on a busy machine
   const RunResult r = runClosedLoop(planner, *task, seen, options);
   EXPECT_EQ(r.outcome, RunOutcome::OpenLoopMiss);
   EXPECT_FALSE(r.success);
@@ -557,6 +560,7 @@ TEST(ClosedLoop, AnObjectOffTheTableIsNoSuccess) {
   BiasedPerception fresh(real, 1, 2.0);
   RunOptions options;
   options.budget_s = 10;
+  options.clock = pollClock(0.01);  // a budget in polls: the same outcome on a busy machine
   const RunResult r = runClosedLoop(planner, *task, fresh, options);
   EXPECT_EQ(r.outcome, RunOutcome::ExecutionFailed);
   EXPECT_FALSE(r.success);
@@ -603,6 +607,7 @@ TEST(ClosedLoop, AGoalSeenUnsurelyIsLookedAtAgainFromTheStart) {
     seen.unsure = unsure;
     RunOptions options;
     options.budget_s = 60;
+    options.clock = pollClock(0.01);  // a budget in polls: the same outcome on a busy machine
     runs.push_back(runClosedLoop(planner, *task, seen, options));
     const RunResult& r = runs.back();
     ASSERT_EQ(r.outcome, RunOutcome::Goal) << r.message;
@@ -655,6 +660,7 @@ TEST(ClosedLoop, AGraspSeenUnsurelyIsConfirmedAndTheArmReturns) {
   UnsureAfterTheFirstLook seen(real);
   RunOptions options;
   options.budget_s = 60;
+  options.clock = pollClock(0.01);  // a budget in polls: the same outcome on a busy machine
   const RunResult r = runClosedLoop(planner, *task, seen, options);
   ASSERT_EQ(r.outcome, RunOutcome::Goal) << r.message;
   const auto look = std::find_if(r.cycles.begin(), r.cycles.end(),
@@ -691,6 +697,7 @@ TEST(ClosedLoop, ATransitStoppedForMovingAnObjectIsReplanned) {
   ScriptedTransits executor(real, nudge, 1);
   RunOptions options;
   options.budget_s = 120;
+  options.clock = pollClock(0.01);  // a budget in polls: the same outcome on a busy machine
   const RunResult r = runClosedLoop(planner, *task, executor, options);
   ASSERT_GE(executor.transits, 1) << "seed 3 should plan a transit";
   EXPECT_EQ(r.outcome, RunOutcome::Goal) << r.message;

@@ -367,7 +367,7 @@ ArmAgainstWall armAgainstWall() {
   return a;
 }
 
-// The sim suite's failure on the full executor (docs/benchmark.md): a push stopped against an
+// The sim suite's failure on the full executor (docs/experiments/2026-12-22-full-executor.md): a push stopped against an
 // obstacle left the arm touching it, and the run ended "outside Q_valid". The arm leaves along a
 // straight line that touches nothing new, the executor follows it, and the loop plans on.
 TEST(FullExecutor, AnArmStoppedAgainstAnObstacleLeavesItAndTheLoopPlansOn) {

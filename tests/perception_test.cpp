@@ -202,6 +202,7 @@ TEST(Perception, CameraRunIsDeterministic) {
   // A Gaussian run's file has no perception block.
   spec.perception = parsePerception("gaussian");
   spec.run.budget_s = 1;
+  spec.run.clock = pollClock(1e-3);
   EXPECT_FALSE(toJson(runSimulated(s, params, spec)).contains("perception"));
 }
 
@@ -214,6 +215,7 @@ TEST(Perception, CameraOptionsRunInTheLoop) {
   SimulatedRunSpec spec;
   spec.perception = parsePerception("camera+predict+confirm");
   spec.run.budget_s = 20;
+  spec.run.clock = pollClock(0.01);  // a budget in polls: as many cycles however slow the rendering
   const RunResult r = runSimulated(s, plannerParams("kdrrf", s.task.type), spec);
   ASSERT_TRUE(r.perception);
   EXPECT_EQ(r.perception->mode, "camera+predict+confirm");
@@ -268,6 +270,7 @@ TEST(Perception, ReplayPageCarriesTheCameraPictures) {
   SimulatedRunSpec spec;
   spec.perception = parsePerception("camera");
   spec.run.budget_s = 3;
+  spec.run.clock = pollClock(1e-3);
   const ParamSet params = plannerParams("kdrrf", s.task.type);
   const viz::RunFile run = viz::parseRunFile(toJson(runSimulated(s, params, spec)).dump(), "camera-run.json");
   ASSERT_TRUE(run.perception);
@@ -293,6 +296,7 @@ TEST(Perception, ReplayPageCarriesTheCameraPictures) {
 
   SimulatedRunSpec gaussian;
   gaussian.run.budget_s = 1;
+  gaussian.run.clock = pollClock(1e-3);
   const viz::RunFile plain_run = viz::parseRunFile(toJson(runSimulated(s, params, gaussian)).dump(), "noise-run.json");
   try {
     viz::viewerData(plain_run, {.camera = true});

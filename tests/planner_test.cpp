@@ -46,14 +46,17 @@ struct PlannedRun {
   std::unique_ptr<World> world;  // the planner's model, for re-checking what the run did
 };
 
+// A run whose budget is measured on `clock`: by default the poll clock, at 0.01 s a poll, so that
+// the budget counts the planner's polls and a run's outcome is the same on a busy machine.
 PlannedRun runOn(const Scene& scene, const std::string& planner_name, std::uint64_t seed, double budget,
-                 const std::vector<std::string>& overrides = {}) {
+                 const std::vector<std::string>& overrides = {}, TimeSource clock = {}) {
   ParamSet params = plannerParams(planner_name, scene.task.type);
   for (const auto& a : overrides) params.setAssignment(a);
   SimulatedRunSpec spec;
   spec.planner_seed = seed;
   spec.executor_seed = seed + 1;
   spec.run.budget_s = budget;
+  spec.run.clock = clock ? std::move(clock) : pollClock(0.01);
   return {runSimulated(scene, params, spec), std::make_unique<World>(scene)};
 }
 
@@ -1090,16 +1093,32 @@ TEST(Planner, SingleTreeWithoutTransitIsDhrrt) {
   EXPECT_EQ(kd.result.num_transit_motions, 0);
 }
 
-// The budget is respected: overrun at most one expansion (here well under a second).
-TEST(Planner, BudgetIsRespected) {
+// A wall-clock budget is respected: the planner stops at the first poll of its termination
+// condition past it, so it returns within the longest stretch between two polls (an expansion,
+// a root attempt: measured here by the condition itself) and 50 ms of its own bookkeeping.
+TEST(Planner, WallClockBudgetIsRespected) {
   Scene scene = relocatingScene();
-  scene.task.params["goal_x"] = 0.8;  // far: not solvable in the budget
+  scene.task.params["goal_x"] = 0.8;  // far: not reached in the budget
   scene.task.params["goal_y"] = 0.4;
-  const PlannedRun run = runOn(scene, "kdrrf", 2, 1.5);
-  EXPECT_FALSE(run.result.success);
-  EXPECT_EQ(run.result.outcome, RunOutcome::Budget);
-  EXPECT_GE(run.result.planning_time_s, 1.5);
-  EXPECT_LT(run.result.planning_time_s, 1.5 + 1.0);  // one expansion (~10-40 ms), with room for a busy machine
+  const auto task = makeTask(scene);
+  World world(scene);
+  ParamSet params = plannerParams("kdrrf", "relocating");
+  params.setAssignment("horizon=goal");  // the cycle ends only at the goal, out of reach here
+  ForestPlanner planner(world, *task, params, 2);
+  const double budget = 1.5, start = steadySeconds();
+  double last = start, longest_gap = 0;
+  const TerminationCondition ptc = [&] {
+    const double now = steadySeconds();
+    longest_gap = std::max(longest_gap, now - last);
+    last = now;
+    return now - start >= budget;
+  };
+  const std::optional<MotionSegment> segment = planner.plan(world.initialState(), ptc);
+  const double returned = steadySeconds() - start;
+  EXPECT_FALSE(segment.has_value());
+  EXPECT_GT(longest_gap, 0.0);
+  EXPECT_GE(returned, budget);
+  EXPECT_LE(returned, budget + longest_gap + 0.05) << "longest stretch between polls " << longest_gap << " s";
 }
 
 // An observed state outside Q_valid ends the run at once, saying why, instead of letting the
@@ -1114,6 +1133,7 @@ TEST(Planner, ObservedStateOutsideQValidEndsTheRun) {
   SimulatedExecutor executor(scene, start, planner.transition().params(), {}, 4);
   RunOptions options;
   options.budget_s = 30;
+  options.clock = pollClock(0.01);
   const RunResult r = runClosedLoop(planner, *task, executor, options);
   EXPECT_EQ(r.outcome, RunOutcome::ExecutionFailed);
   EXPECT_NE(r.message.find("off the table"), std::string::npos) << r.message;

@@ -304,6 +304,7 @@ TEST(Threads, TheSameRunForEveryThreadCount) {
       spec.planner_seed = 12;
       spec.executor_seed = 13;
       spec.run.budget_s = 120;
+      spec.run.clock = pollClock(0.01);  // 12,000 polls: no run is cut by how busy the machine is
       spec.threads = threads;
       runs.push_back(runSimulated(scene, plannerParams("kdrrf", scene.task.type), spec));
       ASSERT_TRUE(runs.back().success) << scene.task.type << ", " << threads << " threads";

@@ -74,7 +74,7 @@ TEST(Transition, PushMovesTheObjectInTheTwistDirection) {
 
 // A finger that has just touched a cube's face (moved up to it in 0.1 mm steps) then slips along
 // it at `slip` m/s while opening the contact at `opening` m/s for 48 ms: how far the cube moves.
-// A transit's back-off starts so (docs/benchmark.md, "What kicks them, measured").
+// A transit's back-off starts so (docs/experiments/2026-12-18-transit-separation.md).
 double slipDisplacement(FrictionCone cone, double robot_friction, double opening, double slip) {
   Scene s;
   s.physics.friction_cone = cone;

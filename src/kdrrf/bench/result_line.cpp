@@ -204,6 +204,10 @@ void parseExecutor(const json& line, TrialRecord& r) {
   if (r.executor != "simple" && r.executor != "full")
     throw RecordError("field 'executor' is \"" + r.executor + "\", expected \"simple\" or \"full\"");
   r.reflex_stops = line.contains("reflex_stops") ? integer<int>(line, "reflex_stops") : 0;
+  if (line.contains("smooth")) {
+    if (!line["smooth"].is_boolean()) throw RecordError("field 'smooth' is not true/false");
+    r.smooth = line["smooth"].get<bool>();
+  }
 }
 
 // The model gap of each executed rearranging segment: three arrays of numbers.

@@ -57,11 +57,12 @@ struct TrialRecord {
   int num_actions = 0, num_transit_motions = 0, num_cycles = 0;
   int num_refused_controls = 0;           // 0 in lines written before it was recorded
   std::string executor = "simple";        // "simple" in lines written before it was recorded
+  bool smooth = false;                    // the full executor followed smoothed trajectories
   // The generated scenes' physics options (scene.friction_cone, scene.robot_friction; the defaults
   // where absent): physicsSuffix(physics) is part of the label.
   GeneratorOptions physics;
   int reflex_stops = 0;
-  // Per executed rearranging segment: the model gap (closed_loop.h ModelGap); empty before #13.
+  // Per executed rearranging segment: the model gap (closed_loop.h ModelGap); empty in lines written before the field.
   std::vector<double> gap_object_mm, gap_yaw_rad, gap_tool_mm;
   double max_transit_displacement_m = 0;  // NaN in lines written before it was recorded
   // Transits: how many moved an object past the executor's tolerance, their executed time, and the
@@ -89,7 +90,7 @@ struct TrialRecord {
   std::string label() const {
     const std::string& base = variant.empty() ? planner : variant;
     return base + physicsSuffix(physics) + (executor == "full" ? "@full" : "") +
-           (perception ? "@" + perception_mode : "");
+           (perception ? "@" + perception_mode : "") + (smooth ? "@smooth" : "");
   }
 };
 

@@ -134,6 +134,8 @@ void runBench(const RunArgs& args) {
   const std::vector<Trial> todo = trialsToRun(mine, existing, args.output);
   const int wanted_jobs = args.jobs > 0 ? args.jobs : defaultJobs(args.threads);
   const int jobs = std::max(1, std::min<int>(wanted_jobs, std::max<int>(1, static_cast<int>(todo.size()))));
+  // In place before the line below: once it is printed, a signal stops the run and keeps its lines.
+  const StopSignals signals;
   fmt::print("suite {}: {} trials{}, {} already in {}, {} to run, {} at a time on {} thread{} each\n", suite.name,
              all.size(), shard.count > 1 ? fmt::format(" (shard {}/{}: {})", shard.index, shard.count, mine.size()) : "",
              mine.size() - todo.size(), args.output, todo.size(), jobs, args.threads, args.threads == 1 ? "" : "s");
@@ -172,7 +174,6 @@ void runBench(const RunArgs& args) {
     };
   }
 
-  const StopSignals signals;
   options.cancel = &signals.flag();
   const ParallelRunSummary summary = runTrialsInParallel(todo, *results, options);
   if (tty) std::fprintf(stderr, "\n");

@@ -56,6 +56,10 @@ void registerPlanCommand(CLI::App& app) {
     const Scene scene = loadPlanningScene(*scene_path);  // solves robot.initial_joints when absent
     const StopSignals signals;
     opts->cancel = &signals.flag();
+    // Printed once the handlers are in place: from here a signal stops the run and writes it.
+    fmt::print(stderr, "planning {} with {} (seed {}, budget {:g} s); Ctrl-C stops and writes the run\n", *scene_path,
+               opts->planner, opts->seed, opts->budget);
+    std::fflush(stderr);
     const RunResult result = runPlanner(scene, *opts, isatty(STDERR_FILENO) != 0);
     // A stopped run is still written, whole, with outcome "cancelled".
     writeFileAtomically(*output, toJson(result).dump(1) + "\n");

@@ -195,9 +195,16 @@ ExecutionReport FullExecutor::follow(const JointPath& path) {
   };
   if (smoother_) {
     // The smoothed trajectory (time_parametrization.h), from the path's start, sampled at each step.
+    // Its waypoints are kept kReferenceLimitMargin inside the joint limits first, where the raw
+    // reference would wait: the trajectory then slows to rest there instead of being stopped dead
+    // at speed, which the servo would overshoot into the limit.
+    JointPath inside = path;
+    for (panda::Joints& w : inside)
+      for (int j = 0; j < panda::kDof; ++j)
+        w[j] = std::clamp(w[j], panda::kJointLower[j] + kReferenceLimitMargin, panda::kJointUpper[j] - kReferenceLimitMargin);
     SmoothSegment smooth;
     try {
-      smooth = smoother_->transit(path);
+      smooth = smoother_->transit(inside);
     } catch (const TrajectoryError& e) {
       report.ok = false, report.reason = std::string("transit: ") + e.what();
       return report;

@@ -88,11 +88,16 @@ JointTrajectory integrate(const JointVector& start, const Cells& cells, const st
   return t;
 }
 
-double segmentDistance(const JointVector& p, const JointVector& a, const JointVector& b) {
-  const JointVector ab = b - a;
+// Where on the segment a-b (0 at a, 1 at b) the point nearest to p lies, in any dimension.
+template <class Vector>
+double nearestOnSegment(const Vector& p, const Vector& a, const Vector& b) {
+  const Vector ab = b - a;
   const double len2 = ab.squaredNorm();
-  const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (p - (a + s * ab)).norm();
+  return len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+}
+
+double segmentDistance(const JointVector& p, const JointVector& a, const JointVector& b) {
+  return (p - (a + nearestOnSegment(p, a, b) * (b - a))).norm();
 }
 
 double percentile99(std::vector<double> x) {
@@ -139,10 +144,9 @@ DeviationSamples toolDeviation(const ToolSamples& planned, const ToolSamples& sm
     for (int i = std::max(0, centre - window); i <= std::min(n - 1, centre + window); ++i) {
       const Eigen::Vector3d& a = planned.position[i];
       const Eigen::Vector3d b = i + 1 < n ? planned.position[i + 1] : a;
-      const Eigen::Vector3d ab = b - a, p = smooth.position[k];
-      const double len2 = ab.squaredNorm();
-      const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-      const double dist = (p - (a + s * ab)).norm();
+      const Eigen::Vector3d& p = smooth.position[k];
+      const double s = nearestOnSegment(p, a, b);
+      const double dist = (p - (a + s * (b - a))).norm();
       if (dist < best) best = dist, nearest = s > 0.5 && i + 1 < n ? i + 1 : i;
     }
     out.mm.push_back(1e3 * best);

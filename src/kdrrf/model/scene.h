@@ -70,7 +70,7 @@ struct TaskSpec {
 // The friction cone of the planner's model's contacts (robot-object, object-object,
 // object-obstacle): MuJoCo's pyramid of edges, or the elliptic cone (Coulomb's circle). Measured,
 // the elliptic one did not stop a slipping finger from dragging a box and made transit kicks more
-// frequent (docs/benchmark.md, "The cone and the finger's friction, measured"). The full-physics
+// frequent (docs/experiments/2026-12-18-friction-cone.md). The full-physics
 // executor uses elliptic cones whatever this says.
 enum class FrictionCone { Pyramidal, Elliptic };
 

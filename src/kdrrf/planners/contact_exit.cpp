@@ -168,7 +168,7 @@ std::optional<JointPath> ContactExit::separateThenBackOff(const panda::Joints& f
 // and a contact opened as fast as it slips lets go without dragging (test
 // Transition.ASlippingFingerDragsABoxUnderEitherConeUnlessItOpensAsFast; measured: the fingers'
 // first step at 0.3-0.6 m/s, slipping along a box's face, pushed it with 1.6-8 N and sent it off
-// at 0.1-0.28 m/s; docs/benchmark.md).
+// at 0.1-0.28 m/s; docs/experiments/2026-12-18-transit-separation.md).
 std::optional<JointPath> ContactExit::separate(const panda::Joints& from) {
   if (params_.transit_separation <= 0) return std::nullopt;
   // An object near under the palm counts as a contact on it: the executor's box may be that much
