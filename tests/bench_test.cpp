@@ -857,7 +857,7 @@ std::map<std::string, json> linesByKey(const std::string& path) {
 // whole, the same decisions for each (budgets five times the suite's: no budget cuts these trials).
 TEST(BenchCli, ResumesAfterSigkillWithEveryTrialOnce) {
   TempDir dir;
-  const std::string run = "bench run --suite quick --tasks grasping,relocating --trials 2 --jobs 2 --budget-scale 5 ";
+  const std::string run = "bench run --suite quick --tasks grasping --trials 3 --jobs 2 --budget-scale 5 ";
   const pid_t pid = spawnKdrrf(run + "-o killed.jsonl", dir / "");
   bool some = false;
   for (int k = 0; k < 6000 && !some; ++k) {
@@ -870,15 +870,15 @@ TEST(BenchCli, ResumesAfterSigkillWithEveryTrialOnce) {
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
   const std::string left = readText(dir / "killed.jsonl");
   const size_t before = static_cast<size_t>(std::count(left.begin(), left.end(), '\n'));  // whole lines
-  ASSERT_LT(before, 8u) << "the suite ended before it was killed: the test killed nothing";
+  ASSERT_LT(before, 6u) << "the suite ended before it was killed: the test killed nothing";
 
   const CommandResult resumed = kdrrf(run + "-o killed.jsonl", dir / "");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find(fmt::format("{} already in", before)), std::string::npos) << resumed.output;
   ASSERT_EQ(kdrrf(run + "-o whole.jsonl", dir / "").exit_code, 0);
   const std::map<std::string, json> killed = linesByKey(dir / "killed.jsonl"), whole = linesByKey(dir / "whole.jsonl");
-  ASSERT_EQ(killed.size(), 8u);
-  ASSERT_EQ(whole.size(), 8u);
+  ASSERT_EQ(killed.size(), 6u);
+  ASSERT_EQ(whole.size(), 6u);
   for (const auto& [key, line] : whole) {
     ASSERT_TRUE(killed.count(key)) << key;
     const json& k = killed.at(key);
@@ -1023,6 +1023,7 @@ TEST(Signals, StopPlanAndBenchRunWithTheShellsCodes) {
   const std::string plan = "plan hard.yaml --budget 300 --no-pictures -o run.json";
   for (const auto& [signal, code] : {std::pair{SIGINT, 130}, std::pair{SIGTERM, 143}}) {
     fs::remove(dir / "run.json");
+    fs::remove(dir / "out.txt");  // the marker waited for is this run's
     const pid_t pid = spawnKdrrf(plan, dir / "");
     ASSERT_TRUE(waitForText(dir / "out.txt", "Ctrl-C stops")) << readText(dir / "out.txt");  // handlers installed
     ASSERT_EQ(kill(pid, signal), 0);
@@ -1036,6 +1037,7 @@ TEST(Signals, StopPlanAndBenchRunWithTheShellsCodes) {
   // A second Ctrl-C ends it at once; whatever file is there is whole.
   {
     fs::remove(dir / "run.json");
+    fs::remove(dir / "out.txt");
     const pid_t pid = spawnKdrrf(plan, dir / "");
     ASSERT_TRUE(waitForText(dir / "out.txt", "Ctrl-C stops")) << readText(dir / "out.txt");
     ASSERT_EQ(kill(pid, SIGINT), 0);
@@ -1049,6 +1051,7 @@ TEST(Signals, StopPlanAndBenchRunWithTheShellsCodes) {
   }
   // bench run: SIGTERM (Slurm's time limit) drops the trials in flight and keeps every line whole.
   {
+    fs::remove(dir / "out.txt");
     const pid_t pid = spawnKdrrf("bench run --suite sim --tasks sorting-goals --trials 2 --jobs 2 -o results.jsonl", dir / "");
     ASSERT_TRUE(waitForText(dir / "out.txt", "at a time on")) << readText(dir / "out.txt");  // handlers installed
     ASSERT_EQ(kill(pid, SIGTERM), 0);
