@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -16,6 +17,7 @@
 #include "command_line.h"
 #include "kdrrf/model/scene_io.h"
 #include "kdrrf/planners/forest_planner.h"
+#include "kdrrf/planners/planner_parameters.h"
 
 namespace kdrrf {
 namespace {
@@ -131,6 +133,55 @@ TEST_F(Cli, PlanGivesTheSameRunForEveryThreadCount) {
       else EXPECT_EQ(text, first) << threads << " threads";
     }
   }
+}
+
+// Every `kdrrf` command line the README and the reference docs show (docs/experiments/ is history):
+// its subcommand exists, every --flag it passes is one that subcommand's --help lists, and every
+// `--param name=value` names a planner parameter.
+TEST_F(Cli, TheDocsCommandsUseOnlyFlagsTheToolHas) {
+  std::vector<fs::path> pages = {fs::path(KDRRF_SOURCE_DIR) / "README.md"};
+  for (const auto& e : fs::directory_iterator(fs::path(KDRRF_SOURCE_DIR) / "docs"))
+    if (e.path().extension() == ".md") pages.push_back(e.path());
+  const std::map<std::string, std::set<std::string>> subcommands = {
+      {"demo", {}}, {"params", {}}, {"plan", {}}, {"render", {}}, {"view", {}}, {"trajectory", {}},
+      {"scene", {"check", "export", "generate", "solve-start"}},
+      {"bench", {"run", "merge", "report", "compare", "export-ompl"}}};
+  std::map<std::string, std::string> helps;
+  const auto helpOf = [&](const std::string& command) -> const std::string& {
+    if (!helps.count(command)) helps[command] = kdrrf(command + " --help", dir_).output;
+    return helps[command];
+  };
+  const ParamSet params = forestPlannerParams();
+  const std::regex call("\\bkdrrf ([a-z][a-z-]*)( [a-z][a-z-]*)?([^`#\\n]*)");
+  const std::regex flag("(^|[\\s\\[(])(--[a-z][a-z0-9-]*)");
+  const std::regex assignment("--param ([a-z_]+)=");
+  int commands = 0, flags = 0;
+  for (const fs::path& page : pages) {
+    const std::string text = readText(page.string());
+    for (std::sregex_iterator it(text.begin(), text.end(), call), end; it != end; ++it) {
+      const std::string sub = (*it)[1], second = std::string((*it)[2]).empty() ? "" : std::string((*it)[2]).substr(1);
+      if (!subcommands.count(sub)) continue;  // prose ("kdrrf is", "kdrrf plans"), not a command
+      std::string command = sub;
+      if (!subcommands.at(sub).empty()) {
+        if (!subcommands.at(sub).count(second)) continue;  // the family named in prose ("kdrrf bench runs")
+        command += " " + second;
+      }
+      const std::string& help = helpOf(command);
+      ASSERT_NE(help.find("Usage:"), std::string::npos) << command << ": " << help;
+      ++commands;
+      const std::string rest = (*it)[3];
+      for (std::sregex_iterator f(rest.begin(), rest.end(), flag); f != end; ++f) {
+        const std::string name = (*f)[2];
+        const std::regex listed("(^|[\\s,])" + name + "([\\s=,]|$)");
+        EXPECT_TRUE(std::regex_search(help, listed)) << page << ": `kdrrf " << command << "` has no " << name;
+        ++flags;
+      }
+      for (std::sregex_iterator a(rest.begin(), rest.end(), assignment); a != end; ++a)
+        EXPECT_TRUE(params.has((*a)[1])) << page << ": no planner parameter " << (*a)[1];
+    }
+  }
+  EXPECT_GT(commands, 30);
+  EXPECT_GT(flags, 30);
 }
 
 // The README's main job: a generated relocating scene, planned and executed, with its pictures.

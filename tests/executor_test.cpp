@@ -243,7 +243,11 @@ TEST(SimulatedExecutor, TransitStopsWhenItMovesAnObject) {
   EXPECT_EQ(r.displaced_object, 0);
   EXPECT_NE(r.reason.find("object 0 'a'"), std::string::npos) << r.reason;
   EXPECT_GT(r.max_displacement_m, 0.002);
-  EXPECT_LT(r.max_displacement_m, 0.006);  // within one step of the tolerance (the arm at < 0.5 m/s)
+  // Stopped at the first step over the tolerance: over it by at most what that step moved the
+  // object (the faster of the tool and the object after it, over one 8 ms step).
+  ASSERT_FALSE(r.displacing_steps.empty());
+  const ExecutionReport::ContactStep& stop = r.displacing_steps.back();
+  EXPECT_LE(r.max_displacement_m, 0.002 + std::max(stop.tool_speed_mps, stop.object_speed_mps) * 0.008 + 1e-4);
   const State truth = exec.trueState();
   EXPECT_EQ(sweep.world.validity(truth, sweep.d.get()), Validity::Valid);
   EXPECT_NEAR(std::hypot(truth.object(0).x - 0.5, truth.object(0).y - 0.44), r.max_displacement_m, 1e-9);
@@ -406,18 +410,25 @@ TEST(ClosedLoop, ReachesTheGoalAgainstAPerturbedExecutor) {
     options.budget_s = 120;
     options.clock = pollClock(0.01);  // a budget in polls: the same outcome on a busy machine
     const RunResult r = runClosedLoop(planner, *task, executor, options);
-    ASSERT_TRUE(r.success_true.has_value());
+    // The budget counts polls, so each seed's run is the same on any machine: every one reaches the
+    // goal as observed, and the true final state meets it by the task's definition (the target's
+    // centre within goal_radius of the goal point), checked here from the scene alone.
+    ASSERT_EQ(r.outcome, RunOutcome::Goal) << "seed " << seed << ": " << r.message;
+    EXPECT_TRUE(r.success);
     const State truth = executor.trueState();
-    EXPECT_EQ(*r.success_true, r.outcome == RunOutcome::Goal && task->goal(truth, planner.toolPose(truth)))
-        << "seed " << seed;
-    // The loop stopped on its observation: success means the observed final state meets the goal.
-    EXPECT_EQ(r.success, r.outcome == RunOutcome::Goal);
-    if (r.success) {
-      EXPECT_TRUE(task->goal(r.final_state, planner.toolPose(r.final_state)));
-    }
+    const auto inGoal = [&](const State& q) {
+      return std::hypot(q.object(0).x - scene.task.params.at("goal_x"), q.object(0).y - scene.task.params.at("goal_y")) <=
+             scene.task.params.at("goal_radius");
+    };
+    ASSERT_TRUE(scene.objects[0].target);
+    EXPECT_TRUE(inGoal(r.final_state)) << "seed " << seed;  // the loop stopped on what it observed
+    ASSERT_TRUE(r.success_true.has_value());
+    EXPECT_EQ(*r.success_true, inGoal(truth)) << "seed " << seed;
     reached += *r.success_true;
   }
-  EXPECT_GE(reached, 2);
+  // Observation noise (3 mm) can leave the true target just outside the goal while the observed
+  // one is inside; on these seeds it does not.
+  EXPECT_EQ(reached, 3);
 }
 
 // kdRRT executes its one plan open loop; when what it then observes misses the goal, the run ends
@@ -747,12 +758,24 @@ TEST(ClosedLoop, DenseSceneRunFileIsTruthful) {
   EXPECT_GT(r.cycles.size(), 1u);
   EXPECT_GT(r.num_transit_motions, 0);
   expectTruthful(r, world, *task, planner);
-  // Every transit that went over the tolerance was stopped there, within a step of it.
-  for (const CycleRecord& c : r.cycles)
-    if (c.transit && c.transit_report.displaced_object >= 0) {
-      EXPECT_LT(c.transit_report.max_displacement_m, 0.006) << "cycle " << c.cycle;
-      EXPECT_EQ(c.executed_controls, 0);
+  // Every transit stays within the tolerance, or is stopped at the first step over it (over by at
+  // most what that step moved the object) and its controls are dropped.
+  int stopped = 0;
+  for (const CycleRecord& c : r.cycles) {
+    if (!c.transit) continue;
+    const ExecutionReport& t = c.transit_report;
+    if (t.displaced_object < 0) {
+      EXPECT_LE(t.max_displacement_m, 0.002) << "cycle " << c.cycle;
+      continue;
     }
+    ++stopped;
+    ASSERT_FALSE(t.displacing_steps.empty()) << "cycle " << c.cycle;
+    const ExecutionReport::ContactStep& stop = t.displacing_steps.back();
+    EXPECT_LE(t.max_displacement_m, 0.002 + std::max(stop.tool_speed_mps, stop.object_speed_mps) * 0.008 + 1e-4)
+        << "cycle " << c.cycle;
+    EXPECT_EQ(c.executed_controls, 0);
+  }
+  RecordProperty("transits_stopped", stopped);
 }
 
 }  // namespace
