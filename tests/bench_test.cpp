@@ -1049,18 +1049,28 @@ TEST(Signals, StopPlanAndBenchRunWithTheShellsCodes) {
       EXPECT_NO_THROW(json::parse(readText(dir / "run.json")));
     }
   }
-  // bench run: SIGTERM (Slurm's time limit) drops the trials in flight and keeps every line whole.
+  // bench run: SIGTERM (Slurm's time limit) once a trial has finished drops the trials in flight
+  // and keeps the finished ones' lines, whole.
   {
     fs::remove(dir / "out.txt");
-    const pid_t pid = spawnKdrrf("bench run --suite sim --tasks sorting-goals --trials 2 --jobs 2 -o results.jsonl", dir / "");
-    ASSERT_TRUE(waitForText(dir / "out.txt", "at a time on")) << readText(dir / "out.txt");  // handlers installed
+    const pid_t pid =
+        spawnKdrrf("bench run --suite quick --tasks grasping --trials 3 --jobs 2 --budget-scale 5 -o results.jsonl", dir / "");
+    bool finished_one = false;
+    for (int k = 0; k < 6000 && !finished_one; ++k) {
+      const std::string text = readText(dir / "results.jsonl");
+      finished_one = text.find('\n') != std::string::npos;
+      if (!finished_one) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_TRUE(finished_one) << readText(dir / "out.txt");
     ASSERT_EQ(kill(pid, SIGTERM), 0);
     const int status = waitFor(pid, 60);
     ASSERT_NE(status, -1) << "bench run did not stop";
     ASSERT_TRUE(WIFEXITED(status)) << readText(dir / "out.txt");
     EXPECT_EQ(WEXITSTATUS(status), 143) << readText(dir / "out.txt");
     EXPECT_NE(readText(dir / "out.txt").find("interrupted after"), std::string::npos);
-    if (fs::exists(dir / "results.jsonl")) linesByKey(dir / "results.jsonl");  // every line parses
+    const std::map<std::string, json> lines = linesByKey(dir / "results.jsonl");  // every line parses, once
+    EXPECT_GE(lines.size(), 1u);
+    EXPECT_LT(lines.size(), 6u) << "the suite finished before the signal: nothing was interrupted";
   }
 }
 
