@@ -8,9 +8,11 @@ set(KDRRF_PUBLIC_HEADERS
   kdrrf/execution/closed_loop.h
   kdrrf/execution/executor.h
   kdrrf/execution/full_executor.h
+  kdrrf/execution/joint_trajectory.h
   kdrrf/execution/run_json.h
   kdrrf/execution/simulated_executor.h
   kdrrf/execution/simulated_run.h
+  kdrrf/execution/time_parametrization.h
   kdrrf/model/camera_spec.h
   kdrrf/model/geometry.h
   kdrrf/model/mujoco_support.h
