@@ -4,16 +4,19 @@
 // within TrajectoryLimits.
 //
 // How: the motion is first written as joint velocities held for one sample each (a transit's
-// lines at the fastest speed the velocity bounds allow; the pushes' twists projected through J^+
-// at every sample, as the executors do), then passed through three moving averages. A moving
-// average of n samples bounds the next derivative by the largest change of the signal over n
-// samples, divided by n; its length is the shortest that keeps that within the bound (the first
-// for acceleration, the second for jerk, the third as long as the second, so that the jerk is
-// continuous too). The averages keep the sum of the velocities, so the trajectory ends exactly
-// where the motion does. A transit stops at rest at each corner of its path (where its direction
-// turns by more than kStrokeTurn) for as long as the averages reach, so that it moves along the
-// checked lines; it passes the small turns of a Cartesian line at speed, within
-// `transit_tolerance` of the path, and stops at such a turn too where it would not be.
+// lines; the pushes' twists projected through J^+ at every sample, as the executors do), then
+// passed through three moving averages. A moving average of n samples bounds the next derivative
+// by the largest change of the signal over n samples, divided by n; each length is the shortest
+// that keeps that within the bound (the first for acceleration, the second for jerk, the third as
+// long as the second, so that the jerk is continuous too), lengthened where the tool's limits ask.
+// The averages keep the sum of the velocities, so the trajectory ends exactly where the motion
+// does. A transit stops at rest at each corner of its path (where its direction turns by more than
+// kStrokeTurn), so that it moves along the checked lines, and passes the small turns of a
+// Cartesian line at speed within `transit_tolerance` of them (it stops at such a turn too where
+// it would not be); each stroke from rest to rest has its own averages and the speed that makes it
+// shortest. Pushes keep their planned speed (slower only where a limit asks) and pass from one
+// control to the next at speed where the tool stays within `push_tolerance_*` of the planned
+// path, stopping between the two where it would not.
 #pragma once
 
 #include <stdexcept>
