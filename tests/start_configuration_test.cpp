@@ -159,7 +159,17 @@ TEST_F(StartCommands, SolveStartRoundTrip) {
   const Scene after = loadScene(path("out.yaml"));
   ASSERT_FALSE(before.robot.initial_joints);
   ASSERT_TRUE(after.robot.initial_joints);
-  EXPECT_EQ(*after.robot.initial_joints, solveStartJoints(before));
+  // The written joints put the tool centre point where start_tool asks, pointing down, by the
+  // Panda's published DH kinematics (not the library's solver): in the base's frame, at the
+  // pushing height above the table.
+  const panda::Joints q = *after.robot.initial_joints;
+  EXPECT_TRUE(panda::withinLimits(q));
+  const Eigen::Isometry3d flange = panda::dhFlangePose(q);
+  const Eigen::Vector3d tcp = flange * Eigen::Vector3d(0, 0, panda::kFlangeToTcp);
+  EXPECT_NEAR(tcp.x(), 0.32, 1e-3);
+  EXPECT_NEAR(tcp.y(), -0.04, 1e-3);
+  EXPECT_NEAR(tcp.z(), before.robot.push_height, 1e-3);
+  EXPECT_LT((flange.linear() * Eigen::Vector3d::UnitZ() - Eigen::Vector3d(0, 0, -1)).norm(), 1e-2);
   Scene expected = before;
   expected.robot.initial_joints = after.robot.initial_joints;
   EXPECT_EQ(after, expected);
