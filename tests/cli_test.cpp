@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,10 +12,12 @@
 #include <set>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "command_line.h"
+#include "kdrrf/model/atomic_file.h"
 #include "kdrrf/model/scene_io.h"
 #include "kdrrf/planners/forest_planner.h"
 #include "kdrrf/planners/planner_parameters.h"
@@ -91,10 +94,12 @@ TEST_F(Cli, PlanWritesTheDocumentedRunFile) {
   EXPECT_EQ(parseScene(run["scene_yaml"].get<std::string>(), "scene_yaml").objects.size(), 4u);
 }
 
-// The run file without what wall time decides: planning times, phase timers, the camera's render
-// and detect times.
+// The run file without what wall time decides: planning times, the longest stretch between budget
+// polls, the executor's wall time, phase timers, the camera's render and detect times.
 json withoutWallTime(json j) {
   j.erase("planning_time_s");
+  j.erase("longest_poll_gap_s");
+  j.erase("executor_wall_s");
   j.erase("phases_s");
   for (json& c : j["cycles"]) {
     c.erase("planning_time_s");
@@ -132,6 +137,44 @@ TEST_F(Cli, PlanGivesTheSameRunForEveryThreadCount) {
       if (first.empty()) first = text;
       else EXPECT_EQ(text, first) << threads << " threads";
     }
+  }
+}
+
+// A wall-clock budget through the tool, at scale: 36 boxes with a goal out of reach, and the camera.
+// Planning stops within the longest stretch between two polls of the budget, that stretch is an
+// expansion's length (under a second even at N = 36), and the process takes no more than its
+// planning, its executor and a second of set-up and writing.
+TEST_F(Cli, PlanKeepsItsBudgetAtScaleAndWithTheCamera) {
+  struct Case {
+    std::string name, generate, extra;
+    double budget;
+  };
+  const Case cases[] = {
+      {"36 boxes", "scene generate --task relocating --seed 1 --objects 36 -o scene.yaml", "--planner kdrrf-guided", 12},
+      {"camera", "scene generate --task relocating --seed 2 --objects 9 -o scene.yaml", "--perception camera", 8}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    ASSERT_EQ(kdrrf(c.generate, dir_).exit_code, 0);
+    // A goal of 1 mm radius: the budget, not the goal, ends the run.
+    Scene scene = loadScene((dir_ / "scene.yaml").string());
+    scene.task.params["goal_radius"] = 0.001;
+    writeFileAtomically((dir_ / "scene.yaml").string(), sceneToYaml(scene));
+    const auto start = std::chrono::steady_clock::now();
+    const CommandResult r = kdrrf(fmt::format("plan scene.yaml --seed 1 --budget {} --no-pictures -o run.json {}", c.budget, c.extra), dir_);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const json run = json::parse(readText((dir_ / "run.json").string()));
+    ASSERT_EQ(run["outcome"], "budget");
+    const double planning = run["planning_time_s"], gap = run["longest_poll_gap_s"], executor = run["executor_wall_s"];
+    EXPECT_GE(planning, c.budget);
+    EXPECT_LE(planning, c.budget + gap + 1e-9);
+    EXPECT_GT(gap, 0.0);
+    EXPECT_LT(gap, 1.0) << "the budget went unread for " << gap << " s of planning";
+    EXPECT_GE(run["num_cycles"].get<int>(), 2);
+    EXPECT_GE(run["num_transit_motions"].get<int>(), 1);
+    EXPECT_LE(wall, planning + executor + 1.0) << "planning " << planning << " s, executor " << executor << " s";
+    RecordProperty(c.name + " set-up_s", std::to_string(wall - planning - executor));
+    RecordProperty(c.name + " overrun_s", std::to_string(planning - c.budget));
   }
 }
 

@@ -297,26 +297,35 @@ TEST_F(Files, FullDiskWhileWritingRunFilesAndPicturesKeepsTheOldOnes) {
 // ---------------------------------------------------------------------------------------------
 // kill -9 during plan
 
-// Killed at any moment, `plan` leaves the old run file or a whole new one, never a torn one.
+// Killed at any moment, `plan` leaves the old run file or a whole new one, never a torn one. The
+// old file carries a marker, so that a new one (the same run, written again) is told from it; the
+// first kill comes before the run can have written anything and the last run is left to finish, so
+// both outcomes are seen.
 TEST_F(Files, KillNineDuringPlanLeavesTheOldOrTheNewRunFile) {
   ASSERT_EQ(inDir("scene generate --task grasping --objects 4 --obstacles 0 -o scene.yaml").exit_code, 0);
   const std::string plan = "plan scene.yaml --budget 30 --no-pictures -o run.json";
   const auto start = std::chrono::steady_clock::now();
   ASSERT_EQ(inDir(plan).exit_code, 0);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const std::string old_run = readText(path("run.json"));
-  ASSERT_NO_THROW(json::parse(old_run));
+  json marked = json::parse(readText(path("run.json")));
+  marked["old_file"] = true;
+  const std::string old_run = marked.dump();
 
   int old_kept = 0, new_written = 0;
   constexpr int kKills = 12;
-  for (int k = 0; k < kKills; ++k) {
+  for (int k = 0; k <= kKills; ++k) {
     writeFileAtomically(path("run.json"), old_run);
     const pid_t pid = testing::spawnKdrrf(plan, dir_.string());
-    // Spread over the whole run, the last ones past its end (the write itself).
-    std::this_thread::sleep_for(std::chrono::duration<double>(seconds * 1.3 * k / kKills));
-    kill(pid, SIGKILL);
     int status = 0;
-    waitpid(pid, &status, 0);
+    if (k < kKills) {
+      // Spread over the whole run, the last ones past its end (the write itself).
+      std::this_thread::sleep_for(std::chrono::duration<double>(seconds * 1.3 * k / kKills));
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+    } else {
+      waitpid(pid, &status, 0);
+      ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "the run left to finish failed";
+    }
     const std::string now = readText(path("run.json"));
     if (now == old_run) {
       ++old_kept;
@@ -325,9 +334,11 @@ TEST_F(Files, KillNineDuringPlanLeavesTheOldOrTheNewRunFile) {
     json run;
     ASSERT_NO_THROW(run = json::parse(now)) << "kill after " << seconds * 1.3 * k / kKills << " s left a torn file";
     EXPECT_EQ(run.at("format"), "kdrrf-run/1");
+    EXPECT_FALSE(run.contains("old_file")) << "a file that is neither the old one nor the run's";
     ++new_written;
   }
-  EXPECT_GT(old_kept, 0);
+  EXPECT_GT(old_kept, 0) << "no kill came before the write";
+  EXPECT_GT(new_written, 0) << "no run wrote its file";
   RecordProperty("old_kept", old_kept);
   RecordProperty("new_written", new_written);
 }

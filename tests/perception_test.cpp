@@ -233,16 +233,26 @@ TEST(Perception, CameraOptionsRunInTheLoop) {
   size_t listed = 0;
   for (const auto& o : j["perception"]["observations"]) listed += o["predicted"].size();
   EXPECT_EQ(listed, static_cast<size_t>(predicted));
-  if (r.outcome == RunOutcome::Goal) {
-    const PerceptionFrame& last = r.perception->frames.back();
-    const bool missed = std::any_of(last.objects.begin(), last.objects.end(), [](const ObjectSighting& o) { return o.stale; });
-    // Either the arm was back at its start already, or the loop took it there to look again.
-    const World world(s);
-    const bool at_start = r.final_state.robot() == world.initialState().robot();
-    if (missed) {
-      EXPECT_TRUE(at_start || (!r.cycles.empty() && r.cycles.back().reason == "look-again"));
-    }
+  // The run reaches its goal through a look-again: a goal was seen with a tag missed, the arm went
+  // back to the start to look, and each look followed an observation that had missed a tag.
+  ASSERT_EQ(r.outcome, RunOutcome::Goal) << r.message;
+  const auto missedOne = [](const PerceptionFrame& f) {
+    return std::any_of(f.objects.begin(), f.objects.end(), [](const ObjectSighting& o) { return o.stale; });
+  };
+  int looks = 0;
+  for (size_t k = 1; k < r.perception->frames.size(); ++k) {
+    const int cycle = r.perception->frames[k].cycle;
+    const auto rec = std::find_if(r.cycles.begin(), r.cycles.end(), [&](const CycleRecord& c) { return c.cycle == cycle; });
+    ASSERT_NE(rec, r.cycles.end()) << "an observation after cycle " << cycle << ", which is not recorded";
+    if (rec->reason != "look-again") continue;
+    ++looks;
+    EXPECT_TRUE(missedOne(r.perception->frames[k - 1])) << "a look-again after cycle " << cycle << " that saw every tag";
   }
+  EXPECT_GT(looks, 0) << "no goal was seen with a tag missed: the scene no longer tests the look";
+  // The run ends on a look that saw every tag, or on one from the start configuration.
+  const World world(s);
+  const bool at_start = r.final_state.robot() == world.initialState().robot();
+  EXPECT_TRUE(!missedOne(r.perception->frames.back()) || at_start);
 }
 
 // A look-again (or return, or leave-contact) that found no path leaves the arm where it is; the

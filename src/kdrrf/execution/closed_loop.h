@@ -86,6 +86,10 @@ struct RunResult {
   std::string message;
   double budget_s = 0;
   double planning_time_s = 0;
+  // The longest planning time between two reads of the budget, or after the last one: planning
+  // time ends within this of the budget. On the wall clock, as planning_time_s.
+  double longest_poll_gap_s = 0;
+  double executor_wall_s = 0;          // wall time spent in the executor (moving, settling, observing)
   double execution_time_s = 0;         // simulated seconds of executed motion
   int num_actions = 0;                 // executed controls
   int num_refused_controls = 0;        // controls the executor refused (they would leave Q_valid)

@@ -43,7 +43,13 @@ ClosedLoopRun::ClosedLoopRun(ForestPlanner& planner, const Task& task, Executor&
       executor_(executor),
       options_(options),
       clock_(options.clock),
-      ptc_(planningBudget(clock_, options.budget_s, options.cancel)),
+      // The budget read once a poll, as planningBudget does, noting the longest stretch between reads.
+      ptc_([this] {
+        const double now = clock_.elapsed();
+        result_.longest_poll_gap_s = std::max(result_.longest_poll_gap_s, now - last_poll_s_);
+        last_poll_s_ = now;
+        return now >= options_.budget_s || cancelled();
+      }),
       scratch_(planner.world().makeData()) {
   const World& world = planner.world();
   result_.params = planner.params().toJson();
@@ -52,7 +58,7 @@ ClosedLoopRun::ClosedLoopRun(ForestPlanner& planner, const Task& task, Executor&
   result_.budget_s = options.budget_s;
   result_.transit_tolerance_m = executor.transitTolerance();
   result_.executor = executor.kind();
-  q_ = executor.observe();
+  q_ = timed([&] { return executor.observe(); });
   result_.heuristic_start = task.heuristic(q_, planner.toolPose(q_));
   result_.least_object_travel_m = task.leastObjectTravel(q_);
   first_ = q_;
@@ -85,10 +91,10 @@ void ClosedLoopRun::recordTransit(CycleRecord& rec, const ExecutionReport& repor
 }
 
 void ClosedLoopRun::settleAndObserve(ExecutionReport& report) {
-  executor_.settle();
+  timed([&] { executor_.settle(); });
   // An object that fell off the table or tipped over meanwhile ends the run, named.
   if (const std::string lost = executor_.lost(); !lost.empty() && report.ok) report.ok = false, report.reason = lost;
-  q_ = executor_.observe();
+  q_ = timed([&] { return executor_.observe(); });
 }
 
 std::optional<MotionSegment> ClosedLoopRun::plan(int cycle, CycleRecord& rec) {
@@ -122,16 +128,16 @@ std::optional<MotionSegment> ClosedLoopRun::plan(int cycle, CycleRecord& rec) {
 
 bool ClosedLoopRun::execute(const MotionSegment& segment, CycleRecord& rec) {
   executor_.setLabels(rec.cycle, result_.num_actions);
-  executor_.beginSegment(segment);
+  timed([&] { executor_.beginSegment(segment); });
   ExecutionReport report;
   if (rec.transit) {
-    report = executor_.follow(segment.transit);
+    report = timed([&] { return executor_.follow(segment.transit); });
     recordTransit(rec, report, segment.transit, segment.transit_lift_m);
   }
   // A transit stopped for moving an object (or by the reflex) leaves the segment's controls
   // without the state they were planned from: observe and replan.
   if (report.ok && report.displaced_object < 0 && !report.reflex) {
-    report = executor_.execute(segment.controls, segment.control_duration);
+    report = timed([&] { return executor_.execute(segment.controls, segment.control_duration); });
     rec.executed_controls = report.executed_controls;
     if (report.aborted) rec.aborted = report.reason, ++result_.num_refused_controls;
     if (report.reflex) rec.reflex = true, ++result_.reflex_stops;
@@ -165,7 +171,7 @@ ArmMove ClosedLoopRun::moveArm(int cycle, const char* reason, const ArmPath& pla
     move.transit_path = *path;
     move.transit_lift_m = lift;
     executor_.setLabels(cycle, result_.num_actions);
-    ExecutionReport report = executor_.follow(*path);
+    ExecutionReport report = timed([&] { return executor_.follow(*path); });
     recordTransit(move, report, *path, lift);
     settleAndObserve(report);
     outcome = ArmMove::Moved;
@@ -192,6 +198,7 @@ RunResult ClosedLoopRun::finish(bool goal) {
   r.success = r.outcome == RunOutcome::Goal;
   if (!r.success && r.message.empty()) r.message = planner_.world().describeOffTable(q_);
   r.planning_time_s = clock_.elapsed();
+  r.longest_poll_gap_s = std::max(r.longest_poll_gap_s, r.planning_time_s - last_poll_s_);
   r.final_state = q_;
   if (const std::optional<State> truth = executor_.groundTruth()) r.success_true = r.success && reached(*truth);
   r.heuristic_final = task_.heuristic(q_, planner_.toolPose(q_));

@@ -57,12 +57,24 @@ class ClosedLoopRun {
   void recordTransit(CycleRecord& record, const ExecutionReport& report, const JointPath& path, double lift_m);
   // The executor settles and is observed; an object lost meanwhile fails `report`.
   void settleAndObserve(ExecutionReport& report);
+  // Runs an executor call, its wall time added to executor_wall_s.
+  template <class Call>
+  auto timed(Call&& call) {
+    const double start = steadySeconds();
+    struct Add {
+      double& total;
+      double start;
+      ~Add() { total += steadySeconds() - start; }
+    } add{result_.executor_wall_s, start};
+    return call();
+  }
 
   ForestPlanner& planner_;
   const Task& task_;
   Executor& executor_;
   const RunOptions& options_;
   PlanningClock clock_;
+  double last_poll_s_ = 0;  // planning time at the budget's last read
   TerminationCondition ptc_;
   MjDataPtr scratch_;
   RunResult result_;

@@ -196,6 +196,8 @@ json toJson(const RunResult& r) {
           {"budget_s", r.budget_s},
           {"success_true", r.success_true ? json(*r.success_true) : json(nullptr)},
           {"planning_time_s", r.planning_time_s},
+          {"longest_poll_gap_s", r.longest_poll_gap_s},
+          {"executor_wall_s", r.executor_wall_s},
           {"execution_time_s", r.execution_time_s},
           {"num_actions", r.num_actions},
           {"num_transit_motions", r.num_transit_motions},

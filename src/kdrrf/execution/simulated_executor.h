@@ -64,6 +64,7 @@ class SimulatedExecutor : public Executor {
   State trueState() const;
   std::optional<State> groundTruth() const override { return trueState(); }
   const World& world() const { return *world_; }
+  const mjData* data() const { return data_.get(); }
   double time() const { return time_; }
 
  private:
