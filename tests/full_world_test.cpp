@@ -435,8 +435,9 @@ TEST(FullExecutor, SameSeedSameRunFile) {
     SimulatedRunSpec s = spec;
     s.run.clock = pollClock(2e-3);  // a budget in polls: the same cut on any machine
     nlohmann::json j = toJson(runSimulated(scene, plannerParams("kdrrf", "relocating"), s));
-    // Planning phases are wall time, measured only (no outcome depends on them).
+    // Planning phases and the executor's wall time are measured only (no outcome depends on them).
     j.erase("phases_s");
+    j.erase("executor_wall_s");
     for (nlohmann::json& c : j["cycles"]) c["forest"].erase("phases_s");
     return j;
   };

@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
+#include "scratch_dir.h"
 #include "kdrrf/execution/run_json.h"
 #include "kdrrf/execution/simulated_run.h"
+#include "kdrrf/model/atomic_file.h"
 #include "kdrrf/perception/camera_perception.h"
 #include "kdrrf/perception/tag_image.h"
 #include "kdrrf/planners/planner_registry.h"
@@ -315,6 +317,57 @@ TEST(Perception, ReplayPageCarriesTheCameraPictures) {
     EXPECT_NE(std::string(e.what()).find("noise-run.json"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("--perception camera"), std::string::npos) << e.what();
   }
+}
+
+// kdrrf render --camera-cycle: camera_<k>.png for each cycle asked for (-1: the first observation),
+// a PNG at the camera's resolution, re-rendered from the run file with the tags it saw; a cycle the
+// run has no observation after, and a run not perceived by camera, are refused with the file named.
+class RenderCamera : public testing::ScratchDirTest {};
+
+TEST_F(RenderCamera, WritesTheCameraPictureOfEachCycleAskedFor) {
+  const Scene s = testing::relocatingScene();
+  SimulatedRunSpec spec;
+  spec.perception = parsePerception("camera");
+  spec.run.budget_s = 3;
+  spec.run.clock = pollClock(1e-3);
+  const ParamSet params = plannerParams("kdrrf", s.task.type);
+  writeFileAtomically(path("run.json"), toJson(runSimulated(s, params, spec)).dump());
+  const viz::RunFile run = viz::readRunFile(path("run.json"));
+  ASSERT_TRUE(run.perception);
+  ASSERT_GE(run.perception->observations.size(), 2u);
+  const int cycle = run.perception->observations[1].cycle;
+  const Run r = kdrrf(fmt::format("render '{}' -o '{}' --camera-cycle -1 --camera-cycle {}", path("run.json"),
+                                  path("pictures"), cycle));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (size_t k : {size_t{0}, size_t{1}}) {
+    const viz::RunObservation& o = run.perception->observations[k];
+    const std::string png = path(fmt::format("pictures/camera_{}.png", o.cycle));
+    const std::string bytes = read(png);
+    ASSERT_GE(bytes.size(), 24u) << png;
+    EXPECT_EQ(bytes.substr(1, 3), "PNG") << png;
+    // IHDR: width and height, big-endian, at bytes 16 and 20.
+    const auto be32 = [&](size_t at) {
+      return (static_cast<unsigned char>(bytes[at]) << 24) | (static_cast<unsigned char>(bytes[at + 1]) << 16) |
+             (static_cast<unsigned char>(bytes[at + 2]) << 8) | static_cast<unsigned char>(bytes[at + 3]);
+    };
+    EXPECT_EQ(be32(16), static_cast<unsigned>(run.perception->camera.width));
+    EXPECT_EQ(be32(20), static_cast<unsigned>(run.perception->camera.height));
+    // The same detections as the run recorded: the same software rasterizer gives the same image.
+    const long detected = std::count(o.detected.begin(), o.detected.end(), true);
+    EXPECT_NE(r.out.find(fmt::format("camera_{}.png: {} tags detected\n", o.cycle, detected)), std::string::npos) << r.out;
+  }
+  const Run missing = kdrrf(fmt::format("render '{}' -o '{}' --camera-cycle 999", path("run.json"), path("more")));
+  EXPECT_NE(missing.exit_code, 0);
+  EXPECT_NE(missing.err.find("run.json: no camera observation after cycle 999"), std::string::npos) << missing.err;
+
+  SimulatedRunSpec gaussian;
+  gaussian.run.budget_s = 1;
+  gaussian.run.clock = pollClock(1e-3);
+  writeFileAtomically(path("noise.json"), toJson(runSimulated(s, params, gaussian)).dump());
+  const Run plain = kdrrf(fmt::format("render '{}' -o '{}' --camera-cycle 0", path("noise.json"), path("plain")));
+  EXPECT_NE(plain.exit_code, 0);
+  EXPECT_NE(plain.err.find("noise.json"), std::string::npos) << plain.err;
+  EXPECT_NE(plain.err.find("--perception camera"), std::string::npos) << plain.err;
 }
 
 }  // namespace

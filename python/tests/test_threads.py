@@ -27,9 +27,11 @@ def test_gil_is_released_while_planning():
     stop.set()
     t.join()
     during = [x for x in ticks if start < x < end]
-    # With the GIL held for the whole second, the other thread could not have ticked at all.
+    # With the GIL held for the whole second, the other thread could not have ticked at all (a C++
+    # call that holds it does not give it up at Python's switch interval). Released, it ticks
+    # about every millisecond, or every few on a loaded machine: ten ticks tell the two apart.
     assert r["planning_time_s"] >= 1.0
-    assert len(during) > 100, len(during)
+    assert len(during) > 10, len(during)
 
 
 def test_keyboard_interrupt_cancels_the_run():
