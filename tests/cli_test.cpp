@@ -143,7 +143,8 @@ TEST_F(Cli, PlanGivesTheSameRunForEveryThreadCount) {
 // A wall-clock budget through the tool, at scale: 36 boxes with a goal out of reach, and the camera.
 // Planning stops within the longest stretch between two polls of the budget, that stretch is an
 // expansion's length (under a second even at N = 36), and the process takes no more than its
-// planning, its executor and a second of set-up and writing.
+// planning, its executor, and what a run of 0.05 s takes besides (set-up and writing, measured
+// on the machine as it is) + 1 s.
 TEST_F(Cli, PlanKeepsItsBudgetAtScaleAndWithTheCamera) {
   struct Case {
     std::string name, generate, extra;
@@ -152,6 +153,18 @@ TEST_F(Cli, PlanKeepsItsBudgetAtScaleAndWithTheCamera) {
   const Case cases[] = {
       {"36 boxes", "scene generate --task relocating --seed 1 --objects 36 -o scene.yaml", "--planner kdrrf-guided", 12},
       {"camera", "scene generate --task relocating --seed 2 --objects 9 -o scene.yaml", "--perception camera", 8}};
+  struct Timed {
+    json run;
+    double wall, rest;  // s: the process's wall time, and what is neither planning nor the executor
+  };
+  const auto plan = [&](const Case& c, double budget) {
+    const auto start = std::chrono::steady_clock::now();
+    const CommandResult r = kdrrf(fmt::format("plan scene.yaml --seed 1 --budget {} --no-pictures -o run.json {}", budget, c.extra), dir_);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const json run = json::parse(readText((dir_ / "run.json").string()));
+    return Timed{run, wall, wall - run["planning_time_s"].get<double>() - run["executor_wall_s"].get<double>()};
+  };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     ASSERT_EQ(kdrrf(c.generate, dir_).exit_code, 0);
@@ -159,21 +172,21 @@ TEST_F(Cli, PlanKeepsItsBudgetAtScaleAndWithTheCamera) {
     Scene scene = loadScene((dir_ / "scene.yaml").string());
     scene.task.params["goal_radius"] = 0.001;
     writeFileAtomically((dir_ / "scene.yaml").string(), sceneToYaml(scene));
-    const auto start = std::chrono::steady_clock::now();
-    const CommandResult r = kdrrf(fmt::format("plan scene.yaml --seed 1 --budget {} --no-pictures -o run.json {}", c.budget, c.extra), dir_);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    const json run = json::parse(readText((dir_ / "run.json").string()));
+    const Timed brief = plan(c, 0.05);
+    const Timed t = plan(c, c.budget);
+    const json& run = t.run;
     ASSERT_EQ(run["outcome"], "budget");
-    const double planning = run["planning_time_s"], gap = run["longest_poll_gap_s"], executor = run["executor_wall_s"];
+    const double planning = run["planning_time_s"], gap = run["longest_poll_gap_s"];
     EXPECT_GE(planning, c.budget);
     EXPECT_LE(planning, c.budget + gap + 1e-9);
     EXPECT_GT(gap, 0.0);
     EXPECT_LT(gap, 1.0) << "the budget went unread for " << gap << " s of planning";
     EXPECT_GE(run["num_cycles"].get<int>(), 2);
     EXPECT_GE(run["num_transit_motions"].get<int>(), 1);
-    EXPECT_LE(wall, planning + executor + 1.0) << "planning " << planning << " s, executor " << executor << " s";
-    RecordProperty(c.name + " set-up_s", std::to_string(wall - planning - executor));
+    EXPECT_LE(t.rest, brief.rest + 1.0) << "wall " << t.wall << " s: planning " << planning << " s, executor "
+                                        << run["executor_wall_s"] << " s; the brief run's rest " << brief.rest << " s";
+    RecordProperty(c.name + " rest_s", std::to_string(t.rest));
+    RecordProperty(c.name + " brief_rest_s", std::to_string(brief.rest));
     RecordProperty(c.name + " overrun_s", std::to_string(planning - c.budget));
   }
 }

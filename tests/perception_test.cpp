@@ -275,16 +275,22 @@ TEST(Perception, AnArmMoveWithoutAPathSaysWhyInTheRunFile) {
   EXPECT_TRUE(toJson(moved).contains("transit_motion"));
 }
 
+// The run file of kdrrf on the relocating test scene perceived as `perception` says, on a budget of
+// `polls_k` thousand polls.
+nlohmann::json relocatingRunJson(const char* perception, double polls_k) {
+  const Scene s = testing::relocatingScene();
+  SimulatedRunSpec spec;
+  spec.perception = parsePerception(perception);
+  spec.run.budget_s = polls_k;
+  spec.run.clock = pollClock(1e-3);
+  return toJson(runSimulated(s, plannerParams("kdrrf", s.task.type), spec));
+}
+
 // kdrrf view --camera: one picture per observation, scaled to the width asked for, as PNG in
 // base64; a run perceived with Gaussian noise has no pictures to give, and says why.
 TEST(Perception, ReplayPageCarriesTheCameraPictures) {
   const Scene s = testing::relocatingScene();
-  SimulatedRunSpec spec;
-  spec.perception = parsePerception("camera");
-  spec.run.budget_s = 3;
-  spec.run.clock = pollClock(1e-3);
-  const ParamSet params = plannerParams("kdrrf", s.task.type);
-  const viz::RunFile run = viz::parseRunFile(toJson(runSimulated(s, params, spec)).dump(), "camera-run.json");
+  const viz::RunFile run = viz::parseRunFile(relocatingRunJson("camera", 3).dump(), "camera-run.json");
   ASSERT_TRUE(run.perception);
   const nlohmann::json plain = viz::viewerData(run);
   EXPECT_TRUE(plain["camera"].is_null());
@@ -306,10 +312,7 @@ TEST(Perception, ReplayPageCarriesTheCameraPictures) {
   }
   EXPECT_EQ(camera["views"][0]["cycle"], -1);
 
-  SimulatedRunSpec gaussian;
-  gaussian.run.budget_s = 1;
-  gaussian.run.clock = pollClock(1e-3);
-  const viz::RunFile plain_run = viz::parseRunFile(toJson(runSimulated(s, params, gaussian)).dump(), "noise-run.json");
+  const viz::RunFile plain_run = viz::parseRunFile(relocatingRunJson("gaussian", 1).dump(), "noise-run.json");
   try {
     viz::viewerData(plain_run, {.camera = true});
     ADD_FAILURE() << "no error for --camera on a run without camera";
@@ -325,13 +328,7 @@ TEST(Perception, ReplayPageCarriesTheCameraPictures) {
 class RenderCamera : public testing::ScratchDirTest {};
 
 TEST_F(RenderCamera, WritesTheCameraPictureOfEachCycleAskedFor) {
-  const Scene s = testing::relocatingScene();
-  SimulatedRunSpec spec;
-  spec.perception = parsePerception("camera");
-  spec.run.budget_s = 3;
-  spec.run.clock = pollClock(1e-3);
-  const ParamSet params = plannerParams("kdrrf", s.task.type);
-  writeFileAtomically(path("run.json"), toJson(runSimulated(s, params, spec)).dump());
+  writeFileAtomically(path("run.json"), relocatingRunJson("camera", 3).dump());
   const viz::RunFile run = viz::readRunFile(path("run.json"));
   ASSERT_TRUE(run.perception);
   ASSERT_GE(run.perception->observations.size(), 2u);
@@ -360,10 +357,7 @@ TEST_F(RenderCamera, WritesTheCameraPictureOfEachCycleAskedFor) {
   EXPECT_NE(missing.exit_code, 0);
   EXPECT_NE(missing.err.find("run.json: no camera observation after cycle 999"), std::string::npos) << missing.err;
 
-  SimulatedRunSpec gaussian;
-  gaussian.run.budget_s = 1;
-  gaussian.run.clock = pollClock(1e-3);
-  writeFileAtomically(path("noise.json"), toJson(runSimulated(s, params, gaussian)).dump());
+  writeFileAtomically(path("noise.json"), relocatingRunJson("gaussian", 1).dump());
   const Run plain = kdrrf(fmt::format("render '{}' -o '{}' --camera-cycle 0", path("noise.json"), path("plain")));
   EXPECT_NE(plain.exit_code, 0);
   EXPECT_NE(plain.err.find("noise.json"), std::string::npos) << plain.err;
