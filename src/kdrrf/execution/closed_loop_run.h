@@ -60,12 +60,7 @@ class ClosedLoopRun {
   // Runs an executor call, its wall time added to executor_wall_s.
   template <class Call>
   auto timed(Call&& call) {
-    const double start = steadySeconds();
-    struct Add {
-      double& total;
-      double start;
-      ~Add() { total += steadySeconds() - start; }
-    } add{result_.executor_wall_s, start};
+    const PhaseTimer timer(result_.executor_wall_s);
     return call();
   }
 

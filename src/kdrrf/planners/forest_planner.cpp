@@ -21,23 +21,6 @@ const char* toString(SegmentReason r) {
   return "unknown";
 }
 
-namespace {
-
-// Adds the wall time of its scope to a phase's total.
-class PhaseTimer {
- public:
-  explicit PhaseTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
-  ~PhaseTimer() { total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
-  PhaseTimer(const PhaseTimer&) = delete;
-  PhaseTimer& operator=(const PhaseTimer&) = delete;
-
- private:
-  double& total_;
-  std::chrono::steady_clock::time_point start_;
-};
-
-}  // namespace
-
 TransitionParams transitionParams(const ParamSet& p) { return ForestSettings::from(p).gamma; }
 
 ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet params, std::uint64_t seed, int threads)

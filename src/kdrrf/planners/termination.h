@@ -27,6 +27,19 @@ inline TimeSource pollClock(double seconds_per_read) {
   return [now, seconds_per_read] { return *now += seconds_per_read; };
 }
 
+// Adds the wall time of its scope to a total (a planning phase's, the executor's).
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(double& total) : total_(total), start_(std::chrono::steady_clock::now()) {}
+  ~PhaseTimer() { total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+ private:
+  double& total_;
+  std::chrono::steady_clock::time_point start_;
+};
+
 // Accumulates the time spent planning across the cycles of a run (execution excluded).
 class PlanningClock {
  public:
