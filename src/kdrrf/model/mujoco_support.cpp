@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "kdrrf/model/box_contact_guard.h"
+#include "kdrrf/model/box_face_prefilter.h"
 
 namespace kdrrf {
 namespace {
@@ -76,6 +77,7 @@ MjModelPtr loadModelFromXml(const std::string& xml, const std::string& name,
                             const std::vector<std::pair<std::string, std::string>>& files) {
   installMujocoHandlers();
   installBoxContactGuard();
+  installBoxFacePrefilter();
   // mjVFS holds 2000 file names of 1000 bytes: far too big for the stack.
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());

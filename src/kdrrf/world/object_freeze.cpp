@@ -153,6 +153,9 @@ void ObjectFreeze::setFrozen(int object, bool frozen) {
   }
   const int dof = world_.objectDof(object);
   for (int k = 0; k < 3; ++k) model_->dof_frictionloss[dof + k] = frozen ? 0 : m->dof_frictionloss[dof + k];
+  // Out of the collision driver's body-pair loop too: every body is paired with the world's geoms.
+  const int body = world_.objectBody(object);
+  model_->body_geomnum[body] = frozen ? 0 : m->body_geomnum[body];
   frozen_count_ += frozen ? 1 : -1;
   frozen_[object] = frozen;
 }
