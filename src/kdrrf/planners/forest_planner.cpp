@@ -40,6 +40,14 @@ ForestPlanner::ForestPlanner(const World& world, const Task& task, ParamSet para
         std::make_unique<ObjectFreeze>(world, settings_.gamma.freeze_reach_margin, settings_.gamma.freeze_chain));
   }
   gamma_.stepsFor(controlDuration());  // throws if the duration is not a multiple of the timestep
+  now_ = std::make_unique<Expansion>();
+  ahead_ = std::make_unique<Expansion>();
+}
+
+ForestPlanner::~ForestPlanner() {
+  // Rollouts still queued or running refer to the expansions: they end first.
+  pool_.cancel(now_->rollouts);
+  pool_.cancel(ahead_->rollouts);
 }
 
 Pose2 ForestPlanner::toolPose(const State& q) {
@@ -96,6 +104,7 @@ std::optional<MotionSegment> ForestPlanner::growAndChoose(const State& current, 
   while (!segment && !ptc()) {
     if (expandForest()) segment = evaluateProgress(forest_.latest());
   }
+  dropExpansionAhead();
   // The forest as the cycle leaves it, whether a segment was chosen or the budget ran out.
   stats_.forest_size = forest_.size();
   stats_.forest_bytes = forest_.memoryBytes();
@@ -256,10 +265,10 @@ ForestPlanner::RootAttempt ForestPlanner::attemptRoot(const State& current, cons
 // The tool is sampled near that object with probability tool_near_object, otherwise anywhere over
 // the table. Sampling every object's pose would make q_rand meaningless in clutter; sampling only
 // the tool would rarely ask the trees to move an object.
-void ForestPlanner::sampleRandomState() {
+void ForestPlanner::sampleRandomState(State& rand_state, Pose2& rand_tcp) {
   const TableSpec& t = world_.scene().table;
-  for (int i = 0; i < current_.numObjects(); ++i) rand_state_.setObject(i, current_.object(i));
-  rand_tcp_ = {uniform(rng_, t.center_x - t.size_x / 2, t.center_x + t.size_x / 2),
+  for (int i = 0; i < current_.numObjects(); ++i) rand_state.setObject(i, current_.object(i));
+  rand_tcp = {uniform(rng_, t.center_x - t.size_x / 2, t.center_x + t.size_x / 2),
                uniform(rng_, t.center_y - t.size_y / 2, t.center_y + t.size_y / 2), uniform(rng_, -kPi, kPi)};
   if (current_.numObjects() == 0) return;
 
@@ -272,11 +281,11 @@ void ForestPlanner::sampleRandomState() {
     if (g.norm() > 1e-12 && uniform(rng_, 0, 1) < settings_.descent_bias) a = std::atan2(-g.y(), -g.x());
   }
   p.x += r * std::cos(a), p.y += r * std::sin(a);
-  rand_state_.setObject(i, p);
+  rand_state.setObject(i, p);
   if (uniform(rng_, 0, 1) < settings_.tool_near_object) {
     const double rt = settings_.object_sample_radius * std::sqrt(uniform(rng_, 0, 1));
     const double at = uniform(rng_, -kPi, kPi);
-    rand_tcp_.x = p.x + rt * std::cos(at), rand_tcp_.y = p.y + rt * std::sin(at);
+    rand_tcp.x = p.x + rt * std::cos(at), rand_tcp.y = p.y + rt * std::sin(at);
   }
 }
 
@@ -285,45 +294,55 @@ void ForestPlanner::sampleRandomState() {
 // checks the projection; checking first never keeps a control the paper would discard).
 bool ForestPlanner::expandForest() {
   ++stats_.expansions;
-  sampleRandomState();
-  int near = -1;
-  {
-    const PhaseTimer timer(stats_.phases.nearest_s);
-    near = forest_.nearest(rand_state_, rand_tcp_);
+  Expansion& e = *now_;
+  if (drawn_ahead_) {
+    // Drawn before the last node went in: the nearest node may be that one now.
+    drawn_ahead_ = false;
+    int near = -1;
+    {
+      const PhaseTimer timer(stats_.phases.nearest_s);
+      near = forest_.nearest(e.rand_state, e.rand_tcp);
+    }
+    if (near != e.near) {
+      pool_.cancel(e.rollouts);
+      e.rollouts.reset();
+      aimExpansion(e);
+    }
+  } else {
+    drawExpansion(e);
+    aimExpansion(e);
   }
-  const StateMetric& metric = forest_.metric();
-  const double vmax = settings_.gamma.max_linear_speed, wmax = settings_.gamma.max_angular_speed;
-
-  // The C twists first, on the one stream (steered ones draw for their spread too), then their
-  // rollouts, on as many threads as there are, then the choice in the order they were drawn.
-  const long controls = settings_.controls;
-  controls_.resize(controls);
-  outcomes_.resize(controls);
-  for (long c = 0; c < controls; ++c)
-    controls_[c] = c < settings_.steered_controls
-                       ? steerTowards(forest_.node(near).tcp, rand_tcp_, c > 0)
-                       : Twist2{uniform(rng_, -vmax, vmax), uniform(rng_, -vmax, vmax), uniform(rng_, -wmax, wmax)};
+  if (!e.rollouts) queueRollouts(e);
+  if (settings_.expand_ahead && pool_.threads() > 1) {
+    Expansion& next = *ahead_;
+    next.rng_before = rng_;
+    drawExpansion(next);
+    aimExpansion(next);
+    queueRollouts(next);
+    drawn_ahead_ = true;
+  }
   {
     const PhaseTimer timer(stats_.phases.rollout_s);
-    const State& from = forest_.node(near).state;
-    pool_.run(static_cast<int>(controls), [&](int c, int worker, mjData* d) {
-      outcomes_[c] = gamma_(d, *freezes_[worker], from, controls_[c], settings_.control_duration);
-    });
+    pool_.wait(e.rollouts);
+    e.rollouts.reset();
   }
+  if (drawn_ahead_) std::swap(now_, ahead_);  // e stays valid: the expansions do not move
+
+  const StateMetric& metric = forest_.metric();
   std::optional<TransitionResult> best;
   Twist2 best_control;
   double best_distance = std::numeric_limits<double>::infinity();
-  for (long c = 0; c < controls; ++c) {
-    TransitionResult& r = outcomes_[c];
+  for (size_t c = 0; c < e.controls.size(); ++c) {
+    TransitionResult& r = e.outcomes[c];
     ++stats_.rollouts;
     stats_.frozen_objects += r.frozen_objects;
     stats_.freeze_redos += r.freeze_redos;
     stats_.max_contacts = std::max(stats_.max_contacts, r.max_contacts);
     stats_.max_constraint_rows = std::max(stats_.max_constraint_rows, r.max_constraint_rows);
     if (!r.ok()) continue;
-    double dist = metric.distance(r.tcp, r.state, rand_tcp_, rand_state_);
+    double dist = metric.distance(r.tcp, r.state, e.rand_tcp, e.rand_state);
     if (settings_.contact_penalty > 0) dist += settings_.contact_penalty * r.max_object_contact_pairs;
-    if (dist < best_distance) best_distance = dist, best_control = controls_[c], best = std::move(r);
+    if (dist < best_distance) best_distance = dist, best_control = e.controls[c], best = std::move(r);
   }
   if (!best) {
     ++stats_.failed_expansions;
@@ -333,19 +352,74 @@ bool ForestPlanner::expandForest() {
   stats_.heuristic_best = std::min(stats_.heuristic_best, h);
   stats_.edge_contact_pairs += best->max_object_contact_pairs;
   const PhaseTimer timer(stats_.phases.nearest_s);  // the insertion into the index
-  forest_.addNode(near, std::move(best->state), best->tcp, best_control, h);
+  forest_.addNode(e.near, std::move(best->state), best->tcp, best_control, h);
   return true;
+}
+
+// q_rand, then the twists' random numbers: the steered twists after the first draw their spread,
+// the others their three components.
+void ForestPlanner::drawExpansion(Expansion& e) {
+  e.rand_state = rand_state_;
+  sampleRandomState(e.rand_state, e.rand_tcp);
+  const double vmax = settings_.gamma.max_linear_speed, wmax = settings_.gamma.max_angular_speed;
+  e.draws.clear();
+  for (long c = 0; c < settings_.controls; ++c) {
+    if (c < settings_.steered_controls) {
+      if (c == 0) continue;
+      e.draws.push_back(uniform(rng_, -vmax, vmax));
+      e.draws.push_back(uniform(rng_, -vmax, vmax));
+    } else {
+      e.draws.push_back(uniform(rng_, -vmax, vmax));
+      e.draws.push_back(uniform(rng_, -vmax, vmax));
+      e.draws.push_back(uniform(rng_, -wmax, wmax));
+    }
+  }
+}
+
+void ForestPlanner::aimExpansion(Expansion& e) {
+  {
+    const PhaseTimer timer(stats_.phases.nearest_s);
+    e.near = forest_.nearest(e.rand_state, e.rand_tcp);
+  }
+  const ForestNode& node = forest_.node(e.near);
+  e.from = node.state;
+  e.controls.resize(settings_.controls);
+  size_t k = 0;
+  for (long c = 0; c < settings_.controls; ++c) {
+    if (c < settings_.steered_controls) {
+      e.controls[c] = steerTowards(node.tcp, e.rand_tcp, c > 0 ? &e.draws[k] : nullptr);
+      if (c > 0) k += 2;
+    } else {
+      e.controls[c] = Twist2{e.draws[k], e.draws[k + 1], e.draws[k + 2]};
+      k += 3;
+    }
+  }
+}
+
+void ForestPlanner::queueRollouts(Expansion& e) {
+  e.outcomes.assign(e.controls.size(), TransitionResult{});
+  e.rollouts = pool_.post(static_cast<int>(e.controls.size()), [this, &e](int c, int worker, mjData* d) {
+    e.outcomes[c] = gamma_(d, *freezes_[worker], e.from, e.controls[c], settings_.control_duration);
+  });
+}
+
+void ForestPlanner::dropExpansionAhead() {
+  if (!drawn_ahead_) return;
+  pool_.cancel(now_->rollouts);
+  now_->rollouts.reset();
+  rng_ = now_->rng_before;
+  drawn_ahead_ = false;
 }
 
 // The twist that would carry the tool from `from` to `to` in one control, scaled down as a whole
 // into the speed bounds so that its direction is kept. Steered controls after the first add a
 // little random spread so that they are not all the same rollout.
-Twist2 ForestPlanner::steerTowards(const Pose2& from, const Pose2& to, bool spread) {
+Twist2 ForestPlanner::steerTowards(const Pose2& from, const Pose2& to, const double* spread) const {
   const double duration = settings_.control_duration;
   const double vmax = settings_.gamma.max_linear_speed, wmax = settings_.gamma.max_angular_speed;
   Twist2 v{(to.x - from.x) / duration, (to.y - from.y) / duration, wrapAngle(to.yaw - from.yaw) / duration};
   if (spread) {
-    v.vx += uniform(rng_, -vmax, vmax) * 0.3, v.vy += uniform(rng_, -vmax, vmax) * 0.3;
+    v.vx += spread[0] * 0.3, v.vy += spread[1] * 0.3;
   }
   const double scale = std::max({1.0, std::abs(v.vx) / vmax, std::abs(v.vy) / vmax});
   // Clamped after scaling too: the division can land one ulp past the bound.

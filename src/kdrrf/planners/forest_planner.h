@@ -89,6 +89,9 @@ class ForestPlanner {
   // `threads` roll out the C controls of an expansion at once; the result is the same for every
   // number of threads (the controls are drawn first, on one stream, and compared in order).
   ForestPlanner(const World& world, const Task& task, ParamSet params, std::uint64_t seed, int threads = 1);
+  ~ForestPlanner();
+  ForestPlanner(const ForestPlanner&) = delete;
+  ForestPlanner& operator=(const ForestPlanner&) = delete;
 
   // One cycle: SpawnForest from `current`, then ExpandForest / EvaluateProgress until a segment is
   // chosen (returned) or `ptc` fires (nullopt).
@@ -103,7 +106,9 @@ class ForestPlanner {
   bool replans() const { return settings_.replan; }
   const ForestSettings& settings() const { return settings_; }
   int threads() const { return pool_.threads(); }
-  Twist2 steerTowards(const Pose2& from, const Pose2& to, bool spread);
+  // The twist that carries the tool from `from` to `to` in one control, in the speed bounds;
+  // `spread` (two draws within the linear speed bounds, or null) adds 0.3 of each to vx, vy.
+  Twist2 steerTowards(const Pose2& from, const Pose2& to, const double* spread) const;
   double controlDuration() const { return settings_.control_duration; }
 
   // The transit planner of the chosen trees' executed paths, with its random stream: the closed
@@ -128,10 +133,32 @@ class ForestPlanner {
   // Replaces the chosen segment's ExistsPath witness by the path to execute; false when there is none.
   bool executableTransit(const State& current, MotionSegment& segment, const TerminationCondition& ptc);
   void spawnForest(const State& current, const Pose2& tcp, const TerminationCondition& ptc);
+  // One expansion of Alg. 3: its random draws, the nearest node, the C twists and their rollouts.
+  // With more than one thread, the next expansion is drawn and its rollouts queued before this one
+  // ends (against the forest without this one's node), so that the threads go on with them while
+  // this one's node is chosen and inserted; its nearest node is looked up again when its turn
+  // comes, and its twists made and rolled out anew where that changed. The draws come from the one
+  // stream in the same order either way, so every expansion is the same at any thread count.
+  struct Expansion {
+    Rng rng_before;  // the planner's stream before this expansion's draws
+    State rand_state;
+    Pose2 rand_tcp;
+    std::vector<double> draws;  // the twists' random numbers, in the order they were drawn
+    int near = -1;
+    State from;  // the nearest node's state: a copy, as the forest grows while rollouts run
+    std::vector<Twist2> controls;
+    std::vector<TransitionResult> outcomes;
+    WorkerPool::Ticket rollouts;  // null until queued
+  };
   bool expandForest();
+  void drawExpansion(Expansion& e);
+  void aimExpansion(Expansion& e);   // nearest node, twists
+  void queueRollouts(Expansion& e);
+  // Drops an expansion drawn ahead that will not be used, and gives the stream back its draws.
+  void dropExpansionAhead();
   std::optional<MotionSegment> evaluateProgress(int node);
   MotionSegment extract(int node, SegmentReason reason) const;
-  void sampleRandomState();
+  void sampleRandomState(State& rand_state, Pose2& rand_tcp);
   void recordSnapshot(int chosen);
 
   const World& world_;
@@ -153,10 +180,9 @@ class ForestPlanner {
   std::vector<double> root_probabilities_;  // P(i) of Sec. IV-A at the current state
   std::vector<double> rand_probabilities_;  // q_rand's object choice: uniform, or P(i) when guided
   std::vector<Eigen::Vector3d> gradients_;  // grad_{q_i} h at the current state, when a choice reads it
-  State rand_state_;
-  Pose2 rand_tcp_;
-  std::vector<Twist2> controls_;              // an expansion's C twists
-  std::vector<TransitionResult> outcomes_;    // and their rollouts
+  State rand_state_;                  // q_rand's template: the current state
+  std::unique_ptr<Expansion> now_, ahead_;  // this expansion, and the next one when drawn ahead
+  bool drawn_ahead_ = false;
   std::vector<std::unique_ptr<ObjectFreeze>> freezes_;  // one per pool thread
 };
 

@@ -52,6 +52,9 @@ struct ForestSettings {
   double contact_penalty = 0;
   ForestLimitNode forest_limit_node = ForestLimitNode::Leaf;
   bool record_forest = false;
+  // With more than one thread, the next expansion is drawn and its rollouts started before this one
+  // ends (ForestPlanner::Expansion): the same expansions, the threads busier.
+  bool expand_ahead = true;
 
   // The settings that `params` (declared by forestPlannerParams) holds. Throws ParamError for
   // combinations that no single range can refuse.

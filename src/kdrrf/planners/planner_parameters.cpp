@@ -140,6 +140,9 @@ const std::vector<Declaration>& declarations() {
       {{"freeze_chain", "", "share of its remaining travel a pushed object is predicted to pass on to the next (0: none)",
         fromEngine("the cost of simulating Gamma, not what it computes")},
        number(KDRRF_MEMBER(gamma.freeze_chain), 0.0, 1.0)},
+      {{"expand_ahead", "", "with threads > 1, the next expansion's rollouts start before this one ends (the same expansions)",
+        fromEngine("how the threads share the work, not what is computed")},
+       flag(KDRRF_MEMBER(expand_ahead))},
       // Roots (Alg. 2, Sec. IV-A).
       {{"root_selection", "", "which object a root is sampled near: uniform P(i) = 1/N or task-oriented",
         fromPaper("Sec. IV-A: task-oriented root sampling")},
