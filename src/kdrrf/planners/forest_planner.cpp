@@ -320,13 +320,13 @@ bool ForestPlanner::expandForest() {
     aimExpansion(next);
     queueRollouts(next);
     drawn_ahead_ = true;
+    std::swap(now_, ahead_);  // the next call's expansion; e stays valid, as expansions do not move
   }
   {
     const PhaseTimer timer(stats_.phases.rollout_s);
     pool_.wait(e.rollouts);
     e.rollouts.reset();
   }
-  if (drawn_ahead_) std::swap(now_, ahead_);  // e stays valid: the expansions do not move
 
   const StateMetric& metric = forest_.metric();
   std::optional<TransitionResult> best;
