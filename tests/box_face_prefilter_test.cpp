@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 #include <tuple>
 #include <vector>
@@ -51,10 +52,13 @@ struct Count {
   long box_pairs = 0, skipped = 0, contacts = 0;
 };
 
+// Every field of every contact, bit for bit (not the struct's trailing padding, which holds
+// whatever the allocator left there).
 bool sameContacts(const mjData* a, const mjData* b) {
   if (a->ncon != b->ncon) return false;
+  constexpr size_t kFields = offsetof(mjContact, efc_address) + sizeof(int);
   for (int i = 0; i < a->ncon; ++i)
-    if (std::memcmp(&a->contact[i], &b->contact[i], sizeof(mjContact)) != 0) return false;
+    if (std::memcmp(&a->contact[i], &b->contact[i], kFields) != 0) return false;
   return true;
 }
 
