@@ -10,6 +10,7 @@
 #include <tuple>
 #include <vector>
 
+#include "fixtures.h"
 #include "kdrrf/model/box_face_prefilter.h"
 #include "kdrrf/model/random.h"
 #include "kdrrf/planners/forest_planner.h"
@@ -40,9 +41,7 @@ std::vector<State> statesOf(const Scene& scene, std::uint64_t seed) {
   const size_t planned = states.size();
   for (size_t k = 0; k < planned; ++k) {
     State q = states[k];
-    panda::Joints joints;
-    for (int j = 0; j < panda::kDof; ++j) joints[j] = uniform(rng, panda::kJointLower[j], panda::kJointUpper[j]);
-    q.setRobot(joints);
+    q.setRobot(testing::randomJoints(rng));
     states.push_back(q);
   }
   return states;

@@ -20,6 +20,13 @@ inline ObjectSpec cube(const std::string& id, double x, double y, double yaw = 0
 // A joint configuration the IK solver starts from: elbow up, hand over the table.
 inline constexpr panda::Joints kReadyJoints = {0.0, 0.3, 0.0, -2.2, 0.0, 2.5, 0.8};
 
+// Arm joints drawn uniformly within the Panda's limits.
+inline panda::Joints randomJoints(Rng& rng) {
+  panda::Joints q;
+  for (int j = 0; j < panda::kDof; ++j) q[j] = uniform(rng, panda::kJointLower[j], panda::kJointUpper[j]);
+  return q;
+}
+
 // Arm joints with the tool at `pose` on the manifold, or a test failure.
 inline panda::Joints armAt(const World& world, mjData* d, const Pose2& pose, std::uint64_t seed = 1) {
   Rng rng(seed);

@@ -3,6 +3,7 @@
 // points along the straight lines between them, and lifted poses over the clutter.
 #include <gtest/gtest.h>
 
+#include "fixtures.h"
 #include "kdrrf/planners/root_sampler.h"
 #include "kdrrf/tasks/scene_generator.h"
 #include "kdrrf/world/free_space_check.h"
@@ -93,9 +94,7 @@ TEST(FreeSpaceCheck, AgreesWithTheFullCheckEverywhere) {
     check.setObstacles(world.initialState());
     Rng rng(5);
     for (int k = 0; k < 2000; ++k) {
-      panda::Joints q;
-      for (int j = 0; j < panda::kDof; ++j) q[j] = uniform(rng, panda::kJointLower[j], panda::kJointUpper[j]);
-      check.isFree(q);
+      check.isFree(testing::randomJoints(rng));
     }
     checks = check.checks(), full = check.fullChecks();
   }

@@ -9,12 +9,7 @@ namespace kdrrf {
 namespace {
 
 using testing::kReadyJoints;
-
-panda::Joints randomJoints(Rng& rng) {
-  panda::Joints q;
-  for (int j = 0; j < panda::kDof; ++j) q[j] = uniform(rng, panda::kJointLower[j], panda::kJointUpper[j]);
-  return q;
-}
+using testing::randomJoints;
 
 // The MJCF's flange frame must be the DH table's at any configuration.
 TEST(Kinematics, MjcfFlangeMatchesDhParameters) {

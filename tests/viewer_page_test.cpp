@@ -2,6 +2,7 @@
 // the MuJoCo model (composed as the page's script composes it, it must land where mj_kinematics
 // puts the tool), the scene and frames, and a page that inlines the data and the bundle intact.
 // The page in a browser is tests/viewer/viewer.test.mjs.
+#include "fixtures.h"
 #include "kdrrf/viz/viewer_page.h"
 
 #include <cmath>
@@ -119,8 +120,7 @@ TEST(ViewerPage, ArmKinematicsFromTheExportMatchMujoco) {
   MjDataPtr d = world.makeData();
   Rng rng(3);
   for (int trial = 0; trial < 5; ++trial) {
-    panda::Joints q{};
-    for (int j = 0; j < panda::kDof; ++j) q[j] = uniform(rng, panda::kJointLower[j], panda::kJointUpper[j]);
+    const panda::Joints q = testing::randomJoints(rng);
     for (int j = 0; j < panda::kDof; ++j) d->qpos[world.robotQpos(j)] = q[j];
     mj_kinematics(world.model(), d.get());
 

@@ -298,26 +298,22 @@ bool ForestPlanner::expandForest() {
   if (drawn_ahead_) {
     // Drawn before the last node went in: the nearest node may be that one now.
     drawn_ahead_ = false;
-    int near = -1;
-    {
-      const PhaseTimer timer(stats_.phases.nearest_s);
-      near = forest_.nearest(e.rand_state, e.rand_tcp);
-    }
+    const int near = nearestNode(e);
     if (near != e.near) {
       pool_.cancel(e.rollouts);
       e.rollouts.reset();
-      aimExpansion(e);
+      aimExpansion(e, near);
     }
   } else {
     drawExpansion(e);
-    aimExpansion(e);
+    aimExpansion(e, nearestNode(e));
   }
   if (!e.rollouts) queueRollouts(e);
   if (settings_.expand_ahead && pool_.threads() > 1) {
     Expansion& next = *ahead_;
     next.rng_before = rng_;
     drawExpansion(next);
-    aimExpansion(next);
+    aimExpansion(next, nearestNode(next));
     queueRollouts(next);
     drawn_ahead_ = true;
     std::swap(now_, ahead_);  // the next call's expansion; e stays valid, as expansions do not move
@@ -376,12 +372,14 @@ void ForestPlanner::drawExpansion(Expansion& e) {
   }
 }
 
-void ForestPlanner::aimExpansion(Expansion& e) {
-  {
-    const PhaseTimer timer(stats_.phases.nearest_s);
-    e.near = forest_.nearest(e.rand_state, e.rand_tcp);
-  }
-  const ForestNode& node = forest_.node(e.near);
+int ForestPlanner::nearestNode(const Expansion& e) {
+  const PhaseTimer timer(stats_.phases.nearest_s);
+  return forest_.nearest(e.rand_state, e.rand_tcp);
+}
+
+void ForestPlanner::aimExpansion(Expansion& e, int near) {
+  e.near = near;
+  const ForestNode& node = forest_.node(near);
   e.from = node.state;
   e.controls.resize(settings_.controls);
   size_t k = 0;

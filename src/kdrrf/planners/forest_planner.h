@@ -152,7 +152,8 @@ class ForestPlanner {
   };
   bool expandForest();
   void drawExpansion(Expansion& e);
-  void aimExpansion(Expansion& e);   // nearest node, twists
+  int nearestNode(const Expansion& e);            // to e's q_rand, in the forest as it is now
+  void aimExpansion(Expansion& e, int near);      // from that node: its state and the twists
   void queueRollouts(Expansion& e);
   // Drops an expansion drawn ahead that will not be used, and gives the stream back its draws.
   void dropExpansionAhead();
