@@ -64,15 +64,20 @@ check() {
 }
 check
 
-# The cells, in the order they run: results-file stem, then `kdrrf bench run` options. Table I and
-# its cell on the full-physics executor first (the headline, and the full executor's sim figures),
+# The cells, in the order they run: results-file stem, then `kdrrf bench run` options. Table I first
+# at the paper's 100 trials a cell (the headline; seeds 1-100 in blocks of 20, so that a run stopped
+# part way leaves every cell with the same seeds), then its kdrrf cell on the full-physics executor,
 # then Table II on both executors (`real` twice: the planners that also run on the full executor
 # first, then the rest of the real suite), the contact-aware option on both executors, the camera
 # cells (the slowest: every observation is rendered) and the ablation. The squeeze bound's cells
 # are not here: their figures are the option's measurement (results/experiments/squeeze/).
 cells=(
+  "sim --suite sim --trials 20 --seeds 1"
+  "sim --suite sim --trials 20 --seeds 21"
+  "sim --suite sim --trials 20 --seeds 41"
+  "sim --suite sim --trials 20 --seeds 61"
+  "sim --suite sim --trials 20 --seeds 81"
   "sim-full --suite sim --trials 20 --executor full --planners kdrrf"
-  "sim --suite sim --trials 20"
   "real-full --suite real --executor full --planners kdrrf,dhrrt,kdrrf-guided"
   "real --suite real --planners kdrrf,dhrrt,kdrrf-guided"
   "real --suite real"
