@@ -15,7 +15,6 @@
 // Counters: the cycle's expansions and rollouts (the same at every thread count).
 // Run: ./build/planner_benchmark --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <memory>
-#include <mutex>
 
 #include <benchmark/benchmark.h>
 
@@ -29,11 +28,17 @@ namespace {
 
 using namespace kdrrf;
 
-void planCycles(benchmark::State& st, bool full_forest) {
-  const char* task_type = st.range(0) == 0 ? "relocating" : "sorting-goals";
+// The sim suite's scene of seed 1: task 0 relocating (36 boxes), 1 sorting with goals (9).
+const char* taskType(int task) { return task == 0 ? "relocating" : "sorting-goals"; }
+Scene simScene(int task) {
   GeneratorOptions options;
   options.setup = "sim";
-  const World world(generateScene(task_type, 1, options));
+  return generateScene(taskType(task), 1, options);
+}
+
+void planCycles(benchmark::State& st, bool full_forest) {
+  const char* task_type = taskType(static_cast<int>(st.range(0)));
+  const World world(simScene(static_cast<int>(st.range(0))));
   const std::unique_ptr<Task> task = makeTask(world.scene());
   const State start = world.initialState();
   ParamSet params = plannerParams("kdrrf", task_type);
@@ -53,16 +58,10 @@ void planCycles(benchmark::State& st, bool full_forest) {
 void BM_PlanningCycle(benchmark::State& st) { planCycles(st, false); }
 void BM_FullForest(benchmark::State& st) { planCycles(st, true); }
 
+// One world for the benchmark's threads (function-local statics are built once, thread-safely).
 const World& sharedWorld(int task) {
-  static std::once_flag once;
-  static std::unique_ptr<World> worlds[2];
-  std::call_once(once, [] {
-    GeneratorOptions options;
-    options.setup = "sim";
-    worlds[0] = std::make_unique<World>(generateScene("relocating", 1, options));
-    worlds[1] = std::make_unique<World>(generateScene("sorting-goals", 1, options));
-  });
-  return *worlds[task];
+  static const World relocating(simScene(0)), sorting_goals(simScene(1));
+  return task == 0 ? relocating : sorting_goals;
 }
 
 void BM_RolloutThroughput(benchmark::State& st) {

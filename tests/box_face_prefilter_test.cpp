@@ -11,12 +11,11 @@
 #include <vector>
 
 #include "fixtures.h"
+#include "planner_states.h"
 #include "kdrrf/model/box_face_prefilter.h"
 #include "kdrrf/model/random.h"
-#include "kdrrf/planners/forest_planner.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/scene_generator.h"
-#include "kdrrf/tasks/task_registry.h"
 #include "kdrrf/world/full_world.h"
 
 namespace kdrrf {
@@ -25,18 +24,7 @@ namespace {
 // The forest nodes of planning cycles of kdrrf on `scene`, and as many states with the arm at
 // random joints (uniform within its limits) and the objects where those nodes have them.
 std::vector<State> statesOf(const Scene& scene, std::uint64_t seed) {
-  World world(scene);
-  const auto task = makeTask(scene);
-  ForestPlanner planner(world, *task, plannerParams("kdrrf", scene.task.type), seed);
-  std::vector<State> states;
-  State current = world.initialState();
-  for (int c = 0; c < 12 && states.size() < 60; ++c) {
-    int calls = 0;
-    const auto segment = planner.plan(current, [&] { return ++calls > 400; });
-    for (int i = 0; i < planner.forest().size(); ++i) states.push_back(planner.forest().node(i).state);
-    if (!segment || segment->predicted.empty()) break;
-    current = segment->predicted.back();
-  }
+  std::vector<State> states = testing::forestStates(scene, plannerParams("kdrrf", scene.task.type), seed, 12, 60);
   Rng rng(seed);
   const size_t planned = states.size();
   for (size_t k = 0; k < planned; ++k) {

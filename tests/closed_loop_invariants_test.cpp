@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
+#include "forwarding_executor.h"
 #include "kdrrf/execution/full_executor.h"
 #include "kdrrf/execution/simulated_run.h"
 #include "kdrrf/planners/forest_planner.h"
@@ -46,35 +47,21 @@ bool sortingGoalsHold(const Scene& s, const std::vector<Pose2>& objects) {
 // The executor as it is, but at every observation the fastest object's planar speed (m/s) and
 // yaw rate (rad/s) in the executor's physics are noted. Slower than 1 mm/s, a box on a table
 // with friction stops within a micrometre: "at rest".
-class RestWatch : public Executor {
+class RestWatch : public testing::ForwardingExecutor {
  public:
   RestWatch(Executor& inner, std::function<std::pair<double, double>()> fastest)
-      : inner_(inner), fastest_(std::move(fastest)) {}
+      : ForwardingExecutor(inner), fastest_(std::move(fastest)) {}
   State observe() override {
     const auto [speed, yaw_rate] = fastest_();
     max_speed = std::max(max_speed, speed), max_yaw_rate = std::max(max_yaw_rate, yaw_rate);
     ++observations;
     return inner_.observe();
   }
-  void beginSegment(const MotionSegment& segment) override { inner_.beginSegment(segment); }
-  ExecutionReport follow(const JointPath& path) override { return inner_.follow(path); }
-  ExecutionReport execute(const std::vector<Twist2>& controls, double duration) override {
-    return inner_.execute(controls, duration);
-  }
-  void settle() override { inner_.settle(); }
-  bool confirmGoal() const override { return inner_.confirmGoal(); }
-  std::string lost() const override { return inner_.lost(); }
-  const char* kind() const override { return inner_.kind(); }
-  double transitTolerance() const override { return inner_.transitTolerance(); }
-  const std::vector<TrajectoryFrame>& trajectory() const override { return inner_.trajectory(); }
-  void setLabels(int cycle, int action) override { inner_.setLabels(cycle, action); }
-  std::optional<State> groundTruth() const override { return inner_.groundTruth(); }
 
   double max_speed = 0, max_yaw_rate = 0;
   int observations = 0;
 
  private:
-  Executor& inner_;
   std::function<std::pair<double, double>()> fastest_;
 };
 

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "fixtures.h"
+#include "forwarding_executor.h"
 #include "kdrrf/execution/closed_loop.h"
 #include "kdrrf/execution/simulated_executor.h"
 #include "kdrrf/model/footprint.h"
@@ -320,28 +321,20 @@ Scene targetAndOneCube(double goal_x, double goal_y) {
 
 // An executor whose perception is off by a fixed offset on one object, from its `first_biased`-th
 // observation on: what a miscalibrated (or knocked) camera would report.
-class BiasedPerception : public Executor {
+class BiasedPerception : public testing::ForwardingExecutor {
  public:
   BiasedPerception(SimulatedExecutor& real, int object, double dy, int first_biased = 0)
-      : real_(real), object_(object), dy_(dy), first_biased_(first_biased) {}
+      : ForwardingExecutor(real), object_(object), dy_(dy), first_biased_(first_biased) {}
   State observe() override {
-    State q = real_.observe();
+    State q = inner_.observe();
     if (observations_++ < first_biased_) return q;
     Pose2 p = q.object(object_);
     p.y += dy_;
     q.setObject(object_, p);
     return q;
   }
-  ExecutionReport follow(const JointPath& path) override { return real_.follow(path); }
-  ExecutionReport execute(const std::vector<Twist2>& c, double duration) override { return real_.execute(c, duration); }
-  const std::vector<TrajectoryFrame>& trajectory() const override { return real_.trajectory(); }
-  void setLabels(int cycle, int action) override { real_.setLabels(cycle, action); }
-  std::optional<State> groundTruth() const override { return real_.groundTruth(); }
-  void settle() override { real_.settle(); }
-  double transitTolerance() const override { return real_.transitTolerance(); }
 
  private:
-  SimulatedExecutor& real_;
   int object_;
   double dy_;
   int first_biased_, observations_ = 0;

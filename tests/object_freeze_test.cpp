@@ -10,12 +10,11 @@
 #include <string>
 
 #include "kdrrf/model/random.h"
-#include "kdrrf/planners/forest_planner.h"
 #include "kdrrf/planners/planner_registry.h"
 #include "kdrrf/tasks/scene_generator.h"
-#include "kdrrf/tasks/task_registry.h"
 #include "kdrrf/world/object_freeze.h"
 #include "kdrrf/world/transition.h"
+#include "planner_states.h"
 
 namespace kdrrf {
 namespace {
@@ -25,25 +24,11 @@ int rolloutsPerSize() {
   return env ? std::atoi(env) : 240;
 }
 
-// The nodes of the forests the planner grows on `scene` (freeze off) over a few cycles of
-// `expansions_per_cycle`, the executed nodes' states carried on as the next cycle's start.
+// The nodes of the forests kdrrf grows on `scene` with the freeze off over `cycles` cycles.
 std::vector<State> plannerStates(const Scene& scene, std::uint64_t seed, int cycles) {
-  World world(scene);
-  const auto task = makeTask(scene);
   ParamSet params = plannerParams("kdrrf", scene.task.type);
   params.set("freeze_unreachable", "false");
-  ForestPlanner planner(world, *task, params, seed);
-  std::vector<State> states;
-  State current = world.initialState();
-  for (int c = 0; c < cycles; ++c) {
-    int calls = 0;
-    const auto segment = planner.plan(current, [&] { return ++calls > 400; });
-    const Forest& forest = planner.forest();
-    for (int i = 0; i < forest.size(); ++i) states.push_back(forest.node(i).state);
-    if (!segment || segment->predicted.empty()) break;
-    current = segment->predicted.back();
-  }
-  return states;
+  return testing::forestStates(scene, params, seed, cycles);
 }
 
 struct Tally {
