@@ -36,9 +36,16 @@ Scene simScene(int task) {
   return generateScene(taskType(task), 1, options);
 }
 
+// One world per task for every benchmark and thread (function-local statics are built once,
+// thread-safely); planners and rollouts only read it.
+const World& sharedWorld(int task) {
+  static const World relocating(simScene(0)), sorting_goals(simScene(1));
+  return task == 0 ? relocating : sorting_goals;
+}
+
 void planCycles(benchmark::State& st, bool full_forest) {
   const char* task_type = taskType(static_cast<int>(st.range(0)));
-  const World world(simScene(static_cast<int>(st.range(0))));
+  const World& world = sharedWorld(static_cast<int>(st.range(0)));
   const std::unique_ptr<Task> task = makeTask(world.scene());
   const State start = world.initialState();
   ParamSet params = plannerParams("kdrrf", task_type);
@@ -57,12 +64,6 @@ void planCycles(benchmark::State& st, bool full_forest) {
 
 void BM_PlanningCycle(benchmark::State& st) { planCycles(st, false); }
 void BM_FullForest(benchmark::State& st) { planCycles(st, true); }
-
-// One world for the benchmark's threads (function-local statics are built once, thread-safely).
-const World& sharedWorld(int task) {
-  static const World relocating(simScene(0)), sorting_goals(simScene(1));
-  return task == 0 ? relocating : sorting_goals;
-}
 
 void BM_RolloutThroughput(benchmark::State& st) {
   const World& world = sharedWorld(static_cast<int>(st.range(0)));
