@@ -153,8 +153,9 @@ if(KDRRF_BUILD_TESTS)
     ENVIRONMENT "KDRRF_BINARY=$<TARGET_FILE:kdrrf>;KDRRF_SOURCE_DIR=${CMAKE_SOURCE_DIR};KDRRF_BUILD_DIR=${CMAKE_BINARY_DIR};KDRRF_VIEWER_NODE_MODULES=${KDRRF_VIEWER_NODE_MODULES};KDRRF_CHROMIUM=${CHROMIUM_EXECUTABLE}")
   set_tests_properties(Viewer.BrowserCameraReplay PROPERTIES LABELS gl)
 
-  # docs/results.md is generated from the published results (scripts/results-page.sh): fails, with
-  # the difference, when the page is not what this build's `kdrrf bench report` makes of the data.
+  # docs/results.md and the README's Table I are generated from the published results
+  # (scripts/results-page.sh): fails, with the difference, when either is not what this build's
+  # `kdrrf bench report` makes of the data.
   add_test(NAME Docs.ResultsPageIsGenerated
            COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/results-page.sh --check)
   set_tests_properties(Docs.ResultsPageIsGenerated PROPERTIES

@@ -99,7 +99,7 @@ declare -A what=(
   [ablation]="the ablation: kdrrf-guided with one ingredient off per row, on the sim suite's scenes"
 )
 declare -A shown=(
-  [sim]="README.md's Table I (kdrrf, kdrrf-guided); docs/results.md"
+  [sim]="README.md's Table I (kdrrf, kdrrf-guided, dhrrt); docs/results.md"
 )
 
 run() {  # results-file stem, then bench run options
