@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The final tables, every cell from one build: Table I (sim), Table II's emulation (real), the
 # ablation, the full-physics executor's cells, the contact-aware cells and the camera cells.
-# docs/results.md is generated from the folder this writes (scripts/results-page.sh).
+# docs/results.md and the README's Table I are generated from the newest folder it wrote
+# (scripts/results-page.sh).
 #
 #   bash scripts/final-tables.sh [BINARY] [RESULTS_DIR]
 #   bash scripts/final-tables.sh --manifest [BINARY] RESULTS_DIR
@@ -159,8 +160,8 @@ write_manifest() {
     echo
     echo "A published set of results: the final tables, every cell measured from one build by"
     echo "\`scripts/final-tables.sh\`, which writes this file from the results lines (after its last"
-    echo "cell, or with \`--manifest\`). docs/results.md is generated from this folder"
-    echo "(\`bash scripts/results-page.sh\`)."
+    echo "cell, or with \`--manifest\`). docs/results.md and the README's Table I are generated"
+    echo "from the newest published set (\`bash scripts/results-page.sh\`)."
     echo
     echo "- Build: commit $head ($built); the lines say kdrrf $(printf '%s\n' "${versions[@]}" | sort -u | paste -sd';' | sed 's/;/; /g')"
     echo "- Machine: $(printf '%s\n' "${machines[@]}" | sort -u | paste -sd';' | sed 's/;/; /g') (the CPU, the host's name, trials run at a time x threads per trial)"

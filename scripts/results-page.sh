@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # shellcheck disable=SC2016  # the backticks in the patterns and messages are Markdown's
-# docs/results.md, and README.md's Table I, generated from the published set of results so that
-# neither can drift from the data.
+# docs/results.md, and README.md's Table I, generated from the newest published set of results so
+# that neither can drift from the data.
 #
 #   bash scripts/results-page.sh [--check] [RESULTS_DIR] [BINARY]
 #
 # RESULTS_DIR: a folder that scripts/final-tables.sh wrote, with its MANIFEST.md; by default the
-# published set, the one results/final-*/ folder that has a MANIFEST.md (a set still being run has
-# none yet). BINARY: the kdrrf whose `bench report` makes the tables; by default $KDRRF_BINARY, else
+# newest published set, of the results/final-*/ folders that have a MANIFEST.md (a set still being
+# run has none yet), the one whose last trial finished last. BINARY: the kdrrf whose `bench report` makes the tables; by default $KDRRF_BINARY, else
 # build/kdrrf. The page is the manifest, then `kdrrf bench report` of every file it lists, in its
 # order. Every date, commit and count on the page comes from the manifest or the report of the lines.
 # Runs of blank lines are squeezed to one (cat -s). README.md's Table I is the block between its
@@ -37,15 +37,24 @@ if [[ -n "$dir_arg" ]]; then
   dir=${dir#"$root"/}
   [[ "$dir" != /* ]] || { echo "results-page: $dir_arg is not inside this repository" >&2; exit 1; }
 else
+  # The newest of the published sets: the one whose last trial finished last (its manifest's
+  # "Trials finished: ... to <UTC time>").
   shopt -s nullglob
   sets=(results/final-*/MANIFEST.md)
   shopt -u nullglob
-  if ((${#sets[@]} != 1)); then
-    echo "results-page: expected one published set (results/final-*/MANIFEST.md), found ${#sets[@]}:" \
-      "${sets[*]:-none}; name the folder, or git rm the superseded one" >&2
-    exit 1
-  fi
-  dir=$(dirname "${sets[0]}")
+  ((${#sets[@]} > 0)) || { echo "results-page: no published set (results/final-*/MANIFEST.md)" >&2; exit 1; }
+  newest=
+  newest_at=
+  for m in "${sets[@]}"; do
+    at=$(sed -nE 's/^- Trials finished: .* to ([0-9TZ:-]+) \(UTC\)$/\1/p' "$m")
+    [[ -n "$at" ]] || { echo "results-page: $m: no \"- Trials finished: ... to <time> (UTC)\" line" >&2; exit 1; }
+    [[ "$at" == "$newest_at" ]] && { echo "results-page: $newest and $m finished at the same time; name the folder" >&2; exit 1; }
+    if [[ "$at" > "$newest_at" ]]; then
+      newest=$m
+      newest_at=$at
+    fi
+  done
+  dir=$(dirname "$newest")
 fi
 manifest=$dir/MANIFEST.md
 [[ -f "$manifest" ]] || { echo "results-page: $manifest is missing (bash scripts/final-tables.sh --manifest writes it)" >&2; exit 1; }
