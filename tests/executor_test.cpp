@@ -444,6 +444,73 @@ TEST(ClosedLoop, OpenLoopMissWhenTheOneShotPlanDoesNotLand) {
   EXPECT_GT(r.num_actions, 0);
 }
 
+// An executor that reports its arm moved by `offset` from its `from`-th observation on: an arm
+// that the executor's physics left where the model's would not have (here off the pushing height).
+class DriftedArm : public testing::ForwardingExecutor {
+ public:
+  DriftedArm(Executor& real, const panda::Joints& offset, int from)
+      : ForwardingExecutor(real), offset_(offset), from_(from) {}
+  State observe() override {
+    State q = inner_.observe();
+    if (observations_++ < from_) return q;
+    panda::Joints arm = q.robot();
+    for (int j = 0; j < panda::kDof; ++j) arm[j] += offset_[j];
+    q.setRobot(arm);
+    return q;
+  }
+
+ private:
+  panda::Joints offset_;
+  int from_, observations_ = 0;
+};
+
+// dhRRT grows its one tree from the observed state: where no push can start there (the arm seen
+// off the pushing height after the first push), nothing can grow, and the run ends at once saying
+// why rather than spend its budget on failing expansions. A scene that starts there is bad input.
+TEST(ClosedLoop, EndsWhereNoPushCanStartAndThePlannerHasNoOtherRoot) {
+  const Scene scene = targetAndOneCube(0.75, -0.05);  // 0.15 m of travel at least: several cycles
+  const auto task = makeTask(scene);
+  World world(scene);
+  const panda::Joints offset = {0, -0.04, 0, 0, 0, 0, 0};  // the shoulder back: the tool up and tilted
+  {
+    TransitionFunction gamma(world);
+    MjDataPtr d = world.makeData();
+    State drifted = world.initialState();
+    panda::Joints arm = drifted.robot();
+    arm[1] += offset[1];
+    drifted.setRobot(arm);
+    ASSERT_NE(gamma.startError(d.get(), drifted).find("off the manifold"), std::string::npos);
+    ASSERT_EQ(world.validity(drifted, d.get()), Validity::Valid) << "a valid state, only not a start";
+  }
+  for (const int from : {1, 0}) {
+    SCOPED_TRACE(from);
+    ForestPlanner planner(world, *task, plannerParams("dhrrt", "relocating"), 3);
+    SimulatedExecutor real(scene, world.initialState(), planner.transition().params(), {}, 4);
+    DriftedArm seen(real, offset, from);
+    RunOptions options;
+    options.budget_s = 60;
+    options.clock = pollClock(0.01);  // a budget in polls: the same outcome on a busy machine
+    if (from == 0) {
+      try {
+        runClosedLoop(planner, *task, seen, options);
+        ADD_FAILURE() << "a scene whose arm starts off the pushing height was planned";
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("give the scene initial joints"), std::string::npos) << e.what();
+      }
+      continue;
+    }
+    const RunResult r = runClosedLoop(planner, *task, seen, options);
+    EXPECT_EQ(r.outcome, RunOutcome::ExecutionFailed);
+    EXPECT_NE(r.message.find("no push can start"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("off the manifold"), std::string::npos) << r.message;
+    ASSERT_EQ(r.cycles.size(), 2u);
+    EXPECT_TRUE(r.cycles[0].planned);
+    EXPECT_GT(r.num_actions, 0);
+    EXPECT_FALSE(r.cycles[1].planned);
+    EXPECT_EQ(r.cycles[1].stats.expansions, 0);
+  }
+}
+
 // The world has a wall the planner's model lacks, between the tool and the objects: the executor
 // refuses the controls that would run into it, and the loop replans from where it stopped, again
 // and again, until the budget ends (dhRRT: no transits, so refusals are all that can happen).

@@ -764,7 +764,7 @@ TEST(Transit, UprightRecoveryLeavesAHandTiltedAtAJointLimit) {
   world.loadState(start, d.get());
   ASSERT_EQ(world.collideRobot(d.get()).touched_objects, std::vector<int>{0});
   TransitionFunction gamma(world);
-  ASSERT_NE(gamma.manifoldError(d.get(), start), "") << "the tool is off the manifold";
+  ASSERT_NE(gamma.startError(d.get(), start), "") << "the tool is off the manifold";
   const Eigen::Vector3d before = toolAt(world, d.get(), tilted);
   for (const bool recovery : {false, true}) {
     SCOPED_TRACE(recovery);
@@ -1091,6 +1091,37 @@ TEST(Planner, SingleTreeWithoutTransitIsDhrrt) {
   ASSERT_EQ(kd.result.cycles.size(), dh.result.cycles.size());
   for (size_t k = 0; k < kd.result.cycles.size(); ++k) EXPECT_EQ(kd.result.cycles[k].controls, dh.result.cycles[k].controls);
   EXPECT_EQ(kd.result.num_transit_motions, 0);
+}
+
+// A planner whose only tree is the current state's cannot grow from a state no push starts from:
+// plan() says why at once instead of failing expansions until the budget ends. Here no state is
+// startable (the manipulability threshold above the arm's); kdRRF, with its other roots, plans on.
+TEST(Planner, WithNoOtherRootAStateNoPushStartsFromIsRefused) {
+  const Scene scene = relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  for (const std::string name : {"dhrrt", "kdrrf"}) {
+    SCOPED_TRACE(name);
+    ParamSet params = plannerParams(name, "relocating");
+    params.set("min_manipulability", "1");
+    ForestPlanner planner(world, *task, params, 1);
+    int polls = 0;
+    const TerminationCondition ptc = [&] { return ++polls > 200; };
+    if (name == "dhrrt") {
+      try {
+        planner.plan(world.initialState(), ptc);
+        ADD_FAILURE() << "dhrrt planned from a state no push starts from";
+      } catch (const UnstartableState& e) {
+        EXPECT_NE(std::string(e.what()).find("manipulability"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("below threshold 1"), std::string::npos) << e.what();
+      }
+      EXPECT_LE(polls, 1);
+      continue;
+    }
+    EXPECT_FALSE(planner.plan(world.initialState(), ptc).has_value());
+    EXPECT_GT(planner.stats().expansions, 0);
+    EXPECT_EQ(planner.stats().failed_expansions, planner.stats().expansions);
+  }
 }
 
 // A wall-clock budget is respected: the planner stops at the first poll of its termination

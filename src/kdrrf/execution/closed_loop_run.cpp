@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "kdrrf/model/scene_io.h"
 
@@ -101,7 +102,18 @@ std::optional<MotionSegment> ClosedLoopRun::plan(int cycle, CycleRecord& rec) {
   rec.cycle = cycle;
   const double before = clock_.elapsed();
   clock_.start();
-  std::optional<MotionSegment> segment = planner_.plan(q_, ptc_);
+  std::optional<MotionSegment> segment;
+  std::string unstartable;
+  try {
+    segment = planner_.plan(q_, ptc_);
+  } catch (const UnstartableState& e) {
+    // The scene's own start is bad input; a state the run came to ends the run, saying why.
+    clock_.stop();
+    if (result_.cycles.empty())
+      throw std::invalid_argument(std::string(e.what()) +
+                                  "; give the scene initial joints at the pushing height, away from a singularity");
+    unstartable = e.what();
+  }
   clock_.stop();
   rec.planning_time_s = clock_.elapsed() - before;
   rec.stats = planner_.stats();
@@ -109,7 +121,10 @@ std::optional<MotionSegment> ClosedLoopRun::plan(int cycle, CycleRecord& rec) {
   result_.rollouts += rec.stats.rolloutTally();
   if (!segment) {
     record(std::move(rec));
-    end(cancelled() ? RunOutcome::Cancelled : RunOutcome::Budget);
+    if (!unstartable.empty())
+      end(RunOutcome::ExecutionFailed, "the observed state is a dead end: " + unstartable);
+    else
+      end(cancelled() ? RunOutcome::Cancelled : RunOutcome::Budget);
     return std::nullopt;
   }
   rec.planned = true;

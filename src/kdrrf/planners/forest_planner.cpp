@@ -8,6 +8,8 @@
 #include <mutex>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "kdrrf/world/kinematics.h"
 
 namespace kdrrf {
@@ -78,12 +80,12 @@ bool ForestPlanner::executableTransit(const State& current, MotionSegment& segme
 }
 
 std::optional<MotionSegment> ForestPlanner::growAndChoose(const State& current, const TerminationCondition& ptc) {
-  // Without transit motions every node descends from the current state, so it must be on M.
-  if (!settings_.transit) {
-    const std::string off = gamma_.manifoldError(data_.get(), current);
-    if (!off.empty())
-      throw std::invalid_argument("planner without transit motions (transit=false): " + off +
-                                  "; give the scene initial joints at the pushing height");
+  // With no root but the current state every node descends from it, so a push must start there.
+  if (!settings_.transit || settings_.trees == 1) {
+    if (const std::string why = gamma_.startError(data_.get(), current); !why.empty())
+      throw UnstartableState(fmt::format("no push can start from the current state ({}), and the planner has no "
+                                         "other root (transit={}, trees={})",
+                                         why, settings_.transit, settings_.trees));
   }
   current_ = current;
   const Pose2 tcp = toolPose(current);

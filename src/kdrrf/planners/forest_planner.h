@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -84,6 +85,13 @@ struct CycleStats {
 // The bounds of Gamma a planner with these parameters plans with (an executor executes with them).
 TransitionParams transitionParams(const ParamSet& params);
 
+// Thrown by ForestPlanner::plan when its forest can hold no tree but the current state's (no
+// transit motions, or trees = 1) and no rollout can start from that state: no node could be added.
+class UnstartableState : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
 class ForestPlanner {
  public:
   // `threads` roll out the C controls of an expansion at once; the result is the same for every
@@ -94,7 +102,7 @@ class ForestPlanner {
   ForestPlanner& operator=(const ForestPlanner&) = delete;
 
   // One cycle: SpawnForest from `current`, then ExpandForest / EvaluateProgress until a segment is
-  // chosen (returned) or `ptc` fires (nullopt).
+  // chosen (returned) or `ptc` fires (nullopt). Throws UnstartableState where nothing can grow.
   std::optional<MotionSegment> plan(const State& current, const TerminationCondition& ptc);
 
   const CycleStats& stats() const { return stats_; }

@@ -55,9 +55,17 @@ std::string manifoldErrorAt(const TcpPose& pose, double height, const Transition
 
 }  // namespace
 
-std::string TransitionFunction::manifoldError(mjData* d, const State& q) const {
+std::string TransitionFunction::startError(mjData* d, const State& q) const {
   setArm(world_, d, q.robot());
-  return manifoldErrorAt(tcpPose(world_, d), world_.scene().robot.push_height, params_, "start is");
+  if (std::string off = manifoldErrorAt(tcpPose(world_, d), world_.scene().robot.push_height, params_, "start is");
+      !off.empty())
+    return off;
+  // The rollout's first projection reads J after the position stage; J needs only its com stage.
+  mujocoCall(d, "mj_comPos", [&] { mj_comPos(world_.model(), d); });
+  const double w = manipulability(tcpJacobian(world_, d));
+  if (w < params_.min_manipulability)
+    return fmt::format("manipulability {:.4g} below threshold {:.4g}", w, params_.min_manipulability);
+  return "";
 }
 
 TransitionResult TransitionFunction::operator()(mjData* d, const State& q, const Twist2& v, double duration,

@@ -108,8 +108,9 @@ class TransitionFunction {
   // `d` must be an mjData of the world's model.
   TransitionResult operator()(mjData* d, ObjectFreeze& freeze, const State& q, const Twist2& v, double duration) const;
 
-  // Why the arm at q is not on the manifold M within the start tolerances, or "" when it is.
-  std::string manifoldError(mjData* d, const State& q) const;
+  // Why no rollout can start at q, whatever its control: the tool is off the manifold M by more
+  // than the start tolerances, or J is nearer a singularity than min_manipulability; "" when one can.
+  std::string startError(mjData* d, const State& q) const;
 
   // The same rollout continuing from whatever d holds (the executor's world between controls).
   // The solver starts cold here too, so that it matches a rollout from a stored State exactly.
