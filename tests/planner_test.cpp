@@ -1124,6 +1124,47 @@ TEST(Planner, WithNoOtherRootAStateNoPushStartsFromIsRefused) {
   }
 }
 
+// kdRRF at a state no push can start from grows nothing from the current state's tree; where a
+// cycle's root attempts all failed, it samples roots again (the paper's unbounded "while True")
+// instead of failing expansions until the budget ends.
+TEST(Planner, KdrrfSamplesRootsAgainWhereNothingCanGrow) {
+  const Scene scene = relocatingScene();
+  const auto task = makeTask(scene);
+  World world(scene);
+  State drifted = world.initialState();
+  panda::Joints arm = drifted.robot();
+  arm[1] -= 0.04;  // the shoulder back: the tool up and tilted, off the pushing height
+  drifted.setRobot(arm);
+  {
+    TransitionFunction gamma(world);
+    MjDataPtr d = world.makeData();
+    ASSERT_NE(gamma.startError(d.get(), drifted).find("off the manifold"), std::string::npos);
+    ASSERT_EQ(world.validity(drifted, d.get()), Validity::Valid);
+  }
+  ParamSet params = plannerParams("kdrrf", "relocating");
+  params.set("trees", "2");
+  params.set("root_attempts", "1");
+  params.set("transit_clearance", "0.03");  // most sampled roots too near an object
+  int respawned = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    SCOPED_TRACE(seed);
+    ForestPlanner planner(world, *task, params, seed);
+    int polls = 0;
+    const TerminationCondition ptc = [&] { return ++polls > 2000000; };
+    const std::optional<MotionSegment> segment = planner.plan(drifted, ptc);
+    ASSERT_TRUE(segment.has_value());
+    EXPECT_EQ(segment->tree, 1);
+    EXPECT_EQ(planner.stats().root_attempts, planner.stats().root_respawns + 1);
+    respawned += planner.stats().root_respawns > 0;
+  }
+  EXPECT_GT(respawned, 0) << "no seed needed a second sample: the test does not reach the respawn";
+  // With a startable current state a failed sample is not repeated: the current tree grows.
+  ForestPlanner planner(world, *task, params, 1);
+  int polls = 0;
+  ASSERT_TRUE(planner.plan(world.initialState(), [&] { return ++polls > 2000000; }).has_value());
+  EXPECT_EQ(planner.stats().root_respawns, 0);
+}
+
 // A wall-clock budget is respected: the planner stops at the first poll of its termination
 // condition past it, so it returns within the longest stretch between two polls (an expansion,
 // a root attempt: measured here by the condition itself) and 50 ms of its own bookkeeping.

@@ -93,6 +93,7 @@ json toJson(const CycleRecord& c) {
                 {"roots_rejected_collision", c.stats.roots_rejected_collision},
                 {"roots_rejected_path", c.stats.roots_rejected_path},
                 {"transits_unexecutable", c.stats.transits_unexecutable},
+                {"root_respawns", c.stats.root_respawns},
                 {"heuristic_best", c.stats.heuristic_best},
                 {"forest_bytes", c.stats.forest_bytes},
                 {"max_contacts", c.stats.max_contacts},

@@ -102,6 +102,14 @@ std::optional<MotionSegment> ForestPlanner::growAndChoose(const State& current, 
   rand_probabilities_ = objectSelectionProbabilities(gradients_, settings_.rand_object_selection, settings_.roots);
 
   spawnForest(current, tcp, ptc);
+  // Where no push can start from the current state and no other root was found, nothing can grow:
+  // sample roots again, as the paper's unbounded "while True" would, rather than spin to the budget.
+  if (forest_.numTrees() == 1 && settings_.trees > 1 && !ptc() && !gamma_.startError(data_.get(), current).empty()) {
+    while (forest_.numTrees() == 1 && !ptc()) {
+      ++stats_.root_respawns;
+      spawnForest(current, tcp, ptc);
+    }
+  }
   std::optional<MotionSegment> segment;
   while (!segment && !ptc()) {
     if (expandForest()) segment = evaluateProgress(forest_.latest());

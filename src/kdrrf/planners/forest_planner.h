@@ -66,6 +66,8 @@ struct CycleStats {
   // Chosen segments whose root was reachable at the planning resolution only (the cycle then
   // grew a new forest); see ForestPlanner::executableTransit.
   int transits_unexecutable = 0;
+  // Forests sampled again because no push could start from the current state and no root was found.
+  int root_respawns = 0;
   double heuristic_start = 0;
   double heuristic_best = 0;  // lowest h in the forest
   bool timed_out = false;
