@@ -10,11 +10,13 @@
 #include <filesystem>
 #include <vector>
 
+#include <fmt/format.h>
+
 namespace kdrrf {
 namespace {
 
 [[noreturn]] void failWrite(const std::string& path, const char* step, int error) {
-  throw FileWriteError(path + ": cannot " + step + ": " + std::strerror(error));
+  throw FileWriteError(fmt::format("{}: cannot {}: {}", path, step, std::strerror(error)));
 }
 
 // Writes everything and fsyncs, so that the rename cannot outlive the data after a crash.
@@ -52,7 +54,7 @@ int createTempBeside(const std::string& path, std::string& tmp) {
   // A hidden, unique name in the same folder: rename() stays on one file system, and two writers
   // of the same path never share a temporary.
   const std::filesystem::path p(path);
-  tmp = (std::filesystem::path(folderOf(path)) / ("." + p.filename().string() + ".tmp-XXXXXX")).string();
+  tmp = (std::filesystem::path(folderOf(path)) / fmt::format(".{}.tmp-XXXXXX", p.filename().string())).string();
   std::vector<char> name(tmp.begin(), tmp.end());
   name.push_back('\0');
   const int fd = ::mkostemp(name.data(), O_CLOEXEC);
