@@ -18,6 +18,15 @@
 # time is wall time. Each trial's run file (with its trajectory) goes to RESULTS_DIR/runs, which is
 # not committed.
 #
+# Planning time is wall time, and a virtual machine's speed can change under a run (another tenant
+# of its host). Before every cell the script runs a speed probe, 10 trials of Table II's sorting
+# with kdrrf-guided run as the cells run, and compares it trial by trial (`kdrrf bench compare`)
+# with the set's first probe, RESULTS_DIR/speed/reference.jsonl. Where the median time ratio over
+# the trials that took the same decisions is outside 1 +- KDRRF_SPEED_TOLERANCE (0.1), the lines
+# finished since the last probe that passed are moved to RESULTS_DIR/speed/set-aside.jsonl (the
+# next run makes them again) and the script waits KDRRF_SPEED_WAIT seconds (600) and probes again,
+# at most KDRRF_SPEED_TRIES times (6), then stops. KDRRF_SPEED_CHECK=0 turns the probe off.
+#
 # When the last cell is done the script writes RESULTS_DIR/MANIFEST.md: the command and its cells,
 # the build, the machine, the dates and the trials of every file and cell, read from the lines
 # (through `kdrrf bench report`). A folder of results/ with a MANIFEST.md is a published set.
@@ -103,9 +112,94 @@ declare -A shown=(
   [sim]="README.md's Table I (kdrrf, kdrrf-guided, dhrrt); docs/results.md"
 )
 
+probe_cell=(--suite real --tasks sorting --planners kdrrf-guided --trials 10)
+tolerance=${KDRRF_SPEED_TOLERANCE:-0.1}
+last_pass=""  # finished_at (UTC) up to which this run's lines were made at the reference speed
+
+# Moves the lines finished after $1 out of the cells' files, into speed/set-aside.jsonl.
+set_aside() {
+  local f kept moved n
+  for f in "$out"/*.jsonl; do
+    kept=$(mktemp) moved=$(mktemp)
+    awk -v after="$1" -v kept="$kept" -v moved="$moved" '{
+      t = ""
+      if (match($0, /"finished_at":"[^"]*"/)) t = substr($0, RSTART + 15, RLENGTH - 16)
+      print > ((t != "" && t > after) ? moved : kept)
+    }' "$f"
+    n=$(wc -l <"$moved")
+    if ((n > 0)); then
+      cat "$moved" >>"$out/speed/set-aside.jsonl"
+      redo=true
+      chmod 644 "$kept"
+      mv "$kept" "$f"
+      echo "final-tables: set aside $n line(s) of $f finished after $1"
+    else
+      rm -f "$kept"
+    fi
+    rm -f "$moved"
+  done
+}
+
+# One probe: 0 when the machine runs at the reference's speed (or the probe became the reference).
+probe() {
+  local tmp runs row same ratio
+  tmp=$(mktemp -u) runs=$(mktemp -d)
+  if ! "$bin" bench run -o "$tmp" --runs-dir "$runs" "${probe_cell[@]}" >"$runs/log" 2>&1; then
+    cat "$runs/log" >&2
+    exit 1
+  fi
+  rm -rf "$runs"
+  if [[ ! -s "$out/speed/reference.jsonl" ]]; then
+    mv "$tmp" "$out/speed/reference.jsonl"
+    echo "final-tables: speed reference written ($out/speed/reference.jsonl)"
+    return 0
+  fi
+  row=$("$bin" bench compare "$out/speed/reference.jsonl" "$tmp" | grep -E '^\| real \| sorting \| kdrrf-guided \|' || true)
+  rm -f "$tmp"
+  same=$(awk -F'|' '{gsub(/ /, "", $6); print $6}' <<<"$row")
+  ratio=$(awk -F'|' '{gsub(/ /, "", $11); print $11}' <<<"$row")
+  if [[ "$same" != 10 || ! "$ratio" =~ ^[0-9.]+$ ]]; then
+    echo "final-tables: the speed probe took other decisions than its reference ($same of 10 the same): is $bin the build of $out?" >&2
+    exit 1
+  fi
+  if awk -v r="$ratio" -v t="$tolerance" 'BEGIN { exit !(r >= 1 - t && r <= 1 + t) }'; then
+    echo "final-tables: speed probe at ${ratio}x the reference's time"
+    return 0
+  fi
+  echo "final-tables: speed probe at ${ratio}x the reference's time, outside 1 +- $tolerance"
+  return 1
+}
+
+# Probes until the machine runs at the reference's speed; what was made since the last pass is set aside.
+speed_check() {
+  [[ "${KDRRF_SPEED_CHECK:-1}" != 0 ]] || return 0
+  mkdir -p "$out/speed"
+  local started try
+  for ((try = 1; try <= ${KDRRF_SPEED_TRIES:-6}; ++try)); do
+    started=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+    if probe; then
+      last_pass=$started
+      return 0
+    fi
+    [[ -z "$last_pass" ]] || set_aside "$last_pass"
+    last_pass=""
+    if ((try < ${KDRRF_SPEED_TRIES:-6})); then
+      echo "final-tables: waiting ${KDRRF_SPEED_WAIT:-600} s for the machine (try $try)"
+      sleep "${KDRRF_SPEED_WAIT:-600}"
+    fi
+  done
+  echo "final-tables: the machine stayed off the reference's speed; run the script again later" >&2
+  exit 1
+}
+
+ran=false
 run() {  # results-file stem, then bench run options
   local stem=$1
   shift
+  if ! "$bin" bench run --dry-run -o "$out/$stem.jsonl" "$@" | grep -q ', 0 to run,'; then
+    speed_check
+    ran=true
+  fi
   echo "== $stem: $*"
   "$bin" bench run -o "$out/$stem.jsonl" --runs-dir "$out/runs/$stem" "$@"
   check  # a binary built from another commit shows here, after its first cell
@@ -207,9 +301,15 @@ if $manifest_only; then
   exit 0
 fi
 mkdir -p "$out/runs"
-for cell in "${cells[@]}"; do
-  # shellcheck disable=SC2086  # the options are words without spaces
-  run ${cell}
+redo=true  # set again when a probe sets lines aside: the cells run again until none was
+while $redo; do
+  redo=false
+  for cell in "${cells[@]}"; do
+    # shellcheck disable=SC2086  # the options are words without spaces
+    run ${cell}
+  done
+  if $ran; then speed_check; fi  # the last cell's lines too were made at the reference's speed
+  ran=false
 done
 check
 write_manifest
