@@ -261,6 +261,14 @@ write_manifest() {
     echo "- Machine: $(printf '%s\n' "${machines[@]}" | sort -u | paste -sd';' | sed 's/;/; /g') (the CPU, the host's name, trials run at a time x threads per trial)"
     echo "- Trials finished: $(printf '%s\n' "${firsts[@]}" | sort | head -1) to $(printf '%s\n' "${lasts[@]}" | sort | tail -1) (UTC)"
     echo "- Trials: $total in ${#files[@]} files"
+    if [[ -s "$out/speed/reference.jsonl" ]]; then
+      local ref aside=0
+      ref=$(provenance "$out/speed/reference.jsonl")
+      [[ ! -s "$out/speed/set-aside.jsonl" ]] || aside=$(wc -l <"$out/speed/set-aside.jsonl")
+      echo "- Speed: the probe's reference is speed/reference.jsonl ($(field '.*; finished (.*)\.$' "$ref")); every line"
+      echo "  finished after it was made between two probes within 1 ± $tolerance of its time; $aside line(s) that"
+      echo "  were not are in speed/set-aside.jsonl (made again since)"
+    fi
     echo
     echo "## Command"
     echo
