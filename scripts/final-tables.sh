@@ -19,10 +19,11 @@
 # not committed.
 #
 # Planning time is wall time, and a virtual machine's speed can change under a run (another tenant
-# of its host). Before every cell the script runs a speed probe, 10 trials of Table II's sorting
+# of its host). Before every cell the script runs a speed probe, 10 trials of Table I's sorting
 # with kdrrf-guided run as the cells run, and compares it trial by trial (`kdrrf bench compare`)
-# with the set's first probe, RESULTS_DIR/speed/reference.jsonl. Where the median time ratio over
-# the trials that took the same decisions is outside 1 +- KDRRF_SPEED_TOLERANCE (0.1), the lines
+# with the set's first probe, RESULTS_DIR/speed/reference.jsonl, and logs it in speed/probes.tsv.
+# Where the median time ratio over the trials that took the same decisions is outside
+# 1 +- KDRRF_SPEED_TOLERANCE (0.15; two probes minutes apart differ by up to 0.1), the lines
 # finished since the last probe that passed are moved to RESULTS_DIR/speed/set-aside.jsonl (the
 # next run makes them again) and the script waits KDRRF_SPEED_WAIT seconds (600) and probes again,
 # at most KDRRF_SPEED_TRIES times (6), then stops. KDRRF_SPEED_CHECK=0 turns the probe off.
@@ -77,8 +78,8 @@ check
 # The cells, in the order they run: results-file stem, then `kdrrf bench run` options. Table I first
 # at the paper's 100 trials a cell (the headline; seeds 1-100 in blocks of 20, so that a run stopped
 # part way leaves every cell with the same seeds), then its kdrrf cell on the full-physics executor,
-# then Table II on both executors (`real` twice: the planners that also run on the full executor
-# first, then the rest of the real suite), the contact-aware option on both executors, the camera
+# then Table II on both executors (every preset of a table in one cell, so that the machine's speed
+# weighs on its rows alike), the contact-aware option on both executors, the camera
 # cells (the slowest: every observation is rendered) and the ablation. The squeeze bound's cells
 # are not here: their figures are the option's measurement (results/experiments/squeeze/).
 cells=(
@@ -89,7 +90,6 @@ cells=(
   "sim --suite sim --trials 20 --seeds 81"
   "sim-full --suite sim --trials 20 --executor full --planners kdrrf"
   "real-full --suite real --executor full --planners kdrrf,dhrrt,kdrrf-guided"
-  "real --suite real --planners kdrrf,dhrrt,kdrrf-guided"
   "real --suite real"
   "contact-full --suite real --executor full --planners kdrrf --param contact_penalty=0.01"
   "contact --suite real --planners kdrrf --param contact_penalty=0.01"
@@ -112,8 +112,8 @@ declare -A shown=(
   [sim]="README.md's Table I (kdrrf, kdrrf-guided, dhrrt); docs/results.md"
 )
 
-probe_cell=(--suite real --tasks sorting --planners kdrrf-guided --trials 10)
-tolerance=${KDRRF_SPEED_TOLERANCE:-0.1}
+probe_cell=(--suite sim --tasks sorting --planners kdrrf-guided --trials 10)
+tolerance=${KDRRF_SPEED_TOLERANCE:-0.15}
 last_pass=""  # finished_at (UTC) up to which this run's lines were made at the reference speed
 
 # Moves the lines finished after $1 out of the cells' files, into speed/set-aside.jsonl.
@@ -154,7 +154,7 @@ probe() {
     echo "final-tables: speed reference written ($out/speed/reference.jsonl)"
     return 0
   fi
-  row=$("$bin" bench compare "$out/speed/reference.jsonl" "$tmp" | grep -E '^\| real \| sorting \| kdrrf-guided \|' || true)
+  row=$("$bin" bench compare "$out/speed/reference.jsonl" "$tmp" | grep -E '^\| sim \| sorting \| kdrrf-guided \|' || true)
   rm -f "$tmp"
   same=$(awk -F'|' '{gsub(/ /, "", $6); print $6}' <<<"$row")
   ratio=$(awk -F'|' '{gsub(/ /, "", $11); print $11}' <<<"$row")
@@ -162,12 +162,11 @@ probe() {
     echo "final-tables: the speed probe took other decisions than its reference ($same of 10 the same): is $bin the build of $out?" >&2
     exit 1
   fi
-  if awk -v r="$ratio" -v t="$tolerance" 'BEGIN { exit !(r >= 1 - t && r <= 1 + t) }'; then
-    echo "final-tables: speed probe at ${ratio}x the reference's time"
-    return 0
-  fi
-  echo "final-tables: speed probe at ${ratio}x the reference's time, outside 1 +- $tolerance"
-  return 1
+  local verdict=pass
+  awk -v r="$ratio" -v t="$tolerance" 'BEGIN { exit !(r >= 1 - t && r <= 1 + t) }' || verdict=fail
+  printf '%s\t%s\t%s\n' "$(date -u +%Y-%m-%dT%H:%M:%SZ)" "$ratio" "$verdict" >>"$out/speed/probes.tsv"
+  echo "final-tables: speed probe at ${ratio}x the reference's time ($verdict: 1 +- $tolerance)"
+  [[ $verdict == pass ]]
 }
 
 # Probes until the machine runs at the reference's speed; what was made since the last pass is set aside.
@@ -261,12 +260,15 @@ write_manifest() {
     echo "- Machine: $(printf '%s\n' "${machines[@]}" | sort -u | paste -sd';' | sed 's/;/; /g') (the CPU, the host's name, trials run at a time x threads per trial)"
     echo "- Trials finished: $(printf '%s\n' "${firsts[@]}" | sort | head -1) to $(printf '%s\n' "${lasts[@]}" | sort | tail -1) (UTC)"
     echo "- Trials: $total in ${#files[@]} files"
-    if [[ -s "$out/speed/reference.jsonl" ]]; then
-      local ref aside=0
+    if [[ -s "$out/speed/reference.jsonl" && -s "$out/speed/probes.tsv" ]]; then
+      local ref aside=0 probes first_probe
       ref=$(provenance "$out/speed/reference.jsonl")
+      probes=$(wc -l <"$out/speed/probes.tsv")
+      first_probe=$(head -1 "$out/speed/probes.tsv" | cut -f1)
       [[ ! -s "$out/speed/set-aside.jsonl" ]] || aside=$(wc -l <"$out/speed/set-aside.jsonl")
-      echo "- Speed: the probe's reference is speed/reference.jsonl ($(field '.*; finished (.*)\.$' "$ref")); every line"
-      echo "  finished after it was made between two probes within 1 ± $tolerance of its time; $aside line(s) that"
+      echo "- Speed: $probes probes (speed/probes.tsv) against speed/reference.jsonl (finished"
+      echo "  $(field '.*; finished (.*)\.$' "$ref")); every line finished after the first probe ($first_probe)"
+      echo "  was made between two probes within 1 ± $tolerance of the reference's time; $aside line(s) that"
       echo "  were not are in speed/set-aside.jsonl (made again since)"
     fi
     echo
